@@ -1,0 +1,10 @@
+# berth_model: geometry and the one vessel model (header templates) + thrust allocation.
+add_library(berth_model STATIC src/thrusters.cpp)
+target_include_directories(berth_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(berth_model PUBLIC Eigen3::Eigen)
+target_compile_options(berth_model PRIVATE ${BERTH_WARNINGS})
+
+# The simulator library and component are added by sim/lib.cmake (owned by the sim work).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
+endif()

@@ -1,0 +1,84 @@
+// The one 3-DOF vessel model of Berth (Fossen): M nu_dot + C(nu) nu + D(nu) nu = tau + tau_d,
+// eta_dot = R(psi) nu. The simulator integrates it in double at a fine step; the MPPI rollouts
+// integrate the very same template on SIMD packets of float (one lane per sample) — two
+// parameter sets, one piece of code.
+//
+// The scalar type S is either a floating-point number or an Eigen array (coefficient-wise
+// maths, found by ADL: sin, cos, abs). All functions are allocation-free.
+#pragma once
+
+#include <cmath>
+
+namespace berth::sim {
+
+/// Physical parameters. M is diagonal with added mass lumped in; damping is linear plus an
+/// optional quadratic |nu| nu term. Defaults: the paper code's quarter-scale Roboat.
+struct VesselParams {
+  double m11 = 12.0, m22 = 24.0, m33 = 1.5;      ///< kg, kg, kg m^2
+  double d11 = 6.0, d22 = 8.0, d33 = 1.35;       ///< linear damping, N s/m, N s/m, N m s
+  double d11q = 0.0, d22q = 0.0, d33q = 0.0;     ///< quadratic damping, N s^2/m^2 ...
+};
+
+/// Pose in the world (x, y, psi) and body velocities (u, v, r).
+template <class S>
+struct VesselStateT {
+  S x, y, psi, u, v, r;
+};
+using VesselState = VesselStateT<double>;
+
+/// Generalised force in the body frame: surge X (N), sway Y (N), yaw moment N (N m).
+template <class S>
+struct BodyForceT {
+  S X, Y, N;
+};
+using BodyForce = BodyForceT<double>;
+
+/// Time derivative of the state for a body force (thrust plus disturbance).
+template <class S, class P>
+inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f) {
+  using std::abs;
+  using std::cos;
+  using std::sin;
+  const S c = cos(s.psi);
+  const S sn = sin(s.psi);
+  VesselStateT<S> d;
+  d.x = s.u * c - s.v * sn;
+  d.y = s.u * sn + s.v * c;
+  d.psi = s.r;
+  // C(nu) nu = [-m22 v r, m11 u r, (m22 - m11) u v] for the diagonal rigid-body-plus-added mass.
+  d.u = (f.X + p.m22 * s.v * s.r - p.d11 * s.u - p.d11q * abs(s.u) * s.u) * (1.0 / p.m11);
+  d.v = (f.Y - p.m11 * s.u * s.r - p.d22 * s.v - p.d22q * abs(s.v) * s.v) * (1.0 / p.m22);
+  d.r = (f.N - (p.m22 - p.m11) * s.u * s.v - p.d33 * s.r - p.d33q * abs(s.r) * s.r) * (1.0 / p.m33);
+  return d;
+}
+
+namespace detail {
+template <class S, class T>
+inline VesselStateT<S> axpy(const VesselStateT<S>& s, const VesselStateT<S>& d, T h) {
+  return {s.x + h * d.x, s.y + h * d.y, s.psi + h * d.psi, s.u + h * d.u, s.v + h * d.v, s.r + h * d.r};
+}
+}  // namespace detail
+
+/// One classical Runge-Kutta 4 step of length dt with the force held constant over the step.
+/// The heading is not wrapped (callers wrap where they compare angles).
+template <class S, class P, class T>
+inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt) {
+  const VesselStateT<S> k1 = vesselDerivative(p, s, f);
+  const VesselStateT<S> k2 = vesselDerivative(p, detail::axpy(s, k1, T(0.5) * dt), f);
+  const VesselStateT<S> k3 = vesselDerivative(p, detail::axpy(s, k2, T(0.5) * dt), f);
+  const VesselStateT<S> k4 = vesselDerivative(p, detail::axpy(s, k3, dt), f);
+  const T w = dt / T(6);
+  s.x = s.x + w * (k1.x + 2 * k2.x + 2 * k3.x + k4.x);
+  s.y = s.y + w * (k1.y + 2 * k2.y + 2 * k3.y + k4.y);
+  s.psi = s.psi + w * (k1.psi + 2 * k2.psi + 2 * k3.psi + k4.psi);
+  s.u = s.u + w * (k1.u + 2 * k2.u + 2 * k3.u + k4.u);
+  s.v = s.v + w * (k1.v + 2 * k2.v + 2 * k3.v + k4.v);
+  s.r = s.r + w * (k1.r + 2 * k2.r + 2 * k3.r + k4.r);
+}
+
+/// Kinetic energy 1/2 nu^T M nu (J).
+inline double kineticEnergy(const VesselParams& p, const VesselState& s) {
+  return 0.5 * (p.m11 * s.u * s.u + p.m22 * s.v * s.v + p.m33 * s.r * s.r);
+}
+
+}  // namespace berth::sim

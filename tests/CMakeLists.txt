@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+if(BERTH_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+endif()
+
+foreach(dir common sim perception mppi integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

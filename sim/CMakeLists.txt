@@ -5,6 +5,6 @@ target_link_libraries(berth_model PUBLIC Eigen3::Eigen)
 target_compile_options(berth_model PRIVATE ${BERTH_WARNINGS})
 
 # The simulator library and component are added by sim/lib.cmake (owned by the sim work).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake AND NOT sim IN_LIST BERTH_EXCLUDE)
   include(${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
 endif()

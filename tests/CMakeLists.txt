@@ -5,7 +5,7 @@ if(BERTH_BUILD_BENCHMARKS)
 endif()
 
 foreach(dir common sim perception mppi integration)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST BERTH_EXCLUDE)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -1,0 +1,257 @@
+// Berth's one DDS layer: RAII Fast DDS 2.9 participant, typed publishers and subscriptions, and
+// the ROS 2 conventions that make raw Fast DDS look like any ROS 2 node on the wire:
+//   - topic names mangled `/scan` -> `rt/scan` (namespaces kept, see rosTopicName);
+//   - type names `pkg::msg::dds_::Name_` (from fastddsgen -typeros2, see messages.hpp);
+//   - named QoS profiles that set every policy explicitly (Fast DDS's defaults differ);
+//   - participant USER_DATA `enclave=/;`;
+//   - listeners that log incompatible-QoS events instead of failing silently.
+// Only this layer and the component mains include Fast DDS headers. Every failure to create
+// an entity throws DdsError naming what failed.
+#pragma once
+
+#include "berth/common/messages.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace berth::dds {
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// ROS 2 QoS profiles (rmw_qos_profile_*), every policy set explicitly.
+enum class QosProfile {
+  kDefault,     ///< RELIABLE, VOLATILE, KEEP_LAST 10 (rmw_qos_profile_default)
+  kSensorData,  ///< BEST_EFFORT, VOLATILE, KEEP_LAST 5 (rmw_qos_profile_sensor_data)
+  kLatched,     ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 (latched / tf_static)
+  kClock,       ///< BEST_EFFORT, VOLATILE, KEEP_LAST 1 (rclcpp::ClockQoS)
+};
+const char* toString(QosProfile p);
+
+/// Extra per-endpoint policies on top of a profile (issue 7: silent-peer detection).
+struct EndpointOptions {
+  std::chrono::nanoseconds deadline{0};        ///< 0: infinite
+  std::chrono::nanoseconds liveliness_lease{0};  ///< 0: infinite (AUTOMATIC liveliness)
+};
+
+eprosima::fastdds::dds::DataWriterQos writerQos(QosProfile p, const EndpointOptions& o = {});
+eprosima::fastdds::dds::DataReaderQos readerQos(QosProfile p, const EndpointOptions& o = {});
+eprosima::fastdds::dds::TopicQos topicQos(QosProfile p);
+
+/// `/scan` -> `rt/scan`, `dock/detection` -> `rt/dock/detection`, `/ns/odom` -> `rt/ns/odom`.
+/// Throws DdsError for an empty name, a trailing or doubled slash, or characters ROS 2 forbids.
+std::string rosTopicName(const std::string& ros_name);
+
+/// Log sink for the layer (stderr by default, one line per event, prefixed with the node name).
+void logLine(const std::string& node, const std::string& level, const std::string& text);
+
+/// Process-wide SIGINT/SIGTERM flag. install() once in main; components poll requested().
+class ShutdownSignal {
+ public:
+  static void install();
+  static bool requested();
+  /// Sleeps up to `d`, returning early (true) when shutdown was requested.
+  static bool waitFor(std::chrono::milliseconds d);
+  static void request();
+};
+
+class Participant;
+
+namespace detail {
+struct EntityDeleter;
+class WriterListener : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  WriterListener(std::string node, std::string topic) : node_(std::move(node)), topic_(std::move(topic)) {}
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override;
+  void on_offered_incompatible_qos(eprosima::fastdds::dds::DataWriter*,
+                                   const eprosima::fastdds::dds::OfferedIncompatibleQosStatus& s) override;
+  void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
+                                  const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& s) override;
+  std::atomic<int> matched{0};
+
+ private:
+  std::string node_, topic_;
+};
+
+class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  ReaderListenerBase(std::string node, std::string topic) : node_(std::move(node)), topic_(std::move(topic)) {}
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void on_requested_incompatible_qos(eprosima::fastdds::dds::DataReader*,
+                                     const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& s) override;
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override;
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override;
+  std::atomic<int> matched{0};
+  std::atomic<int> alive_writers{0};
+  std::atomic<std::uint64_t> deadline_misses{0};
+
+ protected:
+  std::string node_, topic_;
+};
+}  // namespace detail
+
+/// A typed DataWriter on one topic. Created by Participant::publisher<Msg>().
+template <class Msg>
+class Publisher {
+ public:
+  bool publish(const Msg& msg) { return writer_->write(const_cast<Msg*>(&msg)); }
+  /// Number of matched readers.
+  int matched() const { return listener_->matched.load(); }
+  const std::string& topic() const { return topic_; }
+  eprosima::fastdds::dds::DataWriter* raw() const { return writer_; }
+
+ private:
+  friend class Participant;
+  Publisher(Participant* p, eprosima::fastdds::dds::DataWriter* w, std::unique_ptr<detail::WriterListener> l,
+            std::string topic)
+      : participant_(p), writer_(w), listener_(std::move(l)), topic_(std::move(topic)) {}
+  Participant* participant_;
+  eprosima::fastdds::dds::DataWriter* writer_;
+  std::unique_ptr<detail::WriterListener> listener_;
+  std::string topic_;
+
+ public:
+  ~Publisher();
+  Publisher(const Publisher&) = delete;
+  Publisher& operator=(const Publisher&) = delete;
+};
+
+/// A typed DataReader whose samples are delivered to a callback on the DDS listener thread.
+/// The callback must be cheap and thread-safe (push to a queue, update a latest value).
+template <class Msg>
+class Subscription {
+ public:
+  using Callback = std::function<void(const Msg&, const eprosima::fastdds::dds::SampleInfo&)>;
+  int matched() const { return listener_->matched.load(); }
+  int aliveWriters() const { return listener_->alive_writers.load(); }
+  std::uint64_t deadlineMisses() const { return listener_->deadline_misses.load(); }
+  const std::string& topic() const { return topic_; }
+  eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
+
+  ~Subscription();
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+
+ private:
+  friend class Participant;
+  class Listener : public detail::ReaderListenerBase {
+   public:
+    Listener(std::string node, std::string topic, Callback cb)
+        : ReaderListenerBase(std::move(node), std::move(topic)), cb_(std::move(cb)) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+      eprosima::fastdds::dds::SampleInfo info;
+      while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) cb_(sample_, info);
+      }
+    }
+
+   private:
+    Callback cb_;
+    Msg sample_;
+  };
+  Subscription(Participant* p, eprosima::fastdds::dds::DataReader* r, std::unique_ptr<Listener> l, std::string topic)
+      : participant_(p), reader_(r), listener_(std::move(l)), topic_(std::move(topic)) {}
+  Participant* participant_;
+  eprosima::fastdds::dds::DataReader* reader_;
+  std::unique_ptr<Listener> listener_;
+  std::string topic_;
+};
+
+struct ParticipantOptions {
+  /// Extra participant properties (e.g. DDS-Security plugins), applied as given.
+  std::map<std::string, std::string> properties;
+};
+
+/// One DDS participant per component process, named after the ROS 2 node it stands for.
+/// Owns the publisher, subscriber and topics; endpoints must be destroyed before it.
+class Participant {
+ public:
+  Participant(int domain_id, std::string node_name, const ParticipantOptions& opts = {});
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class Msg>
+  std::unique_ptr<Publisher<Msg>> publisher(const std::string& ros_topic, QosProfile profile,
+                                            const EndpointOptions& o = {}) {
+    using PubSub = typename TypeSupportFor<Msg>::type;
+    const std::string name = rosTopicName(ros_topic);
+    auto* topic = topicFor(name, new PubSub(), profile);
+    auto listener = std::make_unique<detail::WriterListener>(node_, ros_topic);
+    auto* w = publisher_->create_datawriter(topic, writerQos(profile, o), listener.get(),
+                                            eprosima::fastdds::dds::StatusMask::all());
+    if (!w) throw DdsError(node_ + ": cannot create a DataWriter on " + name + " (QoS " + toString(profile) + ")");
+    return std::unique_ptr<Publisher<Msg>>(new Publisher<Msg>(this, w, std::move(listener), ros_topic));
+  }
+
+  template <class Msg>
+  std::unique_ptr<Subscription<Msg>> subscribe(const std::string& ros_topic, QosProfile profile,
+                                               typename Subscription<Msg>::Callback cb,
+                                               const EndpointOptions& o = {}) {
+    using PubSub = typename TypeSupportFor<Msg>::type;
+    const std::string name = rosTopicName(ros_topic);
+    auto* topic = topicFor(name, new PubSub(), profile);
+    auto listener = std::make_unique<typename Subscription<Msg>::Listener>(node_, ros_topic, std::move(cb));
+    auto* r = subscriber_->create_datareader(topic, readerQos(profile, o), listener.get(),
+                                             eprosima::fastdds::dds::StatusMask::all());
+    if (!r) throw DdsError(node_ + ": cannot create a DataReader on " + name + " (QoS " + toString(profile) + ")");
+    return std::unique_ptr<Subscription<Msg>>(new Subscription<Msg>(this, r, std::move(listener), ros_topic));
+  }
+
+  const std::string& nodeName() const { return node_; }
+  int domainId() const { return domain_id_; }
+  eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
+  void deleteWriter(eprosima::fastdds::dds::DataWriter* w);
+  void deleteReader(eprosima::fastdds::dds::DataReader* r);
+
+ private:
+  eprosima::fastdds::dds::Topic* topicFor(const std::string& name, eprosima::fastdds::dds::TopicDataType* type,
+                                          QosProfile profile);
+  std::string node_;
+  int domain_id_;
+  std::mutex mutex_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::TypeSupport> types_;
+};
+
+template <class Msg>
+Publisher<Msg>::~Publisher() {
+  participant_->deleteWriter(writer_);
+}
+template <class Msg>
+Subscription<Msg>::~Subscription() {
+  participant_->deleteReader(reader_);
+}
+
+/// Converts seconds of sim time to builtin_interfaces/Time (floor to whole nanoseconds).
+builtin_interfaces::msg::Time toTimeMsg(double seconds);
+double fromTimeMsg(const builtin_interfaces::msg::Time& t);
+
+}  // namespace berth::dds

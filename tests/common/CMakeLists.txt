@@ -1,0 +1,9 @@
+add_executable(test_common_parameters test_parameters.cpp)
+target_link_libraries(test_common_parameters PRIVATE berth_params GTest::gtest_main)
+target_compile_options(test_common_parameters PRIVATE ${BERTH_WARNINGS})
+gtest_discover_tests(test_common_parameters PROPERTIES LABELS "unit")
+
+add_executable(test_common_wire_format test_wire_format.cpp)
+target_link_libraries(test_common_wire_format PRIVATE berth_dds GTest::gtest_main)
+target_compile_options(test_common_wire_format PRIVATE ${BERTH_WARNINGS})
+gtest_discover_tests(test_common_wire_format PROPERTIES LABELS "unit")

@@ -1,0 +1,155 @@
+#include "process_harness.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace berth::testing {
+
+std::string binDir() { return BERTH_BIN_DIR; }
+
+std::string testOutputDir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(BERTH_TEST_OUT_DIR) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+DomainLease::DomainLease() {
+  // Domains 100..230 are for tests; ports 7400 + 250 d stay below 65535 up to d = 232.
+  for (int d = 100; d <= 230; ++d) {
+    const std::string path = "/tmp/berth-test-domain-" + std::to_string(d) + ".lock";
+    const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      id_ = d;
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw std::runtime_error("DomainLease: all test domains 100..230 are in use");
+}
+
+DomainLease::~DomainLease() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+ProcessGroup::ProcessGroup(std::string log_dir) : log_dir_(std::move(log_dir)) {
+  std::filesystem::create_directories(log_dir_);
+}
+
+ProcessGroup::~ProcessGroup() { stopAll(); }
+
+int ProcessGroup::start(const std::string& name, const std::vector<std::string>& argv,
+                        const std::vector<std::string>& extra_env) {
+  if (argv.empty()) throw std::invalid_argument("ProcessGroup::start: empty argv");
+  Child c;
+  c.name = name;
+  c.log_path = log_dir_ + "/" + name + ".log";
+  std::string exe = argv[0];
+  if (exe.find('/') == std::string::npos) exe = binDir() + "/" + exe;
+  if (::access(exe.c_str(), X_OK) != 0) throw std::runtime_error("ProcessGroup: not executable: " + exe);
+
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+    ::setpgid(0, 0);
+    const int fd = ::open(c.log_path.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::close(fd);
+    }
+    for (const auto& e : extra_env) ::putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> args;
+    args.push_back(const_cast<char*>(exe.c_str()));
+    for (std::size_t i = 1; i < argv.size(); ++i) args.push_back(const_cast<char*>(argv[i].c_str()));
+    args.push_back(nullptr);
+    ::execve(exe.c_str(), args.data(), environ);
+    ::_exit(127);
+  }
+  c.pid = pid;
+  children_.push_back(c);
+  return static_cast<int>(children_.size()) - 1;
+}
+
+void ProcessGroup::reap(Child& c, bool block) {
+  if (c.exit_code || c.pid <= 0) return;
+  int status = 0;
+  const pid_t r = ::waitpid(c.pid, &status, block ? 0 : WNOHANG);
+  if (r == c.pid) {
+    c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+}
+
+bool ProcessGroup::running(int i) {
+  reap(children_.at(i), false);
+  return !children_.at(i).exit_code.has_value();
+}
+
+std::string ProcessGroup::log(int i) const {
+  std::ifstream in(children_.at(i).log_path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool ProcessGroup::waitForLog(int i, const std::string& text, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (log(i).find(text) != std::string::npos) return true;
+    if (!running(i)) return log(i).find(text) != std::string::npos;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+std::optional<int> ProcessGroup::waitExit(int i, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    if (!running(i)) return children_.at(i).exit_code;
+    if (std::chrono::steady_clock::now() >= end) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void ProcessGroup::signal(int i, int sig) {
+  if (running(i)) ::kill(children_.at(i).pid, sig);
+}
+
+void ProcessGroup::stopAll(std::chrono::milliseconds grace) {
+  for (auto& c : children_) {
+    reap(c, false);
+    if (!c.exit_code) ::kill(c.pid, SIGTERM);
+  }
+  const auto end = std::chrono::steady_clock::now() + grace;
+  for (auto& c : children_) {
+    while (!c.exit_code && std::chrono::steady_clock::now() < end) {
+      reap(c, false);
+      if (!c.exit_code) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!c.exit_code) {
+      ::kill(-c.pid, SIGKILL);
+      ::kill(c.pid, SIGKILL);
+      reap(c, true);
+    }
+  }
+}
+
+}  // namespace berth::testing

@@ -8,3 +8,10 @@ target_compile_options(berth_model PRIVATE ${BERTH_WARNINGS})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake AND NOT sim IN_LIST BERTH_EXCLUDE)
   include(${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
 endif()
+
+# The component: berth_simlib wired to DDS.
+if(TARGET berth_simlib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/sim_main.cpp)
+  add_executable(berth_sim app/sim_main.cpp)
+  target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
+  target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})
+endif()

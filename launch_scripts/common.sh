@@ -1,0 +1,46 @@
+# Sourced by the launch scripts: installs what is missing from Debian's archive, then builds.
+# Works as root or with sudo on a fresh Debian 12.
+set -euo pipefail
+
+BERTH_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BERTH_BUILD=${BERTH_BUILD:-$BERTH_ROOT/build}
+BERTH_JOBS=${BERTH_JOBS:-$(nproc 2>/dev/null || echo 2)}
+
+BERTH_PACKAGES=(
+  build-essential cmake make g++ pkg-config git ca-certificates
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
+  libeigen3-dev libpcl-dev libceres-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
+  python3 python3-matplotlib python3-numpy
+)
+
+berth_log() { echo "[berth] $*" >&2; }
+
+berth_sudo() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+    berth_log "need root or sudo to run: $*"; exit 1; fi
+}
+
+berth_install_deps() {
+  local missing=()
+  for p in "${BERTH_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then return 0; fi
+  if ! command -v apt-get >/dev/null; then
+    berth_log "missing packages (${missing[*]}) and no apt-get: install them by hand"; exit 1
+  fi
+  berth_log "installing ${#missing[@]} missing Debian packages: ${missing[*]}"
+  berth_sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  berth_sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+berth_build() {
+  local extra=("$@")
+  berth_log "building in $BERTH_BUILD (-j$BERTH_JOBS)"
+  cmake -S "$BERTH_ROOT" -B "$BERTH_BUILD" -DCMAKE_BUILD_TYPE=Release -DBERTH_EXCLUDE= "${extra[@]}" >/dev/null
+  cmake --build "$BERTH_BUILD" -j "$BERTH_JOBS"
+}
+
+# Debian's matplotlib lives under /usr/bin/python3, not a python3 earlier on PATH.
+BERTH_PYTHON=/usr/bin/python3

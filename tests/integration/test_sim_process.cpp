@@ -1,0 +1,103 @@
+// berth_sim as a process, driven over DDS by a constant-thrust controller process: the
+// trajectory it writes equals the library's run of the same input, byte for byte.
+#include "berth/common/parameters.hpp"
+#include "berth/sim/simulator.hpp"
+#include "process_harness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace berth::testing;
+using namespace std::chrono_literals;
+
+namespace {
+std::string readFile(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
+  return {"berth_sim", "--domain", std::to_string(d.id()), "--start", "2,-6,10", "--out", out,
+          "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
+          "--param", "linger_s=0", "--param", "lockstep.startup_timeout_s=20"};
+}
+}  // namespace
+
+TEST(SimProcess, ConstantThrustTrajectoryMatchesLibraryRun) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("sim_constant_thrust"));
+  const std::string out = procs.logDir() + "/run";
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
+                                             "--thrust", "4,3,1,-0.5"});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
+  const int sim = procs.start("sim", simArgs(domain, out, "6"));
+  const auto code = procs.waitExit(sim, 60s);
+  ASSERT_TRUE(code.has_value()) << procs.log(sim);
+  ASSERT_EQ(*code, 0) << procs.log(sim);
+  const std::string csv = readFile(out + "/trajectory.csv");
+  const std::string result = readFile(out + "/result.json");
+  EXPECT_NE(result.find("\"outcome\":\"timeout\""), std::string::npos) << result;
+  EXPECT_NE(result.find("\"missed_deadlines\":0}"), std::string::npos) << result;
+
+  // The same input through the library alone.
+  berth::params::Parameters p("berth_sim");
+  p.loadFile(std::string(BERTH_CONFIG_DIR) + "/berth_sim.yaml");
+  p.setOverride("episode.max_time=6");
+  berth::sim::Simulator lib(berth::sim::simulatorConfigFromParameters(p));
+  lib.reset({2.0, -6.0, berth::degToRad(10.0)});
+  std::string expected = berth::sim::Simulator::trajectoryCsvHeader() + "\n";
+  const berth::sim::Thrusts cmd{4, 3, 1, -0.5};
+  while (!lib.episode().finished()) {
+    lib.appendTrajectoryCsvRow(expected);
+    lib.recordControlStep(cmd);
+    for (int i = 0; i < 10 && !lib.episode().finished(); ++i) lib.step(cmd);
+  }
+  lib.appendTrajectoryCsvRow(expected);
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 50);
+  EXPECT_EQ(csv, expected);
+}
+
+TEST(SimProcess, MissingControllerCountsMissedDeadlinesAndZeroThrust) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("sim_missed"));
+  const std::string out = procs.logDir() + "/run";
+  // A controller that exits after matching makes every step a missed deadline.
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id())});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s));
+  auto args = simArgs(domain, out, "0.5");
+  args.insert(args.end(), {"--param", "lockstep.timeout_s=0.05"});
+  const int sim = procs.start("sim", args);
+  ASSERT_TRUE(procs.waitForLog(sim, "ready", 10s));
+  procs.signal(ctl, SIGKILL);
+  const auto code = procs.waitExit(sim, 60s);
+  ASSERT_TRUE(code.has_value()) << procs.log(sim);
+  const std::string result = readFile(out + "/result.json");
+  EXPECT_EQ(result.find("\"missed_deadlines\":0}"), std::string::npos) << result;
+  EXPECT_NE(procs.log(sim).find("missed deadline"), std::string::npos) << procs.log(sim);
+}
+
+TEST(SimProcess, BadInputExitsTwoWithMessage) {
+  ProcessGroup procs(testOutputDir("sim_bad_input"));
+  struct Case {
+    std::vector<std::string> args;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {{"berth_sim", "--param", "vessel.m11=-1"}, "'vessel.m11' = -1: expected a number in"},
+      {{"berth_sim", "--param", "bogus.key=1"}, "unknown parameter(s) for node 'berth_sim': bogus.key"},
+      {{"berth_sim", "--start", "1,2"}, "--start '1,2': expected 3 comma-separated numbers"},
+      {{"berth_sim", "--scenario", "nowhere"}, "unknown scenario 'nowhere'"},
+      {{"berth_sim", "--frobnicate"}, "unknown argument '--frobnicate'"},
+      {{"berth_sim", "--params-file", "/nonexistent.yaml"}, "/nonexistent.yaml: cannot open parameter file"},
+      {{"berth_sim", "--domain", "900"}, "--domain '900': expected an integer in [0, 232]"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const int p = procs.start("case" + std::to_string(i), cases[i].args);
+    EXPECT_EQ(procs.waitExit(p, 20s).value_or(-1), 2) << procs.log(p);
+    EXPECT_NE(procs.log(p).find(cases[i].needle), std::string::npos) << procs.log(p);
+  }
+}

@@ -160,7 +160,6 @@ class SimNode {
                     ", domain " + std::to_string(part_.domainId()));
     if (!realtime_ && !waitForPeers()) return finish(1);
     csv_ = bs::Simulator::trajectoryCsvHeader();
-    csv_ += "\n";
     wall_start_ = Clock::now();
     const int rc = realtime_ ? runRealtime() : runLockstep();
     return finish(rc);
@@ -239,10 +238,48 @@ class SimNode {
   double publishScan() {
     sim_.scan(ranges_);
     const double t = sim_.time();
+    if (t + 1e-9 >= next_scan_dump_) {
+      dumpScanPoints(t);
+      next_scan_dump_ += 5.0;
+    }
     scan_msg_.header().stamp(bd::toTimeMsg(t));
     scan_msg_.ranges(ranges_);
     scan_pub_->publish(scan_msg_);
     return bd::fromTimeMsg(scan_msg_.header().stamp());
+  }
+
+  // A few scans as world-frame points, for the plot (trajectory.png).
+  void dumpScanPoints(double t) {
+    const auto& ls = sim_.config().lidar;
+    const Pose2 lidar_pose = sim_.pose().compose(ls.mount);
+    for (std::size_t i = 0; i < ranges_.size(); i += 2) {
+      if (!std::isfinite(ranges_[i])) continue;
+      const double a = ls.angle_min + static_cast<double>(i) * ls.angle_increment;
+      const berth::Vec2 w = lidar_pose.toParent({ranges_[i] * std::cos(a), ranges_[i] * std::sin(a)});
+      scan_csv_ += fmt(t, 2) + "," + fmt(w.x(), 3) + "," + fmt(w.y(), 3) + "\n";
+    }
+  }
+
+  std::string worldJson() const {
+    std::string j = "{\"walls\": [";
+    const auto& walls = sim_.world().walls;
+    for (std::size_t i = 0; i < walls.size(); ++i) {
+      const auto& w = walls[i];
+      j += std::string(i ? ", " : "") + "{\"x\": " + fmt(w.x) + ", \"y\": " + fmt(w.y) + ", \"yaw\": " + fmt(w.yaw, 6) +
+           ", \"length\": " + fmt(w.length) + ", \"thickness\": " + fmt(w.thickness) + "}";
+    }
+    j += "], \"docks\": [";
+    const auto& docks = sim_.world().docks;
+    for (std::size_t i = 0; i < docks.size(); ++i) {
+      const auto& d = docks[i];
+      const berth::Vec2 e = d.entryPoint();
+      j += std::string(i ? ", " : "") + "{\"x\": " + fmt(d.pose.x) + ", \"y\": " + fmt(d.pose.y) + ", \"theta\": " +
+           fmt(d.pose.psi, 6) + ", \"entry\": [" + fmt(e.x()) + ", " + fmt(e.y()) + "]}";
+    }
+    const auto& fp = sim_.config().footprint;
+    j += "], \"footprint\": {\"length\": " + fmt(fp.length) + ", \"beam\": " + fmt(fp.beam) + "}, \"start\": [" +
+         fmt(start_.x) + ", " + fmt(start_.y) + ", " + fmt(start_.psi, 6) + "]}";
+    return j;
   }
 
   void publishEpisode() {
@@ -416,6 +453,8 @@ class SimNode {
       std::filesystem::create_directories(out_dir_);
       std::ofstream(out_dir_ + "/trajectory.csv") << csv_;
       std::ofstream(out_dir_ + "/result.json") << m.toJson() << "\n";
+      std::ofstream(out_dir_ + "/world.json") << worldJson() << "\n";
+      std::ofstream(out_dir_ + "/scan_points.csv") << "time,x,y\n" << scan_csv_;
       std::ofstream(out_dir_ + "/timing.json")
           << "{\"wall_time_s\": " << fmt(wall, 3) << ", \"sim_time_s\": " << fmt(sim_.time(), 3)
           << ", \"sim_per_wall\": " << fmt(wall > 0 ? sim_.time() / wall : 0.0, 2) << ", \"mode\": \""
@@ -449,7 +488,8 @@ class SimNode {
   RateLimitedWarning bad_cmd_warning_;
   sensor_msgs::msg::LaserScan scan_msg_;
   std::vector<float> ranges_;
-  std::string csv_;
+  std::string csv_, scan_csv_;
+  double next_scan_dump_ = 0.0;
   int steps_per_control_ = 10, steps_per_odom_ = 2, controls_per_scan_ = 2;
   std::uint64_t control_step_ = 0, missed_ = 0;
   Clock::time_point wall_start_ = Clock::now();

@@ -40,8 +40,9 @@ struct ThrusterLayout {
   BodyForce toBodyForce(const Thrusts& f) const;
   /// Clamps each thrust to its limits; non-finite commands become 0.
   Thrusts saturate(const Thrusts& f) const;
-  /// Advances the actual thrusts towards the (saturated) command over dt: rate limit, then lag
-  /// (exact discretisation 1 - exp(-dt/T)).
+  /// Advances the actual thrusts towards the (saturated) command over dt: lag (exact
+  /// discretisation 1 - exp(-dt/T)), then the rate limit on the resulting change, so |df/dt|
+  /// never exceeds rate_limit.
   void updateActual(Thrusts& actual, const Thrusts& command, double dt) const;
 };
 

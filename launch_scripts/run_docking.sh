@@ -1,0 +1,149 @@
+#!/usr/bin/env bash
+# Berth's main job: one docking episode with the simulator, the perception and the MPPI
+# controller running as three separate processes over DDS. Installs what is missing, builds,
+# runs, prints the outcome and metrics, writes DIR/{result.json, trajectory.csv, trajectory.png}
+# and exits 0 only when the vessel docked.
+#
+#   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
+#       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
+#       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
+#       [--no-plot] [--quiet]
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/common.sh"
+
+usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+
+scenario="" start="" seed=1 profile=berth disturbance=none world=paper realtime=0 domain="" record=0
+out="" build=1 plot=1 quiet=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) scenario=${2:?--scenario needs a name}; shift 2 ;;
+    --start) start=${2:?--start needs X,Y,PSI_DEG}; shift 2 ;;
+    --seed) seed=${2:?--seed needs a number}; shift 2 ;;
+    --profile) profile=${2:?--profile needs berth or paper}; shift 2 ;;
+    --disturbance) disturbance=${2:?--disturbance needs a preset}; shift 2 ;;
+    --world) world=${2:?--world needs paper or clutter}; shift 2 ;;
+    --realtime) realtime=1; shift ;;
+    --domain) domain=${2:?--domain needs a number}; shift 2 ;;
+    --record) record=1; shift ;;
+    --out) out=${2:?--out needs a folder}; shift 2 ;;
+    --no-build) build=0; shift ;;
+    --no-plot) plot=0; shift ;;
+    --quiet) quiet=1; shift ;;
+    -h|--help) usage ;;
+    *) echo "run_docking.sh: unknown argument '$1'" >&2; usage ;;
+  esac
+done
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_docking.sh: --seed '$seed': expected a non-negative integer" >&2; exit 2; }
+case "$profile" in berth|paper) ;; *) echo "run_docking.sh: --profile '$profile': expected berth or paper" >&2; exit 2 ;; esac
+case "$disturbance" in none|current|wind|waves|current_wind) ;;
+  *) echo "run_docking.sh: --disturbance '$disturbance': expected none, current, wind, waves or current_wind" >&2; exit 2 ;; esac
+case "$world" in paper|clutter) ;; *) echo "run_docking.sh: --world '$world': expected paper or clutter" >&2; exit 2 ;; esac
+if [ -n "$start" ] && [ -n "$scenario" ]; then echo "run_docking.sh: give --scenario or --start, not both" >&2; exit 2; fi
+if [ -n "$start" ] && ! [[ "$start" =~ ^-?[0-9.]+,-?[0-9.]+,-?[0-9.]+$ ]]; then
+  echo "run_docking.sh: --start '$start': expected X,Y,PSI_DEG (three numbers)" >&2; exit 2
+fi
+[ -n "$start" ] || [ -n "$scenario" ] || scenario=front
+if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
+  echo "run_docking.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
+fi
+out=${out:-$BERTH_ROOT/runs/${scenario:-start}-$profile-seed$seed}
+
+if [ "$build" -eq 1 ]; then
+  berth_install_deps
+  berth_build >/dev/null
+fi
+BIN=$BERTH_BUILD/bin
+for b in berth_sim berth_perception berth_mppi; do
+  [ -x "$BIN/$b" ] || { echo "run_docking.sh: $BIN/$b missing: build first (drop --no-build)" >&2; exit 1; }
+done
+
+# A private DDS domain: the one given, else the first free one of 1..99 (held by a lock file).
+if [ -z "$domain" ]; then
+  for d in $(seq 1 99); do
+    exec {lockfd}>"/tmp/berth-run-domain-$d.lock"
+    if flock -n "$lockfd"; then domain=$d; break; fi
+    exec {lockfd}>&-
+  done
+  [ -n "$domain" ] || { echo "run_docking.sh: no free DDS domain in 1..99" >&2; exit 1; }
+fi
+
+rm -rf "$out"
+mkdir -p "$out"
+mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
+[ "$profile" = paper ] && mppi_params=$BERTH_ROOT/config/berth_mppi_paper.yaml
+sim_args=(--domain "$domain" --seed "$seed" --out "$out" --param "disturbance.preset=$disturbance"
+          --param "world.preset=$world")
+if [ -n "$start" ]; then sim_args+=(--start "$start"); else sim_args+=(--scenario "$scenario"); fi
+common=(--domain "$domain")
+if [ "$realtime" -eq 1 ]; then sim_args+=(--realtime); common+=(--param sync.lockstep=false); fi
+
+pids=()
+cleanup() {
+  trap - EXIT INT TERM
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for _ in $(seq 1 30); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap cleanup EXIT
+trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
+
+# Each component's log: prefixed on the terminal, and kept whole in DIR/<name>.log.
+launch() {
+  local name=$1; shift
+  if [ "$quiet" -eq 1 ]; then
+    "$@" >"$out/$name.log" 2>&1 &
+  else
+    "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 &
+  fi
+  pids+=($!)
+}
+
+berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world -> $out"
+launch perception "$BIN/berth_perception" "${common[@]}" --out "$out"
+launch mppi "$BIN/berth_mppi" "${common[@]}" --params-file "$mppi_params"
+if [ "$record" -eq 1 ]; then
+  if [ -x "$BIN/berth_record" ]; then
+    launch record "$BIN/berth_record" --domain "$domain" --out "$out/bag"
+  else
+    berth_log "--record: berth_record is not built in this version; recording skipped"
+  fi
+fi
+"$BIN/berth_sim" "${sim_args[@]}" > >(tee "$out/sim.log" | { if [ "$quiet" -eq 1 ]; then cat >/dev/null; else sed -u "s/^/[sim] /"; fi; }) 2>&1 &
+sim_pid=$!
+pids+=($sim_pid)
+set +e
+wait "$sim_pid"
+sim_rc=$?
+set -e
+cleanup
+
+if [ ! -f "$out/result.json" ]; then
+  echo "run_docking.sh: the simulator wrote no result (exit code $sim_rc); see $out/sim.log" >&2
+  exit 1
+fi
+if [ "$plot" -eq 1 ]; then
+  "$BERTH_PYTHON" "$HERE/plot_run.py" "$out" --title "${scenario:-start $start} ($profile)" >/dev/null ||
+    berth_log "plot failed (see above); results are in $out"
+fi
+"$BERTH_PYTHON" - "$out/result.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+keys = ["outcome", "sim_time", "total_time", "position_error", "angle_error_deg", "final_speed", "final_yaw_rate",
+        "min_clearance", "time_in_warning", "path_length", "path_efficiency", "mean_jerk", "lateral_deviation",
+        "velocity_stability", "control_effort", "thrust_smoothness", "seed_success", "missed_deadlines"]
+print("\n  Berth docking result")
+for k in keys:
+    v = r.get(k)
+    print(f"  {k:20s} {v:.4f}" if isinstance(v, float) else f"  {k:20s} {v}")
+PY
+echo "  files                $out/{result.json,trajectory.csv,trajectory.png}"
+outcome=$("$BERTH_PYTHON" -c 'import json,sys; print(json.load(open(sys.argv[1]))["outcome"])' "$out/result.json")
+[ "$outcome" = docked ]

@@ -1,0 +1,187 @@
+#include "berth/sim/simulator.hpp"
+
+#include "berth/common/parameters.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace berth::sim {
+
+ThrusterLayout defaultSimThrusters() {
+  ThrusterLayout l = ThrusterLayout::paperDefault();
+  for (auto& t : l.thrusters) {
+    t.time_constant = 0.05;
+    t.rate_limit = 0.0;
+  }
+  return l;
+}
+
+namespace {
+const SimulatorConfig& checked(const SimulatorConfig& c) {
+  if (!(c.physics_dt > 0.0)) throw std::invalid_argument("Simulator: physics_dt must be positive");
+  if (c.world.docks.empty()) throw std::invalid_argument("Simulator: the world has no dock");
+  return c;
+}
+}  // namespace
+
+Simulator::Simulator(SimulatorConfig config)
+    : config_((checked(config), std::move(config))),
+      lidar_(config_.lidar),
+      episode_(config_.episode, config_.world.docks.front(), config_.physics_dt),
+      disturbance_(makeDisturbance(config_.disturbance, config_.vessel)),
+      b_(config_.thrusters.allocationMatrix()) {
+  reset(Pose2{});
+}
+
+void Simulator::reset(const Pose2& start) { reset(start, config_.seed); }
+
+void Simulator::reset(const Pose2& start, std::uint64_t seed) {
+  seed_ = seed;
+  lidar_rng_.reseed(seed, rng_stream::kLidar);
+  odom_rng_.reseed(seed, rng_stream::kOdometry);
+  disturbance_->reset(seed);
+  steps_ = 0;
+  state_ = {start.x, start.y, start.psi, 0.0, 0.0, 0.0};
+  command_ = actual_ = Thrusts{};
+  tau_d_ = {0.0, 0.0, 0.0};
+  const ClearanceResult c = hullClearance(config_.footprint, pose(), config_.world);
+  clearance_ = c.clearance;
+  contact_ = c.contact;
+  episode_.reset(state_, 0.0);
+}
+
+void Simulator::setDisturbance(std::unique_ptr<Disturbance> d) {
+  disturbance_ = d ? std::move(d) : std::make_unique<NoDisturbance>();
+  disturbance_->reset(seed_);
+}
+
+void Simulator::step(const Thrusts& command) {
+  const double dt = config_.physics_dt;
+  command_ = config_.thrusters.saturate(command);
+  config_.thrusters.updateActual(actual_, command_, dt);
+  // A plain loop (built with -ffp-contract=off), not Eigen's product: fused multiply-adds leave
+  // ~1e-17 N m of yaw from symmetric thrust, and straight surge is unstable (Munk moment), so
+  // that residue would turn the vessel within seconds. Same bits with or without FMA hardware.
+  double tau[3] = {0.0, 0.0, 0.0};
+  for (int row = 0; row < 3; ++row) {
+    for (int i = 0; i < kThrusterCount; ++i) tau[row] += b_(row, i) * actual_[static_cast<std::size_t>(i)];
+  }
+  tau_d_ = disturbance_->force(time(), state_);
+  const BodyForce total{tau[0] + tau_d_.X, tau[1] + tau_d_.Y, tau[2] + tau_d_.N};
+  vesselStepRk4(config_.vessel, state_, total, dt);
+  ++steps_;
+  const ClearanceResult c = hullClearance(config_.footprint, pose(), config_.world);
+  clearance_ = c.clearance;
+  contact_ = c.contact;
+  episode_.update(time(), state_, actual_, clearance_, contact_);
+}
+
+void Simulator::advance(double duration, const Thrusts& command) {
+  episode_.recordControlStep(command);
+  const auto n = std::llround(duration / config_.physics_dt);
+  for (long long i = 0; i < n; ++i) step(command);
+}
+
+void Simulator::scan(std::vector<float>& ranges) { lidar_.scan(config_.world, pose(), lidar_rng_, ranges); }
+
+VesselState Simulator::odometry() {
+  const OdometryNoise& n = config_.odometry_noise;
+  VesselState s = state_;
+  auto add = [this](double& v, double sigma) {
+    if (sigma > 0.0) v += sigma * odom_rng_.normal();
+  };
+  add(s.x, n.position);
+  add(s.y, n.position);
+  add(s.psi, n.heading);
+  add(s.u, n.velocity);
+  add(s.v, n.velocity);
+  add(s.r, n.yaw_rate);
+  s.psi = wrapAngle(s.psi);
+  return s;
+}
+
+std::string Simulator::trajectoryCsvHeader() {
+  return "time,x,y,psi,u,v,r,cmd0,cmd1,cmd2,cmd3,act0,act1,act2,act3,clearance\n";
+}
+
+std::string Simulator::trajectoryCsvRow() const {
+  std::string s;
+  appendTrajectoryCsvRow(s);
+  return s;
+}
+
+void Simulator::appendTrajectoryCsvRow(std::string& out) const {
+  char buf[512];
+  const double clr = std::isfinite(clearance_) ? clearance_ : -1.0;
+  const int n = std::snprintf(
+      buf, sizeof buf, "%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f\n", time(),
+      state_.x, state_.y, wrapAngle(state_.psi), state_.u, state_.v, state_.r, command_[0], command_[1], command_[2],
+      command_[3], actual_[0], actual_[1], actual_[2], actual_[3], clr);
+  out.append(buf, static_cast<std::size_t>(std::max(n, 0)));
+}
+
+SimulatorConfig simulatorConfigFromParameters(params::Parameters& p) {
+  SimulatorConfig c;
+  VesselParams& v = c.vessel;
+  v.m11 = p.declareDouble("vessel.m11", v.m11, 1e-3, 1e6, "surge mass incl. added mass (kg)");
+  v.m22 = p.declareDouble("vessel.m22", v.m22, 1e-3, 1e6, "sway mass incl. added mass (kg)");
+  v.m33 = p.declareDouble("vessel.m33", v.m33, 1e-3, 1e6, "yaw inertia incl. added inertia (kg m^2)");
+  v.d11 = p.declareDouble("vessel.d11", v.d11, 0.0, 1e6, "linear surge damping (N s/m)");
+  v.d22 = p.declareDouble("vessel.d22", v.d22, 0.0, 1e6, "linear sway damping (N s/m)");
+  v.d33 = p.declareDouble("vessel.d33", v.d33, 0.0, 1e6, "linear yaw damping (N m s)");
+  v.d11q = p.declareDouble("vessel.d11q", v.d11q, 0.0, 1e6, "quadratic surge damping (N s^2/m^2)");
+  v.d22q = p.declareDouble("vessel.d22q", v.d22q, 0.0, 1e6, "quadratic sway damping (N s^2/m^2)");
+  v.d33q = p.declareDouble("vessel.d33q", v.d33q, 0.0, 1e6, "quadratic yaw damping (N m s^2)");
+  c.footprint.length = p.declareDouble("vessel.length", c.footprint.length, 0.01, 100.0, "hull length (m)");
+  c.footprint.beam = p.declareDouble("vessel.beam", c.footprint.beam, 0.01, 100.0, "hull beam (m)");
+
+  for (int i = 0; i < kThrusterCount; ++i) {
+    ThrusterSpec& t = c.thrusters.thrusters[static_cast<std::size_t>(i)];
+    const std::string k = "thrusters.t" + std::to_string(i) + ".";
+    t.x = p.declareDouble(k + "x", t.x, -100.0, 100.0, t.name + ": position along base_link x (m)");
+    t.y = p.declareDouble(k + "y", t.y, -100.0, 100.0, t.name + ": position along base_link y (m)");
+    t.angle = p.declareDouble(k + "angle", t.angle, -7.0, 7.0, t.name + ": direction of positive thrust (rad)");
+    t.f_min = p.declareDouble(k + "f_min", t.f_min, -1e4, 0.0, t.name + ": minimum thrust (N)");
+    t.f_max = p.declareDouble(k + "f_max", t.f_max, 0.0, 1e4, t.name + ": maximum thrust (N)");
+    t.time_constant =
+        p.declareDouble(k + "time_constant", t.time_constant, 0.0, 10.0, t.name + ": first-order lag (s), 0 = none");
+    t.rate_limit =
+        p.declareDouble(k + "rate_limit", t.rate_limit, 0.0, 1e6, t.name + ": max |df/dt| (N/s), 0 = unlimited");
+  }
+
+  c.physics_dt = p.declareDouble("physics.dt", c.physics_dt, 1e-4, 0.1, "physics step (s)");
+  c.seed = static_cast<std::uint64_t>(
+      p.declareInt("seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "seed of every random draw"));
+  OdometryNoise& o = c.odometry_noise;
+  o.position = p.declareDouble("odometry.position_sigma", o.position, 0.0, 10.0, "odometry position noise (m)");
+  o.heading = p.declareDouble("odometry.heading_sigma", o.heading, 0.0, 1.0, "odometry heading noise (rad)");
+  o.velocity = p.declareDouble("odometry.velocity_sigma", o.velocity, 0.0, 10.0, "odometry u, v noise (m/s)");
+  o.yaw_rate = p.declareDouble("odometry.yaw_rate_sigma", o.yaw_rate, 0.0, 10.0, "odometry r noise (rad/s)");
+
+  EpisodeConfig& e = c.episode;
+  e.docked.position =
+      p.declareDouble("episode.position_tolerance", e.docked.position, 0.0, 10.0, "docked: position error (m)");
+  e.docked.heading_deg = p.declareDouble("episode.heading_tolerance_deg", e.docked.heading_deg, 0.0, 180.0,
+                                         "docked: heading error (deg)");
+  e.docked.speed = p.declareDouble("episode.speed_tolerance", e.docked.speed, 0.0, 10.0, "docked: speed (m/s)");
+  e.docked.yaw_rate =
+      p.declareDouble("episode.yaw_rate_tolerance", e.docked.yaw_rate, 0.0, 10.0, "docked: |yaw rate| (rad/s)");
+  e.hold_time = p.declareDouble("episode.hold_time", e.hold_time, 0.0, 1e4, "docked tolerances held for (s)");
+  e.max_time = p.declareDouble("episode.max_time", e.max_time, 0.1, 1e6, "timeout (s)");
+  e.zones.critical =
+      p.declareDouble("episode.critical_clearance", e.zones.critical, 0.0, 10.0, "critical clearance zone (m)");
+  e.zones.warning =
+      p.declareDouble("episode.warning_clearance", e.zones.warning, 0.0, 10.0, "warning clearance zone (m)");
+  if (e.zones.warning < e.zones.critical) {
+    throw params::ParameterError("parameter 'episode.warning_clearance' must be >= 'episode.critical_clearance'");
+  }
+
+  c.world = worldFromParameters(p);
+  c.lidar = lidarSpecFromParameters(p);
+  c.disturbance = disturbanceSpecFromParameters(p);
+  return c;
+}
+
+}  // namespace berth::sim

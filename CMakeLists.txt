@@ -43,10 +43,17 @@ add_compile_definitions(BERTH_CONFIG_DIR="${BERTH_CONFIG_DIR}")
 add_subdirectory(idl)
 add_subdirectory(components/common)
 add_subdirectory(sim)
-foreach(dir components/perception components/mppi components/tools)
+foreach(dir components/perception components/mppi components/tools components/record)
   get_filename_component(area ${dir} NAME)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT area IN_LIST BERTH_EXCLUDE)
     add_subdirectory(${dir})
+  endif()
+endforeach()
+
+# Component mains of the perception and the controller (thin DDS adapters over the libraries).
+foreach(area perception mppi)
+  if(TARGET berth_${area}_lib AND EXISTS ${CMAKE_SOURCE_DIR}/components/${area}/node/CMakeLists.txt)
+    add_subdirectory(components/${area}/node)
   endif()
 endforeach()
 

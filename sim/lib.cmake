@@ -7,7 +7,8 @@ add_library(berth_simlib STATIC
   src/disturbance.cpp
   src/episode.cpp
   src/simulator.cpp
-  src/scenarios.cpp)
+  src/scenarios.cpp
+  src/vessel_config.cpp)
 target_include_directories(berth_simlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(berth_simlib PUBLIC berth_model berth_params)
 # No fused multiply-adds in the sim: symmetric thrust must give exactly zero yaw moment (straight

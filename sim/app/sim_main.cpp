@@ -356,6 +356,8 @@ class SimNode {
         sim_.episode().abort("signal");
         break;
       }
+      // Odometry first: the perception pairs each scan with the odometry at its stamp.
+      publishOdomAndClock();
       if (control_step_ % controls_per_scan_ == 0) {
         const double stamp = publishScan();
         if (cc_.require_perception && !waitDetection(stamp)) {
@@ -364,7 +366,6 @@ class SimNode {
           bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + fmt(stamp, 2) + " s");
         }
       }
-      publishOdomAndClock();
       bs::Thrusts cmd{};
       if (!waitCommand(control_step_, cmd)) {
         if (bd::ShutdownSignal::requested()) continue;

@@ -49,7 +49,7 @@ TEST(SimProcess, ConstantThrustTrajectoryMatchesLibraryRun) {
   p.setOverride("episode.max_time=6");
   berth::sim::Simulator lib(berth::sim::simulatorConfigFromParameters(p));
   lib.reset({2.0, -6.0, berth::degToRad(10.0)});
-  std::string expected = berth::sim::Simulator::trajectoryCsvHeader() + "\n";
+  std::string expected = berth::sim::Simulator::trajectoryCsvHeader();
   const berth::sim::Thrusts cmd{4, 3, 1, -0.5};
   while (!lib.episode().finished()) {
     lib.appendTrajectoryCsvRow(expected);

@@ -1,5 +1,7 @@
 #include "berth/common/dds.hpp"
 
+#include "berth/common/graph.hpp"
+
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
@@ -226,11 +228,19 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     throw DdsError(node_ + ": cannot create the DDS publisher/subscriber");
   }
+  try {
+    graph_ = std::make_unique<GraphAnnouncer>(participant_, publisher_, node_);
+  } catch (...) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    throw;
+  }
 }
 
 Participant::~Participant() {
   // Endpoints are owned by Publisher/Subscription objects, which must be gone by now; delete
   // whatever is left in reverse order of creation.
+  graph_.reset();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -258,11 +268,36 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TopicDataType*
 }
 
 void Participant::deleteWriter(fdds::DataWriter* w) {
-  if (w) publisher_->delete_datawriter(w);
+  if (!w) return;
+  graph_->removeWriter(w->guid());
+  publisher_->delete_datawriter(w);
 }
 void Participant::deleteReader(fdds::DataReader* r) {
-  if (r) subscriber_->delete_datareader(r);
+  if (!r) return;
+  graph_->removeReader(r->guid());
+  subscriber_->delete_datareader(r);
 }
+fdds::DataWriter* Participant::createRawWriter(const std::string& ros_topic, fdds::TopicDataType* type,
+                                              const fdds::DataWriterQos& qos, QosProfile topic_profile) {
+  const std::string name = rosTopicName(ros_topic);
+  auto* topic = topicFor(name, type, topic_profile);
+  auto* w = publisher_->create_datawriter(topic, qos);
+  if (!w) throw DdsError(node_ + ": cannot create a DataWriter on " + name);
+  announceCreated(w);
+  return w;
+}
+fdds::DataReader* Participant::createRawReader(const std::string& ros_topic, fdds::TopicDataType* type,
+                                              const fdds::DataReaderQos& qos, QosProfile topic_profile,
+                                              fdds::DataReaderListener* listener) {
+  const std::string name = rosTopicName(ros_topic);
+  auto* topic = topicFor(name, type, topic_profile);
+  auto* r = subscriber_->create_datareader(topic, qos, listener, fdds::StatusMask::all());
+  if (!r) throw DdsError(node_ + ": cannot create a DataReader on " + name);
+  announceCreated(r);
+  return r;
+}
+void Participant::announceCreated(fdds::DataWriter* w) { graph_->addWriter(w->guid()); }
+void Participant::announceCreated(fdds::DataReader* r) { graph_->addReader(r->guid()); }
 
 builtin_interfaces::msg::Time toTimeMsg(double seconds) {
   builtin_interfaces::msg::Time t;

@@ -4,7 +4,9 @@
 //   - type names `pkg::msg::dds_::Name_` (from fastddsgen -typeros2, see messages.hpp);
 //   - named QoS profiles that set every policy explicitly (Fast DDS's defaults differ);
 //   - participant USER_DATA `enclave=/;`;
-//   - listeners that log incompatible-QoS events instead of failing silently.
+//   - listeners that log incompatible-QoS events instead of failing silently;
+//   - the `ros_discovery_info` graph sample naming the node and its endpoints (graph.hpp), so
+//     `ros2 node list` / `ros2 node info` see every component.
 // Only this layer and the component mains include Fast DDS headers. Every failure to create
 // an entity throws DdsError naming what failed.
 #pragma once
@@ -76,6 +78,7 @@ class ShutdownSignal {
 };
 
 class Participant;
+class GraphAnnouncer;  // graph.hpp
 
 namespace detail {
 struct EntityDeleter;
@@ -205,6 +208,7 @@ class Participant {
     auto* w = publisher_->create_datawriter(topic, writerQos(profile, o), listener.get(),
                                             eprosima::fastdds::dds::StatusMask::all());
     if (!w) throw DdsError(node_ + ": cannot create a DataWriter on " + name + " (QoS " + toString(profile) + ")");
+    announceCreated(w);
     return std::unique_ptr<Publisher<Msg>>(new Publisher<Msg>(this, w, std::move(listener), ros_topic));
   }
 
@@ -219,16 +223,34 @@ class Participant {
     auto* r = subscriber_->create_datareader(topic, readerQos(profile, o), listener.get(),
                                              eprosima::fastdds::dds::StatusMask::all());
     if (!r) throw DdsError(node_ + ": cannot create a DataReader on " + name + " (QoS " + toString(profile) + ")");
+    announceCreated(r);
     return std::unique_ptr<Subscription<Msg>>(new Subscription<Msg>(this, r, std::move(listener), ros_topic));
   }
+
+  /// Untyped endpoints for tools that carry serialized CDR as is (berth_record, berth_play).
+  /// `type` (taking ownership) must carry the ROS 2 DDS type name; the QoS is used as given.
+  /// Announced in the graph like typed endpoints; delete with deleteWriter/deleteReader.
+  eprosima::fastdds::dds::DataWriter* createRawWriter(const std::string& ros_topic,
+                                                      eprosima::fastdds::dds::TopicDataType* type,
+                                                      const eprosima::fastdds::dds::DataWriterQos& qos,
+                                                      QosProfile topic_profile);
+  eprosima::fastdds::dds::DataReader* createRawReader(const std::string& ros_topic,
+                                                      eprosima::fastdds::dds::TopicDataType* type,
+                                                      const eprosima::fastdds::dds::DataReaderQos& qos,
+                                                      QosProfile topic_profile,
+                                                      eprosima::fastdds::dds::DataReaderListener* listener);
 
   const std::string& nodeName() const { return node_; }
   int domainId() const { return domain_id_; }
   eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
   void deleteWriter(eprosima::fastdds::dds::DataWriter* w);
   void deleteReader(eprosima::fastdds::dds::DataReader* r);
+  /// The node's entry in `ros_discovery_info` (republished on every endpoint change).
+  const GraphAnnouncer& graph() const { return *graph_; }
 
  private:
+  void announceCreated(eprosima::fastdds::dds::DataWriter* w);
+  void announceCreated(eprosima::fastdds::dds::DataReader* r);
   eprosima::fastdds::dds::Topic* topicFor(const std::string& name, eprosima::fastdds::dds::TopicDataType* type,
                                           QosProfile profile);
   std::string node_;
@@ -239,6 +261,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::TypeSupport> types_;
+  std::unique_ptr<GraphAnnouncer> graph_;
 };
 
 template <class Msg>

@@ -21,6 +21,9 @@
 #include "geometry_msgs/msg/Vector3PubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
+#include "rmw_dds_common/msg/GidPubSubTypes.h"
+#include "rmw_dds_common/msg/NodeEntitiesInfoPubSubTypes.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/LaserScanPubSubTypes.h"
@@ -60,6 +63,9 @@ BERTH_TYPE_SUPPORT(geometry_msgs, TwistWithCovariance)
 BERTH_TYPE_SUPPORT(geometry_msgs, Vector3)
 BERTH_TYPE_SUPPORT(nav_msgs, Odometry)
 BERTH_TYPE_SUPPORT(nav_msgs, Path)
+BERTH_TYPE_SUPPORT(rmw_dds_common, Gid)
+BERTH_TYPE_SUPPORT(rmw_dds_common, NodeEntitiesInfo)
+BERTH_TYPE_SUPPORT(rmw_dds_common, ParticipantEntitiesInfo)
 BERTH_TYPE_SUPPORT(rosgraph_msgs, Clock)
 BERTH_TYPE_SUPPORT(sensor_msgs, CompressedImage)
 BERTH_TYPE_SUPPORT(sensor_msgs, LaserScan)

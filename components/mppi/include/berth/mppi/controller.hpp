@@ -1,0 +1,58 @@
+// The docking controller: MPPI towards a fresh dock estimate, a search/hold behaviour without
+// one. Pure C++ (no DDS); a component main feeds it the state, the actual thrusts and the latest
+// dock estimate once per control period and applies `thrusts`.
+//
+//   params::Parameters p("berth_mppi"); p.loadFile(defaultConfigFile(Profile::kBerth));
+//   Controller c(controllerConfigFromParameters(p), vessel, layout);   p.finalize();
+//   ControlResult r = c.compute(state, actual_thrusts, estimate, cycle++);
+//
+// Modes: docking (valid estimate not older than supervisor.max_estimate_age); otherwise search
+// (hold position, turn at search_yaw_rate) — or hold (no turning) once the vessel is past the
+// entry, where turning would hit the walls. Never drives towards a stale estimate.
+#pragma once
+
+#include "berth/geometry.hpp"
+#include "berth/mppi/models/control_result.hpp"
+#include "berth/mppi/models/controller_config.hpp"
+#include "berth/mppi/models/dock.hpp"
+#include "berth/mppi/optimizer.hpp"
+#include "berth/sim/thrusters.hpp"
+#include "berth/sim/vessel_model.hpp"
+
+#include <cstdint>
+#include <memory>
+
+namespace berth::mppi {
+
+class Controller {
+ public:
+  Controller(ControllerConfig config, const sim::VesselParams& vessel, const sim::ThrusterLayout& layout,
+             const Footprint& footprint = {});
+
+  /// One control cycle. `cycle` keys the noise (use a counter: same inputs, same cycle, same result).
+  ControlResult compute(const sim::VesselState& state, const sim::Thrusts& actual_thrust, const DockEstimate& dock,
+                        std::uint64_t cycle);
+
+  /// Forgets the entrance latch, the warm start and the last command.
+  void reset();
+
+  bool entranceLatched() const { return latched_; }
+  const ControllerConfig& config() const { return config_; }
+  const Optimizer& optimizer() const { return optimizer_; }
+
+ private:
+  sim::Thrusts holdCommand(const sim::VesselState& state, double yaw_rate) const;
+  sim::Thrusts rateLimited(const sim::Thrusts& command) const;
+
+  ControllerConfig config_;
+  sim::VesselParams vessel_;
+  sim::ThrusterLayout layout_;
+  Footprint footprint_;
+  Optimizer optimizer_;
+  bool latched_ = false;
+  bool have_command_ = false;
+  bool was_docking_ = false;
+  sim::Thrusts last_command_{};
+};
+
+}  // namespace berth::mppi

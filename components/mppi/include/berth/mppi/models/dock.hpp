@@ -1,0 +1,39 @@
+// What the controller knows of the berth: the estimate handed in by the caller (double, world
+// frame) and its float form prepared once per cycle for the cost terms.
+#pragma once
+
+#include "berth/geometry.hpp"
+
+#include <array>
+#include <vector>
+
+namespace berth::mppi {
+
+/// The dock as the perception reports it. `dock` is the berthed pose (centre, and the heading a
+/// berthed vessel has); `entry` the point in the open face; `walls` the detected wall segments.
+struct DockEstimate {
+  bool valid = false;
+  Pose2 dock;
+  Vec2 entry = Vec2::Zero();
+  std::vector<Segment> walls;
+  double age = 0.0;  ///< seconds since the scan the estimate comes from
+};
+
+inline constexpr int kMaxWalls = 8;
+
+/// Float dock geometry and the entrance latch, shared read-only by all cost terms in a cycle.
+struct DockContext {
+  float cx = 0, cy = 0, psi = 0, cos_psi = 1, sin_psi = 0;  ///< berthed pose
+  float ex = 0, ey = 0;                                     ///< entry point (world)
+  int wall_count = 0;
+  std::array<float, kMaxWalls> ax{}, ay{}, bx{}, by{};  ///< wall segments (world)
+  /// Axis-aligned box (dock frame) around all walls, used by the path-to-entry cost.
+  float box_xmin = 0, box_xmax = 0, box_ymax = 0;
+  float entry_xd = 0, entry_yd = 0;  ///< entry point in the dock frame
+  bool entrance_latched = false;     ///< the vessel has reached the entry point: go in
+};
+
+/// Builds the float context from an estimate (walls beyond kMaxWalls are ignored).
+DockContext makeDockContext(const DockEstimate& est, bool latched);
+
+}  // namespace berth::mppi

@@ -1,0 +1,100 @@
+// The MPPI core (eqs. 1-5): K thrust sequences sampled around the warm-started nominal, rolled
+// out through the thrusters (limits, rate limit, lag) and the one vessel model, scored by the
+// critics, weighted by exp(-(S - S_min) / lambda), averaged. No allocation after construction.
+//
+// Data layout: commands are stored step-major, thruster-major, sample-contiguous:
+// U[(t * 4 + j) * K + k]. Rollouts walk kLanes samples at a time through all T steps (states in
+// registers); packets are split over the thread pool. Noise is keyed by (seed, cycle, iteration,
+// sample, step), so the result does not depend on the number of threads.
+#pragma once
+
+#include "berth/geometry.hpp"
+#include "berth/mppi/critics/critic.hpp"
+#include "berth/mppi/models/control_result.hpp"
+#include "berth/mppi/models/controller_config.hpp"
+#include "berth/mppi/models/dock.hpp"
+#include "berth/mppi/models/lanes.hpp"
+#include "berth/mppi/tools/savitzky_golay.hpp"
+#include "berth/mppi/tools/thread_pool.hpp"
+#include "berth/sim/thrusters.hpp"
+#include "berth/sim/vessel_model.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace berth::mppi {
+
+/// Float thruster model for the rollouts, made once from the ThrusterLayout.
+struct ActuatorModelF {
+  std::array<std::array<float, 4>, 3> b{};  ///< allocation matrix
+  std::array<float, 4> f_min{}, f_max{};
+  std::array<float, 4> lag_alpha{};   ///< 1 - exp(-dt / T); 1 without lag
+  std::array<float, 4> actual_step{}; ///< max |change| of the actual thrust per step (layout)
+  std::array<float, 4> command_step{}; ///< max |change| of the command per step (settings)
+};
+
+class Optimizer {
+ public:
+  Optimizer(const OptimizerSettings& settings, std::vector<std::shared_ptr<const Critic>> critics,
+            const sim::VesselParams& vessel, const sim::ThrusterLayout& layout, const Footprint& footprint);
+
+  /// One cycle: shift the nominal by one step, then `iterations` MPPI updates.
+  /// `previous_command` is the command applied in the last cycle (start of the rate limit),
+  /// `noise_scale` multiplies the configured noise.
+  void optimize(const sim::VesselState& state, const sim::Thrusts& actual, const sim::Thrusts& previous_command,
+                const DockContext& dock, std::uint64_t cycle, float noise_scale = 1.0f);
+
+  /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
+  void reset(const sim::Thrusts& fill);
+
+  sim::Thrusts firstCommand() const;
+  int samples() const { return k_; }
+  int horizon() const { return t_; }
+  float nominal(int step, int thruster) const { return nominal_[std::size_t(step) * 4 + thruster]; }
+  float sampleCommand(int sample, int step, int thruster) const {
+    return u_[(std::size_t(step) * 4 + thruster) * k_ + sample];
+  }
+  const Eigen::ArrayXf& costs() const { return costs_; }
+  const Eigen::ArrayXf& weights() const { return weights_; }
+  double lambda() const { return lambda_; }
+  double essFraction() const { return ess_fraction_; }
+  double bestCost() const { return best_cost_; }
+  const OptimizerSettings& settings() const { return s_; }
+
+  /// Poses along the nominal sequence from `state` (for the optimal trajectory).
+  std::vector<Pose2> rolloutNominal(const sim::VesselState& state, const sim::Thrusts& actual) const;
+  /// Poses of stored sample k from the last iteration.
+  std::vector<Pose2> rolloutSample(const sim::VesselState& state, const sim::Thrusts& actual, int k) const;
+
+  /// Weights of eq. 4 for given costs and lambda (min-cost shift); returns the ESS fraction.
+  static double computeWeights(const Eigen::ArrayXf& costs, double lambda, Eigen::ArrayXf& weights);
+
+ private:
+  void rolloutPacket(int packet, std::uint32_t pass_key, const sim::VesselState& state, const sim::Thrusts& actual,
+                     const sim::Thrusts& previous_command, const DockContext& dock, float noise_scale);
+  void updateWeights();
+  void updateNominal(int t_begin, int t_end);
+  void smoothAndClamp(const sim::Thrusts& previous_command);
+
+  OptimizerSettings s_;
+  std::vector<std::shared_ptr<const Critic>> critics_;
+  VesselParamsF vessel_;
+  ActuatorModelF act_;
+  float half_length_, half_beam_;
+  int k_, t_;
+  std::vector<float> u_;        ///< sampled commands, (T*4) x K
+  std::vector<float> nominal_;  ///< T x 4
+  Eigen::ArrayXf costs_, weights_;
+  std::vector<float> history_;  ///< last applied commands per thruster (smoothing pad), 4 x half
+  std::vector<float> scratch_;
+  SavitzkyGolay sg_;
+  ThreadPool pool_;
+  double lambda_;
+  double ess_fraction_ = 0.0;
+  double best_cost_ = 0.0;
+  bool shift_next_ = false;
+};
+
+}  // namespace berth::mppi

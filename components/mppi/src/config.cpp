@@ -1,0 +1,113 @@
+#include "berth/mppi/critics/critic_set.hpp"
+#include "berth/mppi/models/control_result.hpp"
+#include "berth/mppi/models/controller_config.hpp"
+#include "berth/mppi/models/dock.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#ifndef BERTH_CONFIG_DIR
+#define BERTH_CONFIG_DIR "config"
+#endif
+
+namespace berth::mppi {
+
+const char* toString(ControlMode m) {
+  switch (m) {
+    case ControlMode::kDocking: return "docking";
+    case ControlMode::kSearch: return "search";
+    case ControlMode::kHold: return "hold";
+  }
+  return "?";
+}
+
+std::string defaultConfigFile(Profile profile) {
+  return std::string(BERTH_CONFIG_DIR) + (profile == Profile::kPaper ? "/berth_mppi_paper.yaml" : "/berth_mppi.yaml");
+}
+
+ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
+  ControllerConfig c;
+  const std::string prof = p.declareString("profile", "berth", {"berth", "paper"}, "cost formulation and defaults");
+  c.profile = prof == "paper" ? Profile::kPaper : Profile::kBerth;
+  const bool paper = c.profile == Profile::kPaper;
+  auto& o = c.optimizer;
+  o.samples = int(p.declareInt("mppi.samples", paper ? 500 : 2048, 1, 1 << 20, "K, sampled sequences (rounded up to 16)"));
+  o.horizon = int(p.declareInt("mppi.horizon", paper ? 30 : 64, 1, 10000, "T, steps"));
+  o.dt = p.declareDouble("mppi.dt", 0.1, 1e-3, 10.0, "step (s); also the control period");
+  o.iterations = int(p.declareInt("mppi.iterations", 1, 1, 100, "MPPI updates per cycle"));
+  o.threads = int(p.declareInt("mppi.threads", 1, 1, 256, "rollout threads (caller included)"));
+  o.seed = std::uint64_t(p.declareInt("mppi.seed", 1, 0, std::int64_t(1) << 62, "noise key"));
+  o.lambda = p.declareDouble("mppi.lambda", 0.1, 1e-9, 1e9, "temperature (start value if adaptive)");
+  o.adaptive_lambda = p.declareBool("mppi.adaptive_lambda", !paper, "pick lambda per cycle for the target ESS");
+  o.target_ess_fraction = p.declareDouble("mppi.target_ess_fraction", 0.05, 1e-4, 1.0, "target ESS / K");
+  o.lambda_min = p.declareDouble("mppi.lambda_min", 1e-3, 1e-9, 1e9, "adaptive lambda lower bound");
+  o.lambda_max = p.declareDouble("mppi.lambda_max", 1e4, 1e-9, 1e12, "adaptive lambda upper bound");
+  const double def_std = paper ? std::sqrt(6.0) : 2.0;
+  const auto ns = p.declareDoubleList("mppi.noise_std", {def_std, def_std, def_std, def_std}, 4, 0.0, 100.0,
+                                      "noise standard deviation per thruster (N); paper: sqrt(6)");
+  std::copy(ns.begin(), ns.end(), o.noise_std.begin());
+  o.noise_min_scale = p.declareDouble("mppi.noise_min_scale", paper ? 1.0 : 0.15, 0.0, 1.0,
+                                      "noise factor at the berth after the entry latch");
+  o.noise_scale_distance = p.declareDouble("mppi.noise_scale_distance", 1.5, 1e-3, 1e3,
+                                           "distance to the berth below which the noise shrinks (m)");
+  o.control_cost_gamma = p.declareDouble("mppi.control_cost_gamma", paper ? 0.0 : 0.05, 0.0, 1e6,
+                                         "gamma of gamma u^T Sigma^-1 eps");
+  o.nominal_samples = int(p.declareInt("mppi.nominal_samples", paper ? 0 : 1, 0, 1 << 20, "samples kept at the nominal"));
+  o.zero_samples = int(p.declareInt("mppi.zero_samples", paper ? 0 : 1, 0, 1 << 20, "samples kept at zero thrust"));
+  o.thrust_rate_limit = p.declareDouble("mppi.thrust_rate_limit", paper ? 0.0 : 30.0, 0.0, 1e6,
+                                        "max |d command / dt| (N/s); 0: unlimited");
+  o.smoothing = p.declareBool("mppi.smoothing.enabled", !paper, "Savitzky-Golay smoothing of the sequence");
+  o.smoothing_window = int(p.declareInt("mppi.smoothing.window", 9, 3, 101, "odd window length"));
+  o.smoothing_order = int(p.declareInt("mppi.smoothing.order", 2, 0, 10, "polynomial order"));
+  o.visualization_samples = int(p.declareInt("mppi.visualization_samples", 16, 0, 4096, "sampled trajectories returned"));
+  auto& sv = c.supervisor;
+  sv.max_estimate_age = p.declareDouble("supervisor.max_estimate_age", 1.0, 0.0, 1e3, "older dock estimates are ignored (s)");
+  sv.search_yaw_rate = p.declareDouble("supervisor.search_yaw_rate", 0.15, -2.0, 2.0, "yaw rate while searching (rad/s)");
+  sv.hold_gain_surge = p.declareDouble("supervisor.hold_gain_surge", 20.0, 0.0, 1e4, "N per m/s");
+  sv.hold_gain_sway = p.declareDouble("supervisor.hold_gain_sway", 30.0, 0.0, 1e4, "N per m/s");
+  sv.hold_gain_yaw = p.declareDouble("supervisor.hold_gain_yaw", 4.0, 0.0, 1e4, "N m per rad/s");
+  sv.latch_radius = p.declareDouble("supervisor.latch_radius", 0.5, 0.0, 100.0, "entry reached within (m)");
+  sv.latch_heading = p.declareDouble("supervisor.latch_heading", paper ? M_PI : 0.35, 0.0, M_PI,
+                                     "entry latch also needs |heading error| below (rad)");
+  c.critics = makeCritics(p, c.profile);
+  if (o.smoothing && (o.smoothing_window % 2 == 0 || o.smoothing_order >= o.smoothing_window)) {
+    throw params::ParameterError("mppi.smoothing: window must be odd and larger than the order");
+  }
+  return c;
+}
+
+DockContext makeDockContext(const DockEstimate& est, bool latched) {
+  DockContext d;
+  d.cx = float(est.dock.x);
+  d.cy = float(est.dock.y);
+  d.psi = float(est.dock.psi);
+  d.cos_psi = float(std::cos(est.dock.psi));
+  d.sin_psi = float(std::sin(est.dock.psi));
+  d.ex = float(est.entry.x());
+  d.ey = float(est.entry.y());
+  const Vec2 e = est.dock.toLocal(est.entry);
+  d.entry_xd = float(e.x());
+  d.entry_yd = float(e.y());
+  d.wall_count = int(std::min<std::size_t>(est.walls.size(), kMaxWalls));
+  float xmin = 1e30f, xmax = -1e30f, ymax = 0.0f;
+  for (int i = 0; i < d.wall_count; ++i) {
+    const auto& w = est.walls[i];
+    d.ax[i] = float(w.a.x());
+    d.ay[i] = float(w.a.y());
+    d.bx[i] = float(w.b.x());
+    d.by[i] = float(w.b.y());
+    for (const Vec2& q : {est.dock.toLocal(w.a), est.dock.toLocal(w.b)}) {
+      xmin = std::min(xmin, float(q.x()));
+      xmax = std::max(xmax, float(q.x()));
+      ymax = std::max(ymax, float(std::abs(q.y())));
+    }
+  }
+  if (d.wall_count == 0) xmin = xmax = d.entry_xd;
+  d.box_xmin = xmin;
+  d.box_xmax = xmax;
+  d.box_ymax = ymax;
+  d.entrance_latched = latched;
+  return d;
+}
+
+}  // namespace berth::mppi

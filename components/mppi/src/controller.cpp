@@ -1,0 +1,96 @@
+#include "berth/mppi/controller.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace berth::mppi {
+
+Controller::Controller(ControllerConfig config, const sim::VesselParams& vessel, const sim::ThrusterLayout& layout,
+                       const Footprint& footprint)
+    : config_(std::move(config)),
+      vessel_(vessel),
+      layout_(layout),
+      footprint_(footprint),
+      optimizer_(config_.optimizer, config_.critics, vessel, layout, footprint) {}
+
+void Controller::reset() {
+  latched_ = false;
+  have_command_ = false;
+  was_docking_ = false;
+  last_command_ = {};
+  optimizer_.reset(last_command_);
+}
+
+sim::Thrusts Controller::rateLimited(const sim::Thrusts& command) const {
+  sim::Thrusts out = layout_.saturate(command);
+  const double step = config_.optimizer.thrust_rate_limit * config_.optimizer.dt;
+  if (step > 0.0 && have_command_) {
+    for (int j = 0; j < 4; ++j) out[j] = std::clamp(out[j], last_command_[j] - step, last_command_[j] + step);
+  }
+  return out;
+}
+
+sim::Thrusts Controller::holdCommand(const sim::VesselState& s, double yaw_rate) const {
+  const auto& sv = config_.supervisor;
+  // Damp the translation to zero and track the yaw rate (damping feed-forward + P).
+  const Eigen::Vector3d tau(-sv.hold_gain_surge * s.u, -sv.hold_gain_sway * s.v,
+                            vessel_.d33 * yaw_rate + sv.hold_gain_yaw * (yaw_rate - s.r));
+  const Eigen::Matrix<double, 3, 4> b = layout_.allocationMatrix();
+  const Eigen::Vector4d f = b.transpose() * (b * b.transpose()).ldlt().solve(tau);  // least-norm allocation
+  return rateLimited({f[0], f[1], f[2], f[3]});
+}
+
+ControlResult Controller::compute(const sim::VesselState& state, const sim::Thrusts& actual_thrust,
+                                  const DockEstimate& dock, std::uint64_t cycle) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ControlResult res;
+  if (!have_command_) {
+    last_command_ = actual_thrust;
+    have_command_ = true;
+  }
+  const auto& sv = config_.supervisor;
+  const bool usable = dock.valid && dock.age <= sv.max_estimate_age;
+  if (!usable) {
+    res.mode = latched_ ? ControlMode::kHold : ControlMode::kSearch;
+    res.thrusts = holdCommand(state, latched_ ? 0.0 : sv.search_yaw_rate);
+    was_docking_ = false;
+  } else {
+    if (!was_docking_) optimizer_.reset(last_command_);  // no stale warm start after a pause
+    was_docking_ = true;
+    if (!latched_) {
+      const double de = std::hypot(state.x - dock.entry.x(), state.y - dock.entry.y());
+      const double he = std::abs(wrapAngle(state.psi - dock.dock.psi));
+      // Open water (no walls): nothing to go around, head for the goal at once.
+      if (dock.walls.empty() || (de < sv.latch_radius && he < sv.latch_heading)) latched_ = true;
+    }
+    const DockContext ctx = makeDockContext(dock, latched_);
+    float noise_scale = 1.0f;
+    const auto& o = config_.optimizer;
+    if (latched_ && o.noise_min_scale < 1.0) {
+      const double d = std::hypot(state.x - dock.dock.x, state.y - dock.dock.y);
+      noise_scale = float(std::clamp(d / o.noise_scale_distance, o.noise_min_scale, 1.0));
+    }
+    optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, noise_scale);
+    res.mode = ControlMode::kDocking;
+    res.thrusts = rateLimited(optimizer_.firstCommand());
+    res.best_cost = optimizer_.bestCost();
+    res.lambda = optimizer_.lambda();
+    res.ess_fraction = optimizer_.essFraction();
+    res.optimal_trajectory = optimizer_.rolloutNominal(state, actual_thrust);
+    const int n = std::min(o.visualization_samples, optimizer_.samples());
+    res.samples.reserve(n);
+    for (int i = 0; i < n; ++i) {
+      const int k = int((std::int64_t(i) * optimizer_.samples()) / std::max(n, 1));
+      res.samples.push_back({optimizer_.rolloutSample(state, actual_thrust, k), double(optimizer_.costs()[k])});
+    }
+  }
+  res.entrance_latched = latched_;
+  last_command_ = res.thrusts;
+  res.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace berth::mppi

@@ -1,0 +1,44 @@
+# berth_perception_lib: the LiDAR dock detector and tracker (pure C++, no DDS).
+# PCL is included by src/pcl_stages.cpp only, Ceres by src/ceres_fits.cpp only.
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search sample_consensus)
+find_package(Ceres REQUIRED)
+
+add_library(berth_perception_lib STATIC
+  src/scan.cpp
+  src/clustering.cpp
+  src/pcl_stages.cpp
+  src/wall_fit.cpp
+  src/ceres_fits.cpp
+  src/dock_model.cpp
+  src/detector.cpp
+  src/tracker.cpp
+  src/config.cpp
+  src/scan_json.cpp)
+target_include_directories(berth_perception_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(berth_perception_lib SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(berth_perception_lib
+  PUBLIC berth_model berth_params Eigen3::Eigen
+  PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+          Ceres::ceres)
+target_compile_definitions(berth_perception_lib PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(berth_perception_lib PRIVATE ${BERTH_WARNINGS})
+# Ceres' headers are not ours to warn about.
+get_target_property(_ceres_inc Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
+if(_ceres_inc)
+  target_include_directories(berth_perception_lib SYSTEM PRIVATE ${_ceres_inc})
+endif()
+
+add_executable(berth_detect tools/berth_detect.cpp)
+target_link_libraries(berth_detect PRIVATE berth_perception_lib berth_params)
+target_compile_options(berth_detect PRIVATE ${BERTH_WARNINGS})
+
+if(BERTH_BUILD_BENCHMARKS AND TARGET berth_simlib)
+  add_executable(berth_bench_detector bench/bench_detector.cpp)
+  target_link_libraries(berth_bench_detector PRIVATE berth_perception_lib berth_simlib)
+  target_compile_options(berth_bench_detector PRIVATE ${BERTH_WARNINGS})
+endif()
+
+# PCL and Ceres are built for baseline x86-64 (Eigen aligns to 16 bytes there). Their objects hold
+# Eigen members, so the files that include them must see the same Eigen layout: -march=native
+# (AVX-512: 64-byte alignment) would make PCL free memory it did not allocate.
+set_source_files_properties(src/pcl_stages.cpp src/ceres_fits.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic")

@@ -1,0 +1,193 @@
+// berth_bench_detector: accuracy and speed of the dock detector on seeded simulator scans
+// (LiDAR sigma 0.1 m, 3600 rays), per start region and world preset. Prints a table and a JSON
+// object. Ground truth "visible walls" comes from a noise-free scan: a wall counts when at least
+// 15 returns hit it spread over >= 0.8 m.
+#include "berth/perception/detector.hpp"
+#include "berth/sim/lidar.hpp"
+#include "berth/sim/rng.hpp"
+#include "berth/sim/world.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+using namespace berth;
+using namespace berth::perception;
+
+namespace {
+
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Region {
+  const char* name;
+  double x0, x1, y0, y1, psi0, psi1;  // degrees for psi
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double idx = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(idx));
+  const auto hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
+}
+
+double wallDistance(const sim::Wall& w, const Vec2& p) {
+  const Vec2 d(std::cos(w.yaw), std::sin(w.yaw));
+  const Vec2 c(w.x, w.y);
+  return Segment{c - 0.5 * w.length * d, c + 0.5 * w.length * d}.distanceTo(p) - 0.5 * w.thickness;
+}
+
+ScanView view(const sim::LidarSpec& s, const std::vector<float>& r) {
+  return {s.angle_min, s.angle_increment, s.range_min, s.range_max, r.data(), r.size()};
+}
+
+struct Row {
+  std::string name;
+  int poses = 0, multi = 0, multi_detected = 0, u_views = 0, one = 0, one_detected = 0, one_wrong = 0;
+  std::vector<double> ce, oe, ce_u, oe_u, t, cpu;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
+  const bool verbose = argc > 2;  // any second argument: print every missed or wrong detection
+  const Region regions[] = {{"front", 4, 8, -7, -3, -45, 45},
+                            {"side", 8, 12, -2, 1, -90, 0},
+                            {"behind", 14, 17, -8, -2, -180, 180},
+                            {"far-front", -10, 4, -9, -1, -45, 45}};
+  sim::LidarSpec spec;
+  sim::LidarSpec exact = spec;
+  exact.noise_sigma = 0.0;
+  const sim::LidarSimulator lidar(spec), lidar_exact(exact);
+  DetectorConfig cfg;
+  DockDetector det(cfg);
+  std::vector<float> ranges, truth;
+  std::vector<Row> rows;
+
+  for (const char* preset : {"paper", "clutter"}) {
+    const sim::World world = std::string(preset) == "paper" ? sim::World::paper() : sim::World::clutter();
+    const sim::DockSpec& dock = world.docks.front();
+    const auto dock_walls = dock.walls();
+    for (const Region& reg : regions) {
+      Row row;
+      row.name = std::string(preset) + "/" + reg.name;
+      sim::Rng pose_rng(42, sim::rng_stream::kStartPose);
+      sim::Rng noise(7, sim::rng_stream::kLidar);
+      while (row.poses < n) {
+        const Pose2 pose{pose_rng.uniform(reg.x0, reg.x1), pose_rng.uniform(reg.y0, reg.y1),
+                         degToRad(pose_rng.uniform(reg.psi0, reg.psi1))};
+        bool clear = true;
+        for (const auto& w : world.walls) clear = clear && wallDistance(w, pose.position()) > 0.9;
+        if (!clear) continue;
+        ++row.poses;
+        lidar_exact.scan(world, pose, noise, truth);
+        int visible = 0;
+        for (const auto& w : dock_walls) {
+          int cnt = 0;
+          double lo = 1e9, hi = -1e9;
+          const Vec2 d(std::cos(w.yaw), std::sin(w.yaw));
+          for (std::size_t i = 0; i < truth.size(); ++i) {
+            if (!std::isfinite(truth[i]) || truth[i] > cfg.max_range) continue;
+            const double th = pose.psi + spec.angle_min + static_cast<double>(i) * spec.angle_increment;
+            const Vec2 p = pose.position() + truth[i] * Vec2(std::cos(th), std::sin(th));
+            if (wallDistance(w, p) < 0.01) {
+              ++cnt;
+              lo = std::min(lo, d.dot(p));
+              hi = std::max(hi, d.dot(p));
+            }
+          }
+          visible += cnt >= 15 && hi - lo >= 0.8;
+        }
+        lidar.scan(world, pose, noise, ranges);
+        const double c0 = cpuMs();
+        const DockMeasurement m = det.detect(view(spec, ranges), pose);
+        row.cpu.push_back(cpuMs() - c0);
+        row.t.push_back(m.processing_time_ms);
+        const double ce = (m.dock.position() - dock.pose.position()).norm();
+        const double oe = std::abs(radToDeg(wrapAngle(m.dock.psi - dock.pose.psi)));
+        if (visible >= 2) {
+          ++row.multi;
+          row.u_views += visible == 3;
+          if (m.detected) {
+            ++row.multi_detected;
+            row.ce.push_back(ce);
+            row.oe.push_back(oe);
+            if (verbose && (ce > 0.1 || oe > 2.0)) {
+              std::printf("WRONG %s pose (%.2f, %.2f, %.1f) vis %d ce %.3f oe %.2f q %.2f\n", row.name.c_str(), pose.x, pose.y,
+                          radToDeg(pose.psi), visible, ce, oe, m.quality);
+            }
+            if (visible == 3) {
+              row.ce_u.push_back(ce);
+              row.oe_u.push_back(oe);
+            }
+          } else if (verbose) {
+            std::printf("MISS %s pose (%.2f, %.2f, %.1f) vis %d det-vis %d q %.2f hyps %d rms %.3f ce %.3f oe %.2f\n",
+                      row.name.c_str(), pose.x, pose.y, radToDeg(pose.psi), visible, m.visible_walls, m.quality,
+                      m.hypotheses, m.fit_rms, ce, oe);
+          }
+        } else {
+          ++row.one;
+          if (m.detected) {
+            ++row.one_detected;
+            row.one_wrong += ce > 0.3 || oe > 5.0;
+          }
+        }
+      }
+      rows.push_back(std::move(row));
+    }
+  }
+
+  // Speed: one front view, fresh noise each time.
+  std::vector<double> st, sc;
+  {
+    const sim::World world = sim::World::paper();
+    sim::Rng noise(99, sim::rng_stream::kLidar);
+    const Pose2 pose{6.0, -5.0, 0.0};
+    for (int i = 0; i < 500; ++i) {
+      lidar.scan(world, pose, noise, ranges);
+      const double c0 = cpuMs();
+      st.push_back(det.detect(view(spec, ranges), pose).processing_time_ms);
+      sc.push_back(cpuMs() - c0);
+    }
+  }
+
+  std::printf("%-18s %5s %5s %7s %5s %8s %8s %8s %8s %8s %8s %6s %6s %7s %7s %7s %7s\n", "region", "poses", ">=2w", "det%",
+              "3w", "ce50cm", "ce95cm", "oe50deg", "oe95deg", "U:ce50", "U:oe50", "1w", "1wdet", "t50ms", "t99ms", "cpu50", "cpu99");
+  for (const Row& r : rows) {
+    std::printf("%-18s %5d %5d %7.2f %5d %8.2f %8.2f %8.3f %8.3f %8.2f %8.3f %6d %6d %7.3f %7.3f %7.3f %7.3f\n", r.name.c_str(), r.poses,
+                r.multi, r.multi ? 100.0 * r.multi_detected / r.multi : std::nan(""), r.u_views, 100 * quantile(r.ce, 0.5),
+                100 * quantile(r.ce, 0.95), quantile(r.oe, 0.5), quantile(r.oe, 0.95), 100 * quantile(r.ce_u, 0.5),
+                quantile(r.oe_u, 0.5), r.one, r.one_detected, quantile(r.t, 0.5), quantile(r.t, 0.99), quantile(r.cpu, 0.5), quantile(r.cpu, 0.99));
+  }
+  std::printf("speed (front view (6,-5,0), 500 scans): wall median %.3f ms, p99 %.3f ms; thread CPU median %.3f ms, p99 %.3f ms\n",
+              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
+  std::printf("{\"speed\": {\"median_ms\": %.4f, \"p99_ms\": %.4f, \"cpu_median_ms\": %.4f, \"cpu_p99_ms\": %.4f}, \"regions\": [",
+              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    auto js = [](double v) { return std::isfinite(v) ? v : -1.0; };
+    std::printf("%s{\"name\": \"%s\", \"poses\": %d, \"two_wall_views\": %d, \"detection_rate\": %.4f, "
+                "\"center_err_m\": {\"median\": %.4f, \"p95\": %.4f}, \"orient_err_deg\": {\"median\": %.4f, \"p95\": %.4f}, "
+                "\"u_views\": %d, \"u_center_err_median_m\": %.4f, \"u_orient_err_median_deg\": %.4f, "
+                "\"one_wall_views\": %d, \"one_wall_detected\": %d, \"one_wall_wrong_confident\": %d, "
+                "\"time_ms\": {\"median\": %.4f, \"p99\": %.4f}, \"cpu_ms\": {\"median\": %.4f, \"p99\": %.4f}}",
+                i ? ", " : "", r.name.c_str(), r.poses, r.multi, r.multi ? static_cast<double>(r.multi_detected) / r.multi : -1.0,
+                js(quantile(r.ce, 0.5)), js(quantile(r.ce, 0.95)), js(quantile(r.oe, 0.5)), js(quantile(r.oe, 0.95)), r.u_views,
+                js(quantile(r.ce_u, 0.5)), js(quantile(r.oe_u, 0.5)), r.one, r.one_detected, r.one_wrong,
+                js(quantile(r.t, 0.5)), js(quantile(r.t, 0.99)), js(quantile(r.cpu, 0.5)), js(quantile(r.cpu, 0.99)));
+  }
+  std::printf("]}\n");
+  return 0;
+}

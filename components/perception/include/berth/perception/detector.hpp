@@ -1,0 +1,129 @@
+// DockDetector: one LiDAR scan -> one measurement of the U-shaped berth (section V, improved).
+//
+//   scan -> points (vessel frame) -> DBSCAN -> dock-sized clusters, merged across small gaps
+//   -> per candidate: GMM walls (2-3 by BIC) -> RANSAC line per wall -> Huber refinement
+//   -> pose hypotheses from wall pairs (parallel pair at 2w: both directions; perpendicular pair:
+//      either arm the back wall) -> each scored on ALL scan points near the template plus free
+//      space (a ray that passes through a predicted wall counts against it)
+//   -> the best refined by the robust template fit (Ceres) with covariance
+//   -> walls, clearances, entry point, quality; all transformed to the world frame with the
+//      odometry pose of the scan (eq. 17-18).
+// A detection needs >= 2 walls with points; a one-wall view, a tie between hypotheses (the 180°
+// ambiguity unresolved) or a poor fit gives low quality and detected = false.
+// Deterministic: every random choice is seeded from DetectorConfig::seed. Not thread-safe (reuses
+// buffers); use one detector per thread.
+#pragma once
+
+#include "berth/geometry.hpp"
+#include "berth/perception/clustering.hpp"
+#include "berth/perception/dock_model.hpp"
+#include "berth/perception/scan.hpp"
+#include "berth/perception/wall_fit.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+namespace berth::params {
+class Parameters;
+}
+
+namespace berth::perception {
+
+struct TrackerConfig {
+  double process_noise_xy = 0.01;      ///< random-walk density of the dock position (m/sqrt(s))
+  double process_noise_theta = 0.002;  ///< of its orientation (rad/sqrt(s))
+  double gate_chi2 = 16.27;            ///< Mahalanobis gate (chi^2, 3 dof, 99.9 %)
+  int reinit_after_rejections = 5;     ///< consistent rejected measurements in a row that restart the track
+  double min_quality = 0.3;            ///< measurements below this quality are ignored
+};
+
+struct DetectorConfig {
+  // scan
+  double max_range = 40.0;  ///< returns beyond are dropped (the paper's code: 40 m)
+  Pose2 mount;              ///< LiDAR pose in the vessel frame
+  // clustering and candidates
+  DbscanConfig dbscan;
+  int min_cluster_points = 20;
+  double max_dock_extent = 8.0;  ///< bounding-box diagonal above which a cluster is not the dock (m)
+  double merge_gap = 1.5;        ///< clusters closer than this are tried as one dock (m)
+  // walls
+  GmmConfig gmm;
+  int gmm_max_points = 150;  ///< the GMM is fitted to at most this many points (evenly strided)
+  RansacConfig ransac;
+  double line_loss_scale = 0.1;  ///< Huber scale of the line refinement (m)
+  int line_max_points = 100;
+  double parallel_tolerance = 0.17;  ///< rad (~10°) for parallel / perpendicular wall pairs
+  double width_tolerance = 0.6;      ///< |separation - 2w| allowed for the side-wall pair (m)
+  // template fit and decision
+  DockTemplate dock;
+  TemplateFitConfig fit;
+  double fit_gate = 0.5;          ///< points within this of the template take part in the fit (m)
+  double inlier_threshold = 0.25; ///< |residual| of a supporting point (m)
+  int max_fit_points = 300;
+  int min_wall_points = 15;     ///< a wall counts as seen with this many inliers ...
+  double min_wall_extent = 0.8; ///< ... spread over this length (m)
+  double free_space_margin = 0.5;  ///< a ray this much longer than a predicted wall passed through it (m)
+  double min_quality = 0.3;        ///< below: detected = false
+  Footprint footprint;             ///< hull for the clearances
+  std::uint64_t seed = 1;
+  TrackerConfig tracker;
+};
+
+/// Reads every key (detector.*, template.*, tracker.*) with its range and description; throws
+/// params::ParameterError on a bad value. Does not call finalize().
+DetectorConfig detectorConfigFromParameters(params::Parameters& p);
+
+struct DockWall {
+  WallRole role = WallRole::Left;
+  Segment segment;          ///< centre line, world frame (template at the estimated pose)
+  double clearance = 0.0;   ///< min distance hull corner -> wall face (segment minus t/2), m
+  int num_points = 0;       ///< scan points assigned to this wall (0: not seen)
+  bool visible = false;     ///< seen well enough to count towards visible_walls
+};
+
+struct DockMeasurement {
+  bool detected = false;
+  Pose2 dock;                 ///< centre and berthed heading, world frame
+  Vec2 entry = Vec2::Zero();  ///< world frame
+  std::array<DockWall, 3> walls{};  ///< indexed by WallRole
+  double min_clearance = 0.0;
+  double quality = 0.0;  ///< [0, 1]
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, theta), world frame
+  int num_points = 0;     ///< points supporting the template
+  int visible_walls = 0;
+  double processing_time_ms = 0.0;
+  // diagnostics
+  int scan_points = 0;
+  int clusters = 0;
+  int hypotheses = 0;
+  double fit_rms = 0.0;
+};
+
+/// Walls and clearances of a dock at `dock` (world) for a vessel at `vessel` (world).
+std::array<DockWall, 3> dockWalls(const DockTemplate& tpl, const Pose2& dock, const Pose2& vessel,
+                                  const Footprint& footprint, double* min_clearance);
+
+class DockDetector {
+ public:
+  explicit DockDetector(DetectorConfig config = {});
+  ~DockDetector();
+  DockDetector(DockDetector&&) noexcept;
+  DockDetector& operator=(DockDetector&&) noexcept;
+
+  /// `vessel_pose_world`: odometry pose at the scan's time; identity gives vessel-frame output.
+  DockMeasurement detect(const ScanView& scan, const Pose2& vessel_pose_world);
+
+  const DetectorConfig& config() const { return config_; }
+  /// The points of the last scan (vessel frame), for visualisation and tests.
+  const ScanPoints& lastPoints() const;
+
+ private:
+  struct Work;
+  DetectorConfig config_;
+  std::unique_ptr<Work> work_;
+};
+
+}  // namespace berth::perception

@@ -1,0 +1,45 @@
+// Scan -> points. A LaserScan-like view of one 360° sweep is turned into 2D points in the VESSEL
+// frame (eq. 11 plus the LiDAR mount pose): x = r cos θ, y = r sin θ in the sensor frame, then
+// mount.toParent(). Non-finite returns (NaN, ±inf = no return), r < range_min and
+// r > min(range_max, max_range) are dropped. Each point keeps the index of its ray, so later
+// stages can reason about free space along the rays. No allocation once `out` has grown.
+#pragma once
+
+#include "berth/geometry.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace berth::perception {
+
+/// One sweep, borrowed (the caller owns `ranges`). Ray i points at angle_min + i * angle_increment
+/// in the sensor frame.
+struct ScanView {
+  double angle_min = 0.0;
+  double angle_increment = 0.0;
+  double range_min = 0.0;
+  double range_max = std::numeric_limits<double>::infinity();
+  const float* ranges = nullptr;
+  std::size_t count = 0;
+
+  double angle(std::size_t i) const { return angle_min + static_cast<double>(i) * angle_increment; }
+};
+
+/// Points of one scan in the vessel frame, with the ray index each came from.
+struct ScanPoints {
+  std::vector<Vec2> xy;
+  std::vector<std::uint32_t> ray;
+
+  std::size_t size() const { return xy.size(); }
+  void clear() {
+    xy.clear();
+    ray.clear();
+  }
+};
+
+/// `mount` is the sensor pose in the vessel frame; `max_range` further limits the scan's range_max.
+void scanToPoints(const ScanView& scan, const Pose2& mount, double max_range, ScanPoints& out);
+
+}  // namespace berth::perception

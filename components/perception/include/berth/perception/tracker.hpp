@@ -1,0 +1,78 @@
+// DockTracker (stage 7): fuses successive detections in the WORLD frame. The dock is static: a
+// Kalman filter on (x, y, theta) with a small random-walk process noise, measurement covariance
+// from the template fit, a Mahalanobis gate against outliers. The estimate is kept through scans
+// in which the dock is hidden; `age` says how old it is (the controller decides what is too old).
+// `reinit_after_rejections` mutually consistent rejected measurements in a row restart the track
+// (a wrong first lock cannot stick). Walls and clearances are recomputed every update for the
+// current vessel pose, also when nothing was measured.
+//
+// DockPerception runs DockDetector then DockTracker on each scan.
+#pragma once
+
+#include "berth/perception/detector.hpp"
+
+#include <optional>
+
+namespace berth::perception {
+
+struct DockEstimate {
+  bool detected = false;  ///< a dock estimate exists (possibly old: see age)
+  bool measured = false;  ///< this update's measurement was accepted
+  bool rejected = false;  ///< this update's measurement failed the gate
+  Pose2 dock;             ///< world frame
+  Vec2 entry = Vec2::Zero();
+  std::array<DockWall, 3> walls{};
+  double min_clearance = 0.0;
+  double quality = 0.0;  ///< quality of the last accepted measurement
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  int num_points = 0;     ///< of this update's measurement (0 when none)
+  int visible_walls = 0;  ///< of this update's measurement
+  double age = 0.0;       ///< s since the last accepted measurement
+  double processing_time_ms = 0.0;
+};
+
+class DockTracker {
+ public:
+  DockTracker(TrackerConfig config, DockTemplate tpl, Footprint footprint = {});
+
+  /// `stamp` in s (monotonic); `measurement` nullopt or not detected = nothing seen this time.
+  DockEstimate update(double stamp, const std::optional<DockMeasurement>& measurement, const Pose2& vessel_pose);
+  void reset();
+  bool initialised() const { return initialised_; }
+  const Pose2& dock() const { return dock_; }
+  const Eigen::Matrix3d& covariance() const { return P_; }
+
+ private:
+  void initialise(double stamp, const DockMeasurement& m);
+
+  TrackerConfig config_;
+  DockTemplate tpl_;
+  Footprint footprint_;
+  bool initialised_ = false;
+  Pose2 dock_;
+  Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity();
+  double last_stamp_ = 0.0;
+  double last_measured_stamp_ = 0.0;
+  double quality_ = 0.0;
+  int rejections_ = 0;
+  Pose2 last_rejected_;
+  Eigen::Matrix3d last_rejected_cov_ = Eigen::Matrix3d::Identity();
+};
+
+class DockPerception {
+ public:
+  explicit DockPerception(DetectorConfig config = {});
+
+  DockEstimate process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world);
+  /// The detector's raw result of the last process() call.
+  const DockMeasurement& lastMeasurement() const { return last_; }
+  DockDetector& detector() { return detector_; }
+  DockTracker& tracker() { return tracker_; }
+
+ private:
+  DockDetector detector_;
+  DockTracker tracker_;
+  DockMeasurement last_;
+};
+
+}  // namespace berth::perception

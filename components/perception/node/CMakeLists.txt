@@ -1,0 +1,3 @@
+add_executable(berth_perception perception_main.cpp)
+target_link_libraries(berth_perception PRIVATE berth_perception_lib berth_dds)
+target_compile_options(berth_perception PRIVATE ${BERTH_WARNINGS})

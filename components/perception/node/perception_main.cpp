@@ -1,0 +1,325 @@
+// berth_perception: the perception component. Wires berth_perception_lib to DDS: subscribes
+// /scan and /odom; publishes /dock/detection — one answer per scan, also when nothing was
+// detected (the simulator's lockstep waits for it) — and /dock/markers for rviz2.
+//
+// Each scan is processed with the odometry pose at the scan's stamp (interpolated between the
+// two odometry samples around it; the component waits up to odom_wait_s for the odometry that
+// covers the stamp). Malformed scans (wrong length, non-finite angles) are answered with a
+// not-detected sample and a rate-limited warning, never processed.
+#include "berth/common/component.hpp"
+#include "berth/common/conversions.hpp"
+#include "berth/common/dds.hpp"
+#include "berth/perception/tracker.hpp"
+
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+namespace bd = berth::dds;
+namespace bp = berth::perception;
+using berth::Pose2;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr const char* kNode = "berth_perception";
+
+struct NodeConfig {
+  double odom_wait_s = 0.5;
+  int expected_rays = 3600;
+  double odom_buffer_s = 5.0;
+};
+
+NodeConfig nodeConfig(berth::params::Parameters& p) {
+  NodeConfig c;
+  c.odom_wait_s = p.declareDouble("node.odom_wait_s", 0.5, 0.0, 10.0,
+                                  "wall time to wait for odometry covering a scan's stamp (s)");
+  c.expected_rays = static_cast<int>(p.declareInt("node.expected_rays", 3600, 0, 1000000,
+                                                  "rays a scan must have (0: any number)"));
+  c.odom_buffer_s = p.declareDouble("node.odom_buffer_s", 5.0, 0.1, 600.0, "odometry history kept (s)");
+  return c;
+}
+
+class RateLimitedWarning {
+ public:
+  void warn(const std::string& text) {
+    const auto now = Clock::now();
+    ++count_;
+    if (now - last_ > std::chrono::seconds(2)) {
+      bd::logLine(kNode, "WARN", text + (count_ > 1 ? " (" + std::to_string(count_) + " so far)" : ""));
+      last_ = now;
+    }
+  }
+
+ private:
+  Clock::time_point last_{};
+  std::uint64_t count_ = 0;
+};
+
+std::string fmt(double v, int prec = 4) {
+  if (!std::isfinite(v)) return "nan";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+struct OdomSample {
+  double t;
+  Pose2 pose;
+};
+
+class PerceptionNode {
+ public:
+  PerceptionNode(int domain, bp::DetectorConfig dc, NodeConfig nc, std::string out_dir)
+      : perception_(dc), dc_(dc), nc_(nc), out_dir_(std::move(out_dir)), part_(domain, kNode) {
+    det_pub_ = part_.publisher<berth_msgs::msg::DockDetection>("/dock/detection", bd::QosProfile::kDefault);
+    marker_pub_ = part_.publisher<visualization_msgs::msg::MarkerArray>("/dock/markers", bd::QosProfile::kDefault);
+    odom_sub_ = part_.subscribe<nav_msgs::msg::Odometry>(
+        "/odom", bd::QosProfile::kDefault, [this](const nav_msgs::msg::Odometry& o, const auto&) {
+          const Pose2 p = bd::fromPose(o.pose().pose());
+          const double t = bd::fromTimeMsg(o.header().stamp());
+          if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.psi) || !std::isfinite(t)) {
+            odom_warning_.warn("ignored an Odometry sample with a non-finite pose or stamp");
+            return;
+          }
+          std::lock_guard<std::mutex> l(m_);
+          if (!odom_.empty() && t < odom_.back().t) odom_.clear();  // time went back: a new episode
+          odom_.push_back({t, p});
+          while (!odom_.empty() && odom_.front().t < t - nc_.odom_buffer_s) odom_.pop_front();
+          cv_.notify_all();
+        });
+    scan_sub_ = part_.subscribe<sensor_msgs::msg::LaserScan>(
+        "/scan", bd::QosProfile::kSensorData, [this](const sensor_msgs::msg::LaserScan& s, const auto&) {
+          std::lock_guard<std::mutex> l(m_);
+          pending_ = s;
+          cv_.notify_all();
+        });
+    if (!out_dir_.empty()) {
+      std::filesystem::create_directories(out_dir_);
+      csv_.open(out_dir_ + "/detections.csv");
+      csv_ << "time,detected,measured,center_x,center_y,theta,entry_x,entry_y,quality,visible_walls,num_points,"
+              "min_clearance,age,time_ms";
+      for (int k = 0; k < 3; ++k) csv_ << ",wall" << k << "_x0,wall" << k << "_y0,wall" << k << "_x1,wall" << k << "_y1";
+      csv_ << "\n";
+    }
+  }
+
+  int run() {
+    bd::logLine(kNode, "INFO", "ready on domain " + std::to_string(part_.domainId()));
+    while (!bd::ShutdownSignal::requested()) {
+      std::optional<sensor_msgs::msg::LaserScan> scan;
+      {
+        std::unique_lock<std::mutex> l(m_);
+        cv_.wait_for(l, std::chrono::milliseconds(50), [&] { return pending_.has_value(); });
+        if (!pending_) continue;
+        scan = std::move(pending_);
+        pending_.reset();
+      }
+      handle(*scan);
+    }
+    return 0;
+  }
+
+ private:
+  // Odometry pose at stamp t: interpolated, waiting briefly for a sample at or after t.
+  std::optional<Pose2> poseAt(double t) {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait_for(l, std::chrono::milliseconds(static_cast<long>(nc_.odom_wait_s * 1000)),
+                 [&] { return !odom_.empty() && odom_.back().t >= t - 1e-9; });
+    if (odom_.empty()) return std::nullopt;
+    if (odom_.back().t <= t) return odom_.back().pose;  // newest is older: hold it
+    if (odom_.front().t >= t) return odom_.front().pose;
+    for (std::size_t i = 1; i < odom_.size(); ++i) {
+      if (odom_[i].t >= t) {
+        const auto& a = odom_[i - 1];
+        const auto& b = odom_[i];
+        const double w = (b.t - a.t) > 0 ? (t - a.t) / (b.t - a.t) : 1.0;
+        return Pose2{a.pose.x + w * (b.pose.x - a.pose.x), a.pose.y + w * (b.pose.y - a.pose.y),
+                     berth::wrapAngle(a.pose.psi + w * berth::wrapAngle(b.pose.psi - a.pose.psi))};
+      }
+    }
+    return odom_.back().pose;
+  }
+
+  std::optional<std::string> validate(const sensor_msgs::msg::LaserScan& s) const {
+    if (nc_.expected_rays > 0 && static_cast<int>(s.ranges().size()) != nc_.expected_rays) {
+      return "scan with " + std::to_string(s.ranges().size()) + " ranges: expected " +
+             std::to_string(nc_.expected_rays) + " (node.expected_rays)";
+    }
+    if (!std::isfinite(s.angle_min()) || !std::isfinite(s.angle_increment()) || s.angle_increment() <= 0.0f) {
+      return "scan with angle_min " + fmt(s.angle_min()) + ", angle_increment " + fmt(s.angle_increment()) +
+             ": expected finite values and angle_increment > 0";
+    }
+    if (!std::isfinite(s.range_max()) || s.range_max() <= 0.0f) {
+      return "scan with range_max " + fmt(s.range_max()) + ": expected a finite value > 0";
+    }
+    return std::nullopt;
+  }
+
+  void handle(const sensor_msgs::msg::LaserScan& s) {
+    const double t = bd::fromTimeMsg(s.header().stamp());
+    if (t < last_stamp_) {
+      perception_ = bp::DockPerception(dc_);  // sim time went back: a new episode, forget the old dock
+      bd::logLine(kNode, "INFO", "scan time went back (" + fmt(t, 2) + " s < " + fmt(last_stamp_, 2) +
+                                     " s): new episode, tracker reset");
+    }
+    last_stamp_ = t;
+    berth_msgs::msg::DockDetection msg;
+    msg.header().stamp(s.header().stamp());
+    msg.header().frame_id("map");
+    msg.min_clearance(std::numeric_limits<double>::infinity());
+    if (auto err = validate(s)) {
+      scan_warning_.warn("rejected " + *err);
+      det_pub_->publish(msg);
+      return;
+    }
+    const auto pose = poseAt(t);
+    if (!pose) {
+      odom_warning_.warn("no odometry yet for the scan at t = " + fmt(t, 2) + " s; answering not detected");
+      det_pub_->publish(msg);
+      return;
+    }
+    bp::ScanView view;
+    view.angle_min = s.angle_min();
+    view.angle_increment = s.angle_increment();
+    view.range_min = s.range_min();
+    view.range_max = s.range_max();
+    view.ranges = s.ranges().data();
+    view.count = s.ranges().size();
+    const bp::DockEstimate e = perception_.process(t, view, *pose);
+    fill(msg, e);
+    det_pub_->publish(msg);
+    publishMarkers(msg, e);
+    writeCsv(t, e);
+  }
+
+  void fill(berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
+    msg.detected(e.detected);
+    msg.measured(e.measured);
+    msg.center(bd::toPoint(e.dock.position()));
+    msg.orientation(e.dock.psi);
+    msg.entry(bd::toPoint(e.entry));
+    msg.quality(e.quality);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) msg.pose_covariance()[3 * i + j] = e.covariance(i, j);
+    }
+    msg.num_points(static_cast<uint32_t>(std::max(0, e.num_points)));
+    msg.visible_walls(static_cast<uint32_t>(std::max(0, e.visible_walls)));
+    msg.age(e.age);
+    msg.processing_time_ms(static_cast<float>(e.processing_time_ms));
+    msg.min_clearance(e.detected ? e.min_clearance : std::numeric_limits<double>::infinity());
+    if (!e.detected) return;
+    namespace W = berth_msgs::msg::WallSegment_Constants;
+    for (const auto& w : e.walls) {
+      berth_msgs::msg::WallSegment ws;
+      ws.start(bd::toPoint(w.segment.a));
+      ws.end(bd::toPoint(w.segment.b));
+      ws.role(w.role == bp::WallRole::Left ? W::ROLE_LEFT : w.role == bp::WallRole::Right ? W::ROLE_RIGHT : W::ROLE_BACK);
+      ws.clearance(w.clearance);
+      ws.num_points(static_cast<uint32_t>(std::max(0, w.num_points)));
+      msg.walls().push_back(ws);
+    }
+  }
+
+  void publishMarkers(const berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
+    namespace M = visualization_msgs::msg::Marker_Constants;
+    visualization_msgs::msg::MarkerArray arr;
+    auto base = [&](const std::string& ns, int type) {
+      visualization_msgs::msg::Marker m;
+      m.header(msg.header());
+      m.ns(ns);
+      m.id(0);
+      m.type(type);
+      m.action(e.detected ? M::ADD : M::DELETE);
+      m.pose().orientation().w(1.0);
+      m.lifetime().sec(2);
+      return m;
+    };
+    auto walls = base("walls", M::LINE_LIST);
+    walls.scale().x(0.08);
+    walls.color(e.measured ? bd::color(1.0f, 0.55f, 0.0f) : bd::color(0.6f, 0.6f, 0.6f));
+    for (const auto& w : msg.walls()) {
+      walls.points().push_back(w.start());
+      walls.points().push_back(w.end());
+    }
+    arr.markers().push_back(walls);
+    auto centre = base("center", M::ARROW);
+    centre.pose(bd::toPose(e.dock));
+    centre.scale().x(1.0);
+    centre.scale().y(0.12);
+    centre.scale().z(0.12);
+    centre.color(bd::color(0.9f, 0.1f, 0.1f));
+    arr.markers().push_back(centre);
+    auto entry = base("entry", M::SPHERE);
+    entry.pose().position(msg.entry());
+    entry.scale().x(0.25);
+    entry.scale().y(0.25);
+    entry.scale().z(0.25);
+    entry.color(bd::color(0.1f, 0.7f, 0.1f));
+    arr.markers().push_back(entry);
+    auto text = base("quality", M::TEXT_VIEW_FACING);
+    text.pose().position(msg.center());
+    text.pose().position().z(1.0);
+    text.scale().z(0.4);
+    text.color(bd::color(1.0f, 1.0f, 1.0f));
+    text.text("dock q=" + fmt(e.quality, 2) + " age=" + fmt(e.age, 1) + "s");
+    arr.markers().push_back(text);
+    marker_pub_->publish(arr);
+  }
+
+  void writeCsv(double t, const bp::DockEstimate& e) {
+    if (!csv_.is_open()) return;
+    csv_ << fmt(t, 3) << "," << (e.detected ? 1 : 0) << "," << (e.measured ? 1 : 0) << "," << fmt(e.dock.x) << ","
+         << fmt(e.dock.y) << "," << fmt(e.dock.psi, 6) << "," << fmt(e.entry.x()) << "," << fmt(e.entry.y()) << ","
+         << fmt(e.quality, 3) << "," << e.visible_walls << "," << e.num_points << "," << fmt(e.min_clearance) << ","
+         << fmt(e.age, 2) << "," << fmt(e.processing_time_ms, 3);
+    for (const auto& w : e.walls) {
+      csv_ << "," << fmt(w.segment.a.x()) << "," << fmt(w.segment.a.y()) << "," << fmt(w.segment.b.x()) << ","
+           << fmt(w.segment.b.y());
+    }
+    csv_ << "\n";
+    csv_.flush();
+  }
+
+  bp::DockPerception perception_;
+  bp::DetectorConfig dc_;
+  NodeConfig nc_;
+  std::string out_dir_;
+  bd::Participant part_;
+  std::unique_ptr<bd::Publisher<berth_msgs::msg::DockDetection>> det_pub_;
+  std::unique_ptr<bd::Publisher<visualization_msgs::msg::MarkerArray>> marker_pub_;
+  std::unique_ptr<bd::Subscription<nav_msgs::msg::Odometry>> odom_sub_;
+  std::unique_ptr<bd::Subscription<sensor_msgs::msg::LaserScan>> scan_sub_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<OdomSample> odom_;
+  std::optional<sensor_msgs::msg::LaserScan> pending_;
+  double last_stamp_ = -1e300;
+  RateLimitedWarning scan_warning_, odom_warning_;
+  std::ofstream csv_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return berth::runComponent(
+      argc, argv,
+      {kNode, "Berth perception: LiDAR scan -> DBSCAN -> GMM -> RANSAC -> Ceres template fit -> tracked dock.", true},
+      [](berth::cli::CommandLine& cl) { cl.addOption("--out", "DIR", "also write DIR/detections.csv"); },
+      [](berth::ComponentContext& ctx) {
+        auto& p = ctx.params();
+        bp::DetectorConfig dc = bp::detectorConfigFromParameters(p);
+        const NodeConfig nc = nodeConfig(p);
+        ctx.finishParameters();
+        bd::ShutdownSignal::install();
+        PerceptionNode node(ctx.domainId(), dc, nc, ctx.commandLine().value("--out").value_or(""));
+        return node.run();
+      });
+}

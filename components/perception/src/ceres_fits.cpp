@@ -1,0 +1,172 @@
+// The one translation unit that includes Ceres: robust line refinement (5a) and the template
+// pose fit with covariance (5b).
+#include "berth/perception/dock_model.hpp"
+#include "berth/perception/wall_fit.hpp"
+
+#include "template_residual.hpp"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <deque>
+#include <limits>
+
+namespace berth::perception {
+namespace {
+
+// Analytic costs. The sine and cosine of the angle parameter are shared by all residuals of one
+// evaluation (Ceres evaluates them in turn with the same parameters: num_threads = 1).
+struct SharedTrig {
+  double angle = std::numeric_limits<double>::quiet_NaN(), c = 1.0, s = 0.0;
+  void at(double a) {
+    if (a != angle) {
+      angle = a;
+      c = std::cos(a);
+      s = std::sin(a);
+    }
+  }
+};
+
+class LineCost final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  LineCost(double x, double y, SharedTrig* trig) : x_(x), y_(y), trig_(trig) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    trig_->at(p[0][0]);
+    const double c = trig_->c, s = trig_->s;
+    r[0] = c * x_ + s * y_ - p[0][1];
+    if (J && J[0]) {
+      J[0][0] = -s * x_ + c * y_;
+      J[0][1] = -1.0;
+    }
+    return true;
+  }
+
+ private:
+  double x_, y_;
+  SharedTrig* trig_;
+};
+
+class TemplateCost final : public ceres::SizedCostFunction<1, 3> {
+ public:
+  TemplateCost(const DockTemplate* tpl, const std::array<double, 3>* side, double x, double y, SharedTrig* trig)
+      : tpl_(tpl), side_(side), x_(x), y_(y), trig_(trig) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    const double* pose = p[0];
+    trig_->at(pose[2]);
+    const double c = trig_->c, s = trig_->s;
+    const double dx = x_ - pose[0], dy = y_ - pose[1];
+    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+    double gx = 0.0, gy = 0.0;
+    r[0] = detail::templateFaceResidual(*tpl_, *side_, lx, ly, nullptr, &gx, &gy);
+    if (J && J[0]) {
+      J[0][0] = -c * gx + s * gy;
+      J[0][1] = -s * gx - c * gy;
+      J[0][2] = gx * ly - gy * lx;
+    }
+    return true;
+  }
+
+ private:
+  const DockTemplate* tpl_;
+  const std::array<double, 3>* side_;
+  double x_, y_;
+  SharedTrig* trig_;
+};
+
+ceres::Solver::Options solverOptions(int max_iterations) {
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = max_iterations;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  o.num_threads = 1;
+  o.function_tolerance = 1e-8;
+  o.parameter_tolerance = 1e-9;
+  return o;
+}
+
+}  // namespace
+
+Line2 refineLine(const std::vector<Vec2>& points, const Line2& initial, double loss_scale) {
+  if (points.size() < 3) return initial;
+  double line[2] = {initial.alpha, initial.d};
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
+  ceres::Problem problem(po);
+  ceres::HuberLoss loss(loss_scale);
+  SharedTrig trig;
+  std::deque<LineCost> costs;
+  for (const Vec2& p : points) {
+    costs.emplace_back(p.x(), p.y(), &trig);
+    problem.AddResidualBlock(&costs.back(), &loss, line);
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(solverOptions(20), &problem, &summary);
+  if (!std::isfinite(line[0]) || !std::isfinite(line[1])) return initial;
+  return Line2::normalised(line[0], line[1]);
+}
+
+TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& points, const Vec2& sensor,
+                            const Pose2& initial, const TemplateFitConfig& cfg) {
+  TemplateFit fit;
+  fit.dock = initial;
+  if (points.size() < 4) return fit;
+  double pose[3] = {initial.x, initial.y, initial.psi};
+  const auto side = detail::sensorSides(tpl, initial.toLocal(sensor));
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
+  ceres::Problem problem(po);
+  ceres::CauchyLoss loss(cfg.loss_scale);
+  SharedTrig trig;
+  std::deque<TemplateCost> costs;
+  for (const Vec2& p : points) {
+    costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
+    problem.AddResidualBlock(&costs.back(), &loss, pose);
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(solverOptions(cfg.max_iterations), &problem, &summary);
+  if (!std::isfinite(pose[0]) || !std::isfinite(pose[1]) || !std::isfinite(pose[2])) return fit;
+  fit.dock = {pose[0], pose[1], wrapAngle(pose[2])};
+  fit.iterations = static_cast<int>(summary.iterations.size());
+  fit.converged = summary.termination_type == ceres::CONVERGENCE;
+
+  // RMS of the residuals that are not outliers.
+  double ss = 0.0;
+  int m = 0;
+  const double cut = 3.0 * cfg.loss_scale;
+  for (const Vec2& p : points) {
+    const double r = templateResidual(tpl, fit.dock.toLocal(p), fit.dock.toLocal(sensor));
+    if (std::abs(r) < cut) {
+      ss += r * r;
+      ++m;
+    }
+  }
+  fit.rms = m > 0 ? std::sqrt(ss / m) : 0.0;
+
+  // Without a covariance (a direction the points leave free) the pose is trusted little.
+  Eigen::Matrix3d cov = Eigen::Vector3d(1.0, 1.0, 0.1).asDiagonal();
+  if (cfg.covariance) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = 1;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> blocks{{pose, pose}};
+    if (covariance.Compute(blocks, &problem)) {
+      double c[9];
+      covariance.GetCovarianceBlock(pose, pose, c);
+      const double s2 = points.size() > 3 ? 2.0 * summary.final_cost / static_cast<double>(points.size() - 3) : 1.0;
+      cov = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c) * s2;
+    }
+  }
+  cov(0, 0) += cfg.min_sigma_xy * cfg.min_sigma_xy;
+  cov(1, 1) += cfg.min_sigma_xy * cfg.min_sigma_xy;
+  cov(2, 2) += cfg.min_sigma_theta * cfg.min_sigma_theta;
+  fit.covariance = 0.5 * (cov + cov.transpose());
+  return fit;
+}
+
+}  // namespace berth::perception

@@ -1,0 +1,109 @@
+#include "berth/perception/tracker.hpp"
+
+#include <Eigen/Dense>
+
+#include <chrono>
+
+namespace berth::perception {
+
+DockTracker::DockTracker(TrackerConfig config, DockTemplate tpl, Footprint footprint)
+    : config_(config), tpl_(tpl), footprint_(footprint) {}
+
+void DockTracker::reset() {
+  initialised_ = false;
+  rejections_ = 0;
+  quality_ = 0.0;
+}
+
+void DockTracker::initialise(double stamp, const DockMeasurement& m) {
+  initialised_ = true;
+  dock_ = m.dock;
+  P_ = m.covariance;
+  last_measured_stamp_ = stamp;
+  quality_ = m.quality;
+  rejections_ = 0;
+}
+
+DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasurement>& meas, const Pose2& vessel) {
+  DockEstimate e;
+  if (initialised_) {
+    const double dt = std::max(0.0, stamp - last_stamp_);
+    P_(0, 0) += config_.process_noise_xy * config_.process_noise_xy * dt;
+    P_(1, 1) += config_.process_noise_xy * config_.process_noise_xy * dt;
+    P_(2, 2) += config_.process_noise_theta * config_.process_noise_theta * dt;
+  }
+  last_stamp_ = stamp;
+  const bool usable = meas && meas->detected && meas->quality >= config_.min_quality;
+  if (usable) {
+    const DockMeasurement& m = *meas;
+    if (!initialised_) {
+      initialise(stamp, m);
+      e.measured = true;
+    } else {
+      const Eigen::Vector3d nu(m.dock.x - dock_.x, m.dock.y - dock_.y, wrapAngle(m.dock.psi - dock_.psi));
+      const Eigen::Matrix3d S = P_ + m.covariance;
+      const double d2 = nu.dot(S.ldlt().solve(nu));
+      if (d2 <= config_.gate_chi2) {
+        const Eigen::Matrix3d K = P_ * S.inverse();
+        const Eigen::Vector3d dx = K * nu;
+        dock_ = {dock_.x + dx.x(), dock_.y + dx.y(), wrapAngle(dock_.psi + dx.z())};
+        const Eigen::Matrix3d IK = Eigen::Matrix3d::Identity() - K;
+        P_ = IK * P_ * IK.transpose() + K * m.covariance * K.transpose();  // Joseph form
+        P_ = 0.5 * (P_ + P_.transpose());
+        last_measured_stamp_ = stamp;
+        quality_ = m.quality;
+        rejections_ = 0;
+        e.measured = true;
+      } else {
+        e.rejected = true;
+        // Rejections that agree with each other mean the track, not the measurements, is wrong.
+        bool consistent = rejections_ == 0;
+        if (!consistent) {
+          const Eigen::Vector3d q(m.dock.x - last_rejected_.x, m.dock.y - last_rejected_.y,
+                                  wrapAngle(m.dock.psi - last_rejected_.psi));
+          consistent = q.dot((last_rejected_cov_ + m.covariance).ldlt().solve(q)) <= config_.gate_chi2;
+        }
+        rejections_ = consistent ? rejections_ + 1 : 1;
+        last_rejected_ = m.dock;
+        last_rejected_cov_ = m.covariance;
+        if (rejections_ >= config_.reinit_after_rejections) {
+          initialise(stamp, m);
+          e.measured = true;
+          e.rejected = false;
+        }
+      }
+    }
+    if (e.measured) {
+      e.num_points = m.num_points;
+      e.visible_walls = m.visible_walls;
+    }
+  }
+  e.detected = initialised_;
+  if (!initialised_) return e;
+  e.dock = dock_;
+  e.entry = tpl_.entryPoint(dock_);
+  e.walls = dockWalls(tpl_, dock_, vessel, footprint_, &e.min_clearance);
+  if (e.measured) {
+    for (int k = 0; k < 3; ++k) {
+      e.walls[static_cast<std::size_t>(k)].num_points = meas->walls[static_cast<std::size_t>(k)].num_points;
+      e.walls[static_cast<std::size_t>(k)].visible = meas->walls[static_cast<std::size_t>(k)].visible;
+    }
+  }
+  e.quality = quality_;
+  e.covariance = P_;
+  e.age = stamp - last_measured_stamp_;
+  return e;
+}
+
+DockPerception::DockPerception(DetectorConfig config)
+    : detector_(config), tracker_(config.tracker, config.dock, config.footprint) {}
+
+DockEstimate DockPerception::process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world) {
+  const auto t0 = std::chrono::steady_clock::now();
+  last_ = detector_.detect(scan, vessel_pose_world);
+  DockEstimate e = tracker_.update(stamp, last_, vessel_pose_world);
+  e.processing_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+}  // namespace berth::perception

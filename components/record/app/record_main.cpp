@@ -1,0 +1,105 @@
+// berth_record: records every Berth topic (record/topics.hpp) into a rosbag2 bag (sqlite3,
+// metadata.yaml v5) that `ros2 bag info` / `ros2 bag play` and berth_play accept. Each sample is
+// stored as the CDR bytes that came off the wire; timestamps are reception times (ns since the
+// epoch), as ros2 bag record stores them. Stops on SIGINT/SIGTERM and then writes metadata.yaml.
+#include "berth/common/component.hpp"
+#include "berth/common/dds.hpp"
+#include "berth/record/bag.hpp"
+#include "berth/record/raw_cdr.hpp"
+#include "berth/record/topics.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+
+namespace bd = berth::dds;
+namespace br = berth::record;
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr const char* kNode = "berth_record";
+
+br::OfferedQos offeredOf(bd::QosProfile p) {
+  const auto q = bd::writerQos(p);
+  return {q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS,
+          q.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS, q.history().depth};
+}
+
+// Takes every sample of one topic and appends it to the bag (the topic is added to the bag on
+// its first sample, so the bag lists only topics that carried data, like ros2 bag record).
+class TopicRecorder : public fdds::DataReaderListener {
+ public:
+  TopicRecorder(br::BagWriter& bag, br::BerthTopic topic) : bag_(bag), topic_(std::move(topic)) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    br::RawCdrSample s;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
+      try {
+        if (id_ < 0) {
+          id_ = bag_.addTopic({0, topic_.name, topic_.ros_type, "cdr", br::offeredQosYaml(offeredOf(topic_.profile))});
+        }
+        bag_.write(id_, now, s.cdr.data(), s.cdr.size());
+      } catch (const std::exception& e) {
+        if (!failed_.exchange(true)) bd::logLine(kNode, "ERROR", topic_.name + ": " + e.what());
+      }
+    }
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus&) override {
+    bd::logLine(kNode, "WARN", "a publisher of " + topic_.name + " offers incompatible QoS; not recorded");
+  }
+
+ private:
+  br::BagWriter& bag_;
+  br::BerthTopic topic_;
+  std::int64_t id_ = -1;
+  std::atomic<bool> failed_{false};
+};
+
+int run(berth::ComponentContext& ctx) {
+  auto& cl = ctx.commandLine();
+  const auto out = cl.value("--out");
+  if (!out || out->empty()) throw berth::cli::UsageError("--out DIR is required (the bag folder to create)");
+  const int domain = berth::cli::resolveDomainId(cl);
+  bd::ShutdownSignal::install();
+
+  br::BagWriter bag(*out);
+  bd::Participant part(domain, kNode);
+  std::vector<std::unique_ptr<TopicRecorder>> listeners;
+  std::vector<fdds::DataReader*> readers;
+  for (const auto& t : br::berthTopics()) {
+    auto qos = bd::readerQos(t.profile);
+    // A recorder keeps everything it is sent (history is not part of QoS matching).
+    if (t.profile != bd::QosProfile::kLatched) qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    listeners.push_back(std::make_unique<TopicRecorder>(bag, t));
+    readers.push_back(part.createRawReader(t.name, new br::RawCdrType(br::ddsTypeName(t.ros_type)), qos, t.profile,
+                                           listeners.back().get()));
+  }
+  bd::logLine(kNode, "INFO", "ready: recording " + std::to_string(readers.size()) + " topics on domain " +
+                                 std::to_string(domain) + " into " + *out);
+  while (!bd::ShutdownSignal::waitFor(std::chrono::milliseconds(200))) bag.flush();
+  for (auto* r : readers) part.deleteReader(r);
+  bag.close();
+  bd::logLine(kNode, "INFO", "stopped: " + std::to_string(bag.messageCount()) + " messages in " + *out);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return berth::runComponent(
+      argc, argv,
+      {kNode,
+       "Records every Berth topic into a rosbag2 bag (sqlite3, metadata.yaml version 5) with the samples' "
+       "on-wire CDR. Stops on SIGINT/SIGTERM and finishes metadata.yaml.",
+       false},
+      [](berth::cli::CommandLine& cl) {
+        cl.addOption("--domain", "N", "DDS domain id (default: ROS_DOMAIN_ID, else 0)");
+        cl.addOption("--out", "DIR", "bag folder to create; must not exist");
+      },
+      run);
+}

@@ -1,0 +1,175 @@
+// The detector end to end on synthetic scans: known dock poses, partial views, clutter, bad scans.
+#include "berth/common/parameters.hpp"
+#include "berth/perception/detector.hpp"
+
+#include "synthetic.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace berth::perception {
+namespace {
+
+using test::Box;
+using test::castScan;
+using test::dockBoxes;
+
+constexpr double kPi = std::numbers::pi;
+
+const Pose2 kPaperDock{10.0, -5.0, 0.0};
+
+DockMeasurement detectIn(const std::vector<Box>& boxes, const Pose2& vessel, std::uint64_t seed = 1,
+                         double sigma = 0.1) {
+  const auto scan = castScan(boxes, vessel, sigma, seed);
+  DockDetector det;
+  return det.detect(scan.view(), vessel);
+}
+
+void expectPose(const DockMeasurement& m, const Pose2& truth, double pos_tol, double deg_tol) {
+  EXPECT_TRUE(m.detected) << "quality " << m.quality << " walls " << m.visible_walls;
+  EXPECT_LT((m.dock.position() - truth.position()).norm(), pos_tol)
+      << "got (" << m.dock.x << ", " << m.dock.y << ", " << radToDeg(m.dock.psi) << "°)";
+  EXPECT_LT(std::abs(radToDeg(wrapAngle(m.dock.psi - truth.psi))), deg_tol) << "got " << radToDeg(m.dock.psi) << "°";
+}
+
+TEST(DockDetector, FrontViewOfThePaperDock) {
+  const DockTemplate tpl;
+  const auto m = detectIn(dockBoxes(tpl, kPaperDock), {6.0, -5.0, 0.2});
+  expectPose(m, kPaperDock, 0.03, 0.5);
+  EXPECT_EQ(m.visible_walls, 3);
+  EXPECT_GT(m.quality, 0.7);
+  EXPECT_NEAR(m.entry.x(), 8.0, 0.05);
+  EXPECT_NEAR(m.entry.y(), -5.0, 0.05);
+  EXPECT_EQ(m.walls[0].role, WallRole::Left);
+  EXPECT_NEAR(m.walls[0].segment.midpoint().y(), -3.25, 0.05);  // left of a vessel heading +x: north
+  EXPECT_NEAR(m.walls[2].segment.midpoint().x(), 12.0, 0.05);
+  // Hull corners of a vessel at (6, -5): nearest wall is the side walls' open end, ~1.9 m away.
+  EXPECT_GT(m.min_clearance, 1.0);
+  EXPECT_LT(m.min_clearance, 2.5);
+}
+
+TEST(DockDetector, NearVerticalWallsInTheVesselFrame) {
+  // The slope form fails here: the dock's side walls run along y.
+  const DockTemplate tpl;
+  for (double psi : {kPi / 2, degToRad(95.0), -kPi / 2}) {
+    const Pose2 dock{0.0, 8.0, psi};
+    const Vec2 dir(std::cos(psi), std::sin(psi));
+    const Vec2 from = dock.position() - 6.0 * dir;
+    const auto m = detectIn(dockBoxes(tpl, dock), {from.x(), from.y(), psi});
+    SCOPED_TRACE("psi " + std::to_string(radToDeg(psi)));
+    expectPose(m, dock, 0.03, 0.5);
+  }
+}
+
+TEST(DockDetector, OpenFaceDirectionIsResolved) {
+  // A dock opening towards +x (berthed heading pi), seen from the open side and from behind.
+  const DockTemplate tpl;
+  const Pose2 dock{0.0, 0.0, kPi};
+  expectPose(detectIn(dockBoxes(tpl, dock), {-6.0 * std::cos(kPi), 0.5, 0.0}), dock, 0.05, 1.0);
+  const auto behind = detectIn(dockBoxes(tpl, dock), {-5.0, -3.5, 0.0});  // back wall + right wall outside
+  expectPose(behind, dock, 0.10, 2.0);
+}
+
+TEST(DockDetector, TwoWallViewFromBehind) {
+  const DockTemplate tpl;
+  const auto m = detectIn(dockBoxes(tpl, kPaperDock), {15.5, -8.0, 2.0});
+  expectPose(m, kPaperDock, 0.10, 2.0);
+  EXPECT_EQ(m.visible_walls, 2);
+  EXPECT_FALSE(m.walls[0].visible);  // the north wall hides behind the back wall
+}
+
+TEST(DockDetector, ClutterDoesNotPullTheEstimate) {
+  const DockTemplate tpl;
+  auto boxes = dockBoxes(tpl, kPaperDock);
+  boxes.push_back({Segment{{-5.0, -9.5}, {25.0, -9.5}}, 0.3});  // a long quay wall south of the dock
+  boxes.push_back({Segment{{3.0, -1.5}, {6.0, -1.0}}, 1.2});    // a moored boat
+  for (const Pose2& v : {Pose2{6.0, -5.0, 0.0}, Pose2{4.5, -4.0, 0.3}, Pose2{0.0, -6.0, 0.0}}) {
+    const auto m = detectIn(boxes, v);
+    SCOPED_TRACE("vessel " + std::to_string(v.x) + ", " + std::to_string(v.y));
+    expectPose(m, kPaperDock, 0.03, 0.5);
+  }
+}
+
+TEST(DockDetector, OneWallViewIsNotAConfidentGuess) {
+  const DockTemplate tpl;
+  const auto walls = dockBoxes(tpl, kPaperDock);
+  const auto m = detectIn({walls[0]}, {10.0, 0.0, 0.0});  // only the north wall exists
+  EXPECT_FALSE(m.detected);
+  EXPECT_LT(m.quality, 0.5);
+}
+
+TEST(DockDetector, EmptyAllInfAndNaNScans) {
+  DockDetector det;
+  EXPECT_FALSE(det.detect(ScanView{}, Pose2{}).detected);
+  std::vector<float> r(3600, std::numeric_limits<float>::infinity());
+  ScanView v{-kPi, 2 * kPi / 3600, 0.1, 50.0, r.data(), r.size()};
+  auto m = det.detect(v, Pose2{});
+  EXPECT_FALSE(m.detected);
+  EXPECT_EQ(m.scan_points, 0);
+  std::fill(r.begin(), r.end(), std::numeric_limits<float>::quiet_NaN());
+  EXPECT_FALSE(det.detect(v, Pose2{}).detected);
+  // NaNs sprinkled into a good scan are ignored.
+  auto scan = castScan(dockBoxes(DockTemplate{}, kPaperDock), {6.0, -5.0, 0.0}, 0.1, 3);
+  for (std::size_t i = 0; i < scan.ranges.size(); i += 7) scan.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+  m = det.detect(scan.view(), {6.0, -5.0, 0.0});
+  expectPose(m, kPaperDock, 0.03, 0.5);
+}
+
+TEST(DockDetector, VesselFrameWithoutPoseAndWorldFrameWithIt) {
+  const DockTemplate tpl;
+  const Pose2 vessel{6.0, -4.0, 0.4};
+  const auto scan = castScan(dockBoxes(tpl, kPaperDock), vessel, 0.1, 9);
+  DockDetector det;
+  const auto local = det.detect(scan.view(), Pose2{});
+  const auto world = det.detect(scan.view(), vessel);
+  const Pose2 expect_local = vessel.inverse().compose(kPaperDock);
+  expectPose(local, expect_local, 0.03, 0.5);
+  expectPose(world, kPaperDock, 0.03, 0.5);
+  // Deterministic: the same scan gives the same numbers.
+  const auto again = det.detect(scan.view(), vessel);
+  EXPECT_EQ(again.dock.x, world.dock.x);
+  EXPECT_EQ(again.dock.psi, world.dock.psi);
+}
+
+TEST(DockDetector, CovarianceIsSmallAndPositive) {
+  const auto m = detectIn(dockBoxes(DockTemplate{}, kPaperDock), {6.0, -5.0, 0.0});
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.covariance);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  EXPECT_LT(std::sqrt(m.covariance(0, 0)), 0.05);
+  EXPECT_LT(std::sqrt(m.covariance(2, 2)), degToRad(1.0));
+}
+
+TEST(DetectorConfig, FromParameters) {
+  params::Parameters p("berth_perception");
+  p.loadString("berth_perception:\n  ros__parameters:\n    detector:\n      max_range: 30.0\n"
+               "      dbscan: {eps: 0.4, search: kdtree}\n    template:\n      half_width: 2.0\n",
+               "test.yaml");
+  const DetectorConfig c = detectorConfigFromParameters(p);
+  EXPECT_DOUBLE_EQ(c.max_range, 30.0);
+  EXPECT_DOUBLE_EQ(c.dbscan.eps, 0.4);
+  EXPECT_EQ(c.dbscan.search, NeighbourSearch::KdTree);
+  EXPECT_DOUBLE_EQ(c.dock.half_width, 2.0);
+  EXPECT_NO_THROW(p.finalize());
+
+  params::Parameters bad("berth_perception");
+  bad.setOverride("detector.dbscan.eps=-1");
+  EXPECT_THROW(detectorConfigFromParameters(bad), params::ParameterError);
+  params::Parameters typo("berth_perception");
+  typo.setOverride("detector.dbscan.epsilon=0.5");
+  detectorConfigFromParameters(typo);
+  EXPECT_THROW(typo.finalize(), params::ParameterError);
+}
+
+TEST(DetectorConfig, ShippedFileLoads) {
+  params::Parameters p("berth_perception");
+  p.loadFile(std::string(BERTH_CONFIG_DIR) + "/berth_perception.yaml");
+  const DetectorConfig c = detectorConfigFromParameters(p);
+  EXPECT_NO_THROW(p.finalize());
+  EXPECT_DOUBLE_EQ(c.dock.side_length, 4.0);
+}
+
+}  // namespace
+}  // namespace berth::perception

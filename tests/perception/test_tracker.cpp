@@ -1,0 +1,89 @@
+// DockTracker: fusion, hidden dock, outlier gate, restart on consistent disagreement.
+#include "berth/perception/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace berth::perception {
+namespace {
+
+DockMeasurement meas(double x, double y, double psi, double sigma = 0.02) {
+  DockMeasurement m;
+  m.detected = true;
+  m.dock = {x, y, psi};
+  m.quality = 0.9;
+  m.visible_walls = 3;
+  m.num_points = 500;
+  m.covariance = Eigen::Vector3d(sigma * sigma, sigma * sigma, 1e-4).asDiagonal();
+  return m;
+}
+
+TEST(DockTracker, InitialisesAndFuses) {
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  const Pose2 vessel{6.0, -5.0, 0.0};
+  auto e = t.update(0.0, std::nullopt, vessel);
+  EXPECT_FALSE(e.detected);
+  e = t.update(0.2, meas(10.02, -5.0, 0.0), vessel);
+  EXPECT_TRUE(e.detected);
+  EXPECT_TRUE(e.measured);
+  const double var0 = e.covariance(0, 0);
+  e = t.update(0.4, meas(9.98, -5.0, 0.0), vessel);
+  EXPECT_TRUE(e.measured);
+  EXPECT_NEAR(e.dock.x, 10.0, 0.005);
+  EXPECT_LT(e.covariance(0, 0), var0);
+  EXPECT_NEAR(e.entry.x(), 8.0, 0.01);
+  EXPECT_DOUBLE_EQ(e.age, 0.0);
+}
+
+TEST(DockTracker, KeepsTheEstimateWhileHidden) {
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  t.update(0.0, meas(10.0, -5.0, 0.0), {6.0, -5.0, 0.0});
+  DockMeasurement none;  // not detected
+  auto e = t.update(1.0, none, {15.0, -5.0, 3.0});
+  e = t.update(3.0, std::nullopt, {15.5, -5.0, std::numbers::pi});
+  EXPECT_TRUE(e.detected);
+  EXPECT_FALSE(e.measured);
+  EXPECT_NEAR(e.dock.x, 10.0, 1e-9);
+  EXPECT_DOUBLE_EQ(e.age, 3.0);
+  // Clearances follow the current vessel pose: the back wall (x = 12) is ~2.75 m from its hull.
+  EXPECT_NEAR(e.walls[2].clearance, 15.5 - 0.75 - 12.05, 0.05);
+  EXPECT_GT(e.covariance(0, 0), 0.02 * 0.02);  // process noise grew it
+}
+
+TEST(DockTracker, RejectsAnOutlierThenRestartsOnConsistentOnes) {
+  TrackerConfig cfg;
+  cfg.reinit_after_rejections = 3;
+  DockTracker t(cfg, DockTemplate{});
+  const Pose2 v{6.0, -5.0, 0.0};
+  t.update(0.0, meas(10.0, -5.0, 0.0), v);
+  t.update(0.2, meas(10.0, -5.0, 0.0), v);
+  auto e = t.update(0.4, meas(11.0, -5.0, 0.0), v);  // 1 m off with 2 cm sigma
+  EXPECT_TRUE(e.rejected);
+  EXPECT_FALSE(e.measured);
+  EXPECT_NEAR(e.dock.x, 10.0, 1e-6);
+  e = t.update(0.6, meas(11.0, -5.0, 0.0), v);
+  EXPECT_TRUE(e.rejected);
+  e = t.update(0.8, meas(11.0, -5.0, 0.0), v);  // third consistent rejection: the track was wrong
+  EXPECT_TRUE(e.measured);
+  EXPECT_NEAR(e.dock.x, 11.0, 1e-6);
+}
+
+TEST(DockTracker, IgnoresLowQualityAndWrapsAngles) {
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  auto m = meas(0.0, 0.0, 3.13);
+  t.update(0.0, m, Pose2{});
+  m = meas(0.0, 0.0, -3.13);  // 0.02 rad across the wrap
+  auto e = t.update(0.2, m, Pose2{});
+  EXPECT_TRUE(e.measured);
+  EXPECT_GT(std::abs(e.dock.psi), 3.1);
+  auto low = meas(5.0, 5.0, 0.0);
+  low.quality = 0.1;
+  e = t.update(0.4, low, Pose2{});
+  EXPECT_FALSE(e.measured);
+  EXPECT_FALSE(e.rejected);
+  EXPECT_NEAR(e.dock.x, 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace berth::perception

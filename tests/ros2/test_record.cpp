@@ -1,0 +1,334 @@
+// berth_record / berth_play: a recording of a running berth_sim holds the on-wire CDR of each
+// sample (compared with an independent subscriber's bytes), the bag follows rosbag2's documented
+// sqlite3 schema and metadata.yaml v5, and berth_play puts the same bytes back on the wire.
+#include "berth/record/bag.hpp"
+#include "process_harness.hpp"
+#include "raw_collector.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+using namespace berth::testing;
+using namespace std::chrono_literals;
+namespace bd = berth::dds;
+namespace br = berth::record;
+using Bytes = std::vector<std::uint8_t>;
+
+namespace {
+
+std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
+  return {"berth_sim", "--domain", std::to_string(d.id()), "--out", out, "--start", "2,-6,10",
+          "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
+          "--param", "linger_s=0.5", "--param", "lockstep.startup_timeout_s=20"};
+}
+
+// Records berth_sim + the constant-thrust controller into `bag_dir` while `capture` listens.
+void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const std::string& bag_dir, RawCollector* capture) {
+  const int rec = procs.start("record", {"berth_record", "--domain", std::to_string(domain.id()), "--out", bag_dir});
+  ASSERT_TRUE(procs.waitForLog(rec, "ready", 10s)) << procs.log(rec);
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
+                                             "--thrust", "4,3,1,-0.5"});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
+  std::this_thread::sleep_for(500ms);  // let the recorder discover the controller too
+  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3"));
+  const auto code = procs.waitExit(sim, 60s);
+  ASSERT_TRUE(code.has_value()) << procs.log(sim);
+  ASSERT_EQ(*code, 0) << procs.log(sim);
+  if (capture) capture->waitCount("/odom", 1, 1s);
+  std::this_thread::sleep_for(300ms);
+  procs.signal(rec, SIGTERM);
+  const auto rc = procs.waitExit(rec, 10s);
+  ASSERT_TRUE(rc.has_value()) << "berth_record did not stop on SIGTERM\n" << procs.log(rec);
+  ASSERT_EQ(*rc, 0) << procs.log(rec);
+  ASSERT_TRUE(std::filesystem::exists(bag_dir + "/metadata.yaml")) << procs.log(rec);
+}
+
+std::map<std::string, std::vector<Bytes>> byTopic(const br::BagReader& bag) {
+  std::map<std::int64_t, std::string> names;
+  for (const auto& t : bag.topics()) names[t.id] = t.name;
+  std::map<std::string, std::vector<Bytes>> out;
+  for (const auto& m : bag.messages()) out[names[m.topic_id]].push_back(m.data);
+  return out;
+}
+
+// `recorded` must equal `seen` except for a short prefix of `seen` sent before the recorder matched.
+void expectSameStream(const std::vector<Bytes>& seen, const std::vector<Bytes>& recorded, const std::string& what) {
+  ASSERT_FALSE(recorded.empty()) << what;
+  auto first = std::find(seen.begin(), seen.end(), recorded.front());
+  ASSERT_NE(first, seen.end()) << what << ": first recorded sample never seen on the wire";
+  const auto skipped = static_cast<std::size_t>(first - seen.begin());
+  EXPECT_LE(skipped, seen.size() / 10) << what << ": recorder missed too many leading samples";
+  ASSERT_EQ(recorded.size(), seen.size() - skipped) << what;
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    ASSERT_EQ(recorded[i], seen[skipped + i]) << what << ": sample " << i << " differs";
+  }
+}
+
+struct Column {
+  std::string name, type;
+  bool not_null, pk;
+};
+std::vector<Column> columns(sqlite3* db, const std::string& table) {
+  std::vector<Column> out;
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, ("PRAGMA table_info(" + table + ");").c_str(), -1, &st, nullptr);
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    out.push_back({reinterpret_cast<const char*>(sqlite3_column_text(st, 1)),
+                   reinterpret_cast<const char*>(sqlite3_column_text(st, 2)), sqlite3_column_int(st, 3) != 0,
+                   sqlite3_column_int(st, 5) != 0});
+  }
+  sqlite3_finalize(st);
+  return out;
+}
+std::int64_t scalar(sqlite3* db, const std::string& sql) {
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr);
+  std::int64_t v = -1;
+  if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_int64(st, 0);
+  sqlite3_finalize(st);
+  return v;
+}
+
+}  // namespace
+
+TEST(Ros2Bag, OfferedQosYamlRoundTripsAndReadsRosbag2Form) {
+  const auto y = br::offeredQosYaml({false, false, 5});
+  const auto q = br::parseOfferedQosYaml(y);
+  EXPECT_FALSE(q.reliable);
+  EXPECT_FALSE(q.transient_local);
+  EXPECT_EQ(q.depth, 5);
+  const auto l = br::parseOfferedQosYaml(br::offeredQosYaml({true, true, 1}));
+  EXPECT_TRUE(l.reliable);
+  EXPECT_TRUE(l.transient_local);
+  // As `ros2 bag record` (Humble, v5) writes it.
+  const auto r = br::parseOfferedQosYaml(
+      "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n  deadline:\n    sec: 2147483647\n"
+      "    nsec: 4294967295\n  liveliness: 1\n  avoid_ros_namespace_conventions: false");
+  EXPECT_TRUE(r.reliable);
+  EXPECT_FALSE(r.transient_local);
+  EXPECT_EQ(r.depth, 1);
+  EXPECT_EQ(br::ddsTypeName("sensor_msgs/msg/LaserScan"), "sensor_msgs::msg::dds_::LaserScan_");
+  EXPECT_EQ(br::rosTypeName("berth_msgs::msg::dds_::ThrustCommand_"), "berth_msgs/msg/ThrustCommand");
+  EXPECT_THROW(br::ddsTypeName("LaserScan"), std::invalid_argument);
+}
+
+TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
+  ProcessGroup procs(testOutputDir("ros2_bag_roundtrip"));
+  const std::string bag_dir = procs.logDir() + "/bag";
+  {
+    DomainLease domain;
+    RawCollector capture(domain.id());
+    capture.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
+    capture.subscribe("/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault);
+    recordSimRun(procs, domain, bag_dir, &capture);
+    if (HasFatalFailure()) return;
+    br::BagReader bag(bag_dir);
+    auto recorded = byTopic(bag);
+    EXPECT_GT(recorded["/odom"].size(), 100u);  // 3 s at 50 Hz
+    expectSameStream(capture.samples("/odom"), recorded["/odom"], "/odom");
+    expectSameStream(capture.samples("/cmd_thrust"), recorded["/cmd_thrust"], "/cmd_thrust");
+    // The bytes decode as the type the bag names.
+    nav_msgs::msg::OdometryPubSubType t;
+    nav_msgs::msg::Odometry o;
+    eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<std::uint32_t>(recorded["/odom"].back().size()));
+    std::memcpy(p.data, recorded["/odom"].back().data(), recorded["/odom"].back().size());
+    p.length = static_cast<std::uint32_t>(recorded["/odom"].back().size());
+    ASSERT_TRUE(t.deserialize(&p, &o));
+    EXPECT_EQ(o.header().frame_id(), "map");
+    EXPECT_EQ(o.child_frame_id(), "base_link");
+    EXPECT_GT(bd::fromTimeMsg(o.header().stamp()), 2.5);
+  }
+  br::BagReader bag(bag_dir);
+  auto recorded = byTopic(bag);
+  ASSERT_FALSE(recorded["/tf_static"].empty());
+  ASSERT_FALSE(recorded["/episode"].empty());
+
+  // --fast into a fresh domain: every reliable sample arrives, byte for byte, in order.
+  {
+    DomainLease domain;
+    RawCollector sink(domain.id());
+    sink.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
+    sink.subscribe("/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault);
+    sink.subscribe("/tf_static", "tf2_msgs/msg/TFMessage", bd::QosProfile::kLatched);
+    sink.subscribe("/scan", "sensor_msgs/msg/LaserScan", bd::QosProfile::kSensorData);
+    const int play = procs.start("play_fast", {"berth_play", "--domain", std::to_string(domain.id()), "--bag", bag_dir,
+                                               "--fast", "--wait-s", "10", "--topics",
+                                               "/odom,/cmd_thrust,/tf_static,/scan"});
+    const auto rc = procs.waitExit(play, 60s);
+    ASSERT_TRUE(rc.has_value()) << procs.log(play);
+    ASSERT_EQ(*rc, 0) << procs.log(play);
+    sink.waitCount("/odom", recorded["/odom"].size(), 5s);
+    EXPECT_EQ(sink.samples("/odom"), recorded["/odom"]);
+    EXPECT_EQ(sink.samples("/cmd_thrust"), recorded["/cmd_thrust"]);
+    ASSERT_FALSE(sink.samples("/tf_static").empty());
+    EXPECT_EQ(sink.samples("/tf_static").back(), recorded["/tf_static"].back());
+    for (const auto& s : sink.samples("/scan")) {  // best effort: a subset, never altered
+      EXPECT_NE(std::find(recorded["/scan"].begin(), recorded["/scan"].end(), s), recorded["/scan"].end());
+    }
+  }
+
+  // Original timing: the replay takes as long as the recording spanned.
+  {
+    DomainLease domain;
+    RawCollector sink(domain.id());
+    sink.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
+    std::int64_t first = 0, last = 0;
+    std::int64_t odom_id = -1;
+    for (const auto& t : bag.topics()) {
+      if (t.name == "/odom") odom_id = t.id;
+    }
+    for (const auto& m : bag.messages()) {
+      if (m.topic_id != odom_id) continue;
+      if (!first) first = m.timestamp_ns;
+      last = m.timestamp_ns;
+    }
+    const double span = 1e-9 * static_cast<double>(last - first);
+    const int play = procs.start("play_timed", {"berth_play", "--domain", std::to_string(domain.id()), "--bag", bag_dir,
+                                                "--wait-s", "10", "--topics", "/odom"});
+    ASSERT_TRUE(sink.waitCount("/odom", 1, 15s)) << procs.log(play);
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(sink.waitCount("/odom", recorded["/odom"].size(), 30s)) << procs.log(play);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_NEAR(took, span, 0.25 * span + 0.05) << "recorded span " << span << " s";
+    EXPECT_EQ(procs.waitExit(play, 10s).value_or(-1), 0) << procs.log(play);
+    EXPECT_EQ(sink.samples("/odom"), recorded["/odom"]);
+  }
+}
+
+TEST(Ros2Bag, BagFollowsRosbag2SqliteSchemaAndMetadataV5) {
+  ProcessGroup procs(testOutputDir("ros2_bag_schema"));
+  const std::string bag_dir = procs.logDir() + "/bag";
+  DomainLease domain;
+  recordSimRun(procs, domain, bag_dir, nullptr);
+  if (HasFatalFailure()) return;
+
+  const YAML::Node meta = YAML::LoadFile(bag_dir + "/metadata.yaml")["rosbag2_bagfile_information"];
+  ASSERT_TRUE(meta);
+  EXPECT_EQ(meta["version"].as<int>(), 5);
+  EXPECT_EQ(meta["storage_identifier"].as<std::string>(), "sqlite3");
+  EXPECT_EQ(meta["compression_format"].as<std::string>(), "");
+  EXPECT_EQ(meta["compression_mode"].as<std::string>(), "");
+  ASSERT_EQ(meta["relative_file_paths"].size(), 1u);
+  const std::string db_file = meta["relative_file_paths"][0].as<std::string>();
+  EXPECT_EQ(db_file, "bag_0.db3");
+  ASSERT_EQ(meta["files"].size(), 1u);
+  EXPECT_EQ(meta["files"][0]["path"].as<std::string>(), db_file);
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2((bag_dir + "/" + db_file).c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  const auto topics = columns(db, "topics");
+  const std::vector<std::pair<std::string, std::string>> want_topics = {
+      {"id", "INTEGER"}, {"name", "TEXT"}, {"type", "TEXT"}, {"serialization_format", "TEXT"},
+      {"offered_qos_profiles", "TEXT"}};
+  ASSERT_EQ(topics.size(), want_topics.size());
+  for (std::size_t i = 0; i < topics.size(); ++i) {
+    EXPECT_EQ(topics[i].name, want_topics[i].first);
+    EXPECT_EQ(topics[i].type, want_topics[i].second);
+    EXPECT_EQ(topics[i].pk, i == 0) << topics[i].name;
+    if (i > 0) EXPECT_TRUE(topics[i].not_null) << topics[i].name;
+  }
+  const auto messages = columns(db, "messages");
+  const std::vector<std::pair<std::string, std::string>> want_messages = {
+      {"id", "INTEGER"}, {"topic_id", "INTEGER"}, {"timestamp", "INTEGER"}, {"data", "BLOB"}};
+  ASSERT_EQ(messages.size(), want_messages.size());
+  for (std::size_t i = 0; i < messages.size(); ++i) {
+    EXPECT_EQ(messages[i].name, want_messages[i].first);
+    EXPECT_EQ(messages[i].type, want_messages[i].second);
+    EXPECT_EQ(messages[i].pk, i == 0) << messages[i].name;
+    if (i > 0) EXPECT_TRUE(messages[i].not_null) << messages[i].name;
+  }
+  // An index whose only column is messages.timestamp.
+  bool ts_index = false;
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "SELECT il.name FROM pragma_index_list('messages') il;", -1, &st, nullptr);
+  std::vector<std::string> indexes;
+  while (sqlite3_step(st) == SQLITE_ROW) indexes.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
+  sqlite3_finalize(st);
+  for (const auto& ix : indexes) {
+    sqlite3_prepare_v2(db, ("SELECT name FROM pragma_index_info('" + ix + "');").c_str(), -1, &st, nullptr);
+    std::vector<std::string> cols;
+    while (sqlite3_step(st) == SQLITE_ROW) cols.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
+    sqlite3_finalize(st);
+    ts_index = ts_index || cols == std::vector<std::string>{"timestamp"};
+  }
+  EXPECT_TRUE(ts_index) << "no index on messages(timestamp)";
+
+  // Counts, times and topics: metadata.yaml agrees with the database.
+  const std::int64_t total = scalar(db, "SELECT COUNT(*) FROM messages;");
+  EXPECT_GT(total, 100);
+  EXPECT_EQ(meta["message_count"].as<std::int64_t>(), total);
+  EXPECT_EQ(meta["files"][0]["message_count"].as<std::int64_t>(), total);
+  const std::int64_t t_min = scalar(db, "SELECT MIN(timestamp) FROM messages;");
+  const std::int64_t t_max = scalar(db, "SELECT MAX(timestamp) FROM messages;");
+  EXPECT_EQ(meta["starting_time"]["nanoseconds_since_epoch"].as<std::int64_t>(), t_min);
+  EXPECT_EQ(meta["duration"]["nanoseconds"].as<std::int64_t>(), t_max - t_min);
+  EXPECT_EQ(meta["files"][0]["starting_time"]["nanoseconds_since_epoch"].as<std::int64_t>(), t_min);
+  const auto now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  EXPECT_LT(now_ns - t_min, std::int64_t{600} * 1000000000) << "timestamps are not ns since the epoch";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM messages WHERE substr(data, 1, 4) != x'00010000';"), 0)
+      << "data must start with the CDR_LE encapsulation header";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM messages WHERE topic_id NOT IN (SELECT id FROM topics);"), 0);
+
+  std::map<std::string, std::string> types;
+  std::set<std::string> meta_topics;
+  for (const auto& t : meta["topics_with_message_count"]) {
+    const auto tm = t["topic_metadata"];
+    const std::string name = tm["name"].as<std::string>();
+    meta_topics.insert(name);
+    types[name] = tm["type"].as<std::string>();
+    EXPECT_EQ(tm["serialization_format"].as<std::string>(), "cdr");
+    const auto qos = YAML::Load(tm["offered_qos_profiles"].as<std::string>());
+    ASSERT_TRUE(qos.IsSequence()) << name;
+    EXPECT_TRUE(qos[0]["reliability"]) << name;
+    const std::int64_t n = scalar(
+        db, "SELECT COUNT(*) FROM messages m JOIN topics t ON m.topic_id = t.id WHERE t.name = '" + name + "';");
+    EXPECT_EQ(t["message_count"].as<std::int64_t>(), n) << name;
+    EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM topics WHERE name = '" + name + "' AND type = '" + types[name] +
+                             "' AND serialization_format = 'cdr';"),
+              1)
+        << name;
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(meta_topics.size()), scalar(db, "SELECT COUNT(*) FROM topics;"));
+  EXPECT_EQ(types["/scan"], "sensor_msgs/msg/LaserScan");
+  EXPECT_EQ(types["/odom"], "nav_msgs/msg/Odometry");
+  EXPECT_EQ(types["/tf"], "tf2_msgs/msg/TFMessage");
+  EXPECT_EQ(types["/tf_static"], "tf2_msgs/msg/TFMessage");
+  EXPECT_EQ(types["/clock"], "rosgraph_msgs/msg/Clock");
+  EXPECT_EQ(types["/episode"], "berth_msgs/msg/EpisodeStatus");
+  EXPECT_EQ(types["/cmd_thrust"], "berth_msgs/msg/ThrustCommand");
+  const auto tf_static_qos = br::parseOfferedQosYaml(
+      meta["topics_with_message_count"].size() ? [&] {
+        for (const auto& t : meta["topics_with_message_count"]) {
+          if (t["topic_metadata"]["name"].as<std::string>() == "/tf_static")
+            return t["topic_metadata"]["offered_qos_profiles"].as<std::string>();
+        }
+        return std::string();
+      }()
+                                               : std::string());
+  EXPECT_TRUE(tf_static_qos.transient_local);
+  sqlite3_close(db);
+}
+
+TEST(Ros2Bag, RecordRejectsBadUsage) {
+  ProcessGroup procs(testOutputDir("ros2_bag_usage"));
+  const int a = procs.start("noout", {"berth_record", "--domain", "0"});
+  EXPECT_EQ(procs.waitExit(a, 10s).value_or(-1), 2) << procs.log(a);
+  EXPECT_NE(procs.log(a).find("--out DIR is required"), std::string::npos) << procs.log(a);
+  const int h = procs.start("help", {"berth_record", "--help"});
+  EXPECT_EQ(procs.waitExit(h, 10s).value_or(-1), 0);
+  EXPECT_NE(procs.log(h).find("--out"), std::string::npos) << procs.log(h);
+  std::filesystem::create_directories(procs.logDir() + "/exists");
+  const int e = procs.start("exists", {"berth_record", "--domain", "0", "--out", procs.logDir() + "/exists"});
+  EXPECT_EQ(procs.waitExit(e, 10s).value_or(-1), 1) << procs.log(e);
+  EXPECT_NE(procs.log(e).find("already exists"), std::string::npos) << procs.log(e);
+  const int p = procs.start("nobag", {"berth_play", "--domain", "0", "--bag", procs.logDir() + "/none"});
+  EXPECT_EQ(procs.waitExit(p, 10s).value_or(-1), 1) << procs.log(p);
+  EXPECT_NE(procs.log(p).find("no metadata.yaml"), std::string::npos) << procs.log(p);
+}

@@ -1,0 +1,60 @@
+// End-to-end docking: berth_sim, berth_perception and berth_mppi as three processes over Fast
+// DDS, one episode per start region, asserting the outcome and the accuracy targets; and the
+// determinism of a lockstep run (same seed, same bytes).
+#include "docking_harness.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace berth::testing;
+
+namespace {
+std::string diagnostics(const DockingRun& r) {
+  return "result: " + r.result_json + "\n--- sim log (tail) ---\n" +
+         r.sim_log.substr(r.sim_log.size() > 3000 ? r.sim_log.size() - 3000 : 0) + "\n--- mppi log (tail) ---\n" +
+         r.mppi_log.substr(r.mppi_log.size() > 1500 ? r.mppi_log.size() - 1500 : 0);
+}
+
+void expectDockedWithinTargets(const DockingRun& r) {
+  ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
+  EXPECT_EQ(r.str("outcome"), "docked") << diagnostics(r);
+  EXPECT_LE(r.num("position_error"), 0.05) << diagnostics(r);
+  EXPECT_LE(r.num("angle_error_deg"), 1.0) << diagnostics(r);
+  EXPECT_LE(r.num("final_speed"), 0.01) << diagnostics(r);
+  EXPECT_GT(r.num("min_clearance"), 0.0) << diagnostics(r);
+  EXPECT_EQ(r.num("missed_deadlines"), 0.0) << diagnostics(r);
+}
+}  // namespace
+
+TEST(Docking, FrontScenario) {
+  expectDockedWithinTargets(runDocking("docking_front", {{"--scenario", "front", "--seed", "11"}}));
+}
+
+TEST(Docking, SideScenario) {
+  expectDockedWithinTargets(runDocking("docking_side", {{"--scenario", "side", "--seed", "12"}}));
+}
+
+TEST(Docking, BehindScenario) {
+  expectDockedWithinTargets(runDocking("docking_behind", {{"--scenario", "behind", "--seed", "13"}}));
+}
+
+TEST(Docking, SameSeedGivesIdenticalResultAndTrajectory) {
+  const DockingOptions o{{"--scenario", "front", "--seed", "21", "--param", "episode.max_time=30"}};
+  const DockingRun a = runDocking("determinism_a", o);
+  const DockingRun b = runDocking("determinism_b", o);
+  ASSERT_EQ(a.sim_exit, 0) << diagnostics(a);
+  ASSERT_EQ(b.sim_exit, 0) << diagnostics(b);
+  ASSERT_FALSE(a.trajectory_csv.empty());
+  EXPECT_EQ(a.result_json, b.result_json);
+  EXPECT_EQ(a.trajectory_csv, b.trajectory_csv);
+  // And a different seed gives a different run (the check can fail).
+  const DockingRun c = runDocking("determinism_c", {{"--scenario", "front", "--seed", "22", "--param",
+                                                     "episode.max_time=30"}});
+  EXPECT_NE(a.trajectory_csv, c.trajectory_csv);
+}
+
+TEST(MppiProcess, DocksFromFrontWithTrueDockPose) {
+  // berth_sim + berth_mppi only; the controller is given the true dock pose (test-only option).
+  DockingOptions o{{"--scenario", "front", "--seed", "5"}};
+  o.with_perception = false;
+  expectDockedWithinTargets(runDocking("mppi_true_dock", o));
+}

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Monte Carlo campaign: N seeded random starts per region, each a full three-process docking
+# run (launch_scripts/run_docking.sh) on its own DDS domain, J in parallel, with a progress bar;
+# then a table per region written as DIR/summary.md and DIR/summary.json.
+#
+#   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind] [--runs N] [--jobs J]
+#       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
+#       [--out DIR] [--no-build]
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/common.sh"
+
+usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance=none world=paper seed0=1000 out="" build=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) scenario=${2:?}; shift 2 ;;
+    --runs) runs=${2:?}; shift 2 ;;
+    --jobs) jobs=${2:?}; shift 2 ;;
+    --profile) profile=${2:?}; shift 2 ;;
+    --disturbance) disturbance=${2:?}; shift 2 ;;
+    --world) world=${2:?}; shift 2 ;;
+    --seed0) seed0=${2:?}; shift 2 ;;
+    --out) out=${2:?}; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) usage ;;
+    *) echo "monte_carlo.sh: unknown argument '$1'" >&2; usage ;;
+  esac
+done
+[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "monte_carlo.sh: --runs '$runs': expected a positive integer" >&2; exit 2; }
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "monte_carlo.sh: --jobs '$jobs': expected a positive integer" >&2; exit 2; }
+[[ "$seed0" =~ ^[0-9]+$ ]] || { echo "monte_carlo.sh: --seed0 '$seed0': expected a non-negative integer" >&2; exit 2; }
+case "$scenario" in
+  all) regions=(front side behind) ;;
+  front|side|side_south|behind) regions=("$scenario") ;;
+  *) echo "monte_carlo.sh: --scenario '$scenario': expected all, front, side, side_south or behind" >&2; exit 2 ;;
+esac
+out=${out:-$BERTH_ROOT/runs/campaign-$profile-$disturbance}
+if [ "$build" -eq 1 ]; then berth_install_deps; berth_build >/dev/null; fi
+mkdir -p "$out"
+
+# The job list: region seed. Each job is one run_docking.sh on a free domain of its own.
+joblist=$out/jobs.txt
+: >"$joblist"
+for r in "${regions[@]}"; do
+  for i in $(seq 0 $((runs - 1))); do echo "$r $((seed0 + i))" >>"$joblist"; done
+done
+total=$(wc -l <"$joblist")
+berth_log "campaign: ${regions[*]} x $runs runs, profile $profile, disturbance $disturbance, $jobs in parallel -> $out"
+
+run_one() {
+  local region=$1 seed=$2
+  local dir=$out/$region/seed$seed
+  "$HERE/run_docking.sh" --no-build --no-plot --quiet --scenario "$region" --seed "$seed" --profile "$profile" \
+    --disturbance "$disturbance" --world "$world" --out "$dir" >/dev/null 2>&1 || true
+  echo "$region $seed" >>"$out/done.txt"
+}
+export -f run_one
+export HERE out profile disturbance world
+: >"$out/done.txt"
+start=$(date +%s)
+xargs -P "$jobs" -L 1 bash -c 'run_one "$0" "$1"' <"$joblist" &
+xpid=$!
+trap 'kill $xpid 2>/dev/null; pkill -P $xpid 2>/dev/null; exit 130' INT TERM
+while kill -0 "$xpid" 2>/dev/null; do
+  done_n=$(wc -l <"$out/done.txt")
+  pct=$((100 * done_n / total)); bar=$(printf '%*s' $((pct / 2)) '' | tr ' ' '#')
+  el=$(( $(date +%s) - start ))
+  printf '\r[berth] [%-50s] %3d%% %d/%d runs, %ds' "$bar" "$pct" "$done_n" "$total" "$el" >&2
+  sleep 1
+done
+wait "$xpid" || true
+printf '\r[berth] [%-50s] 100%% %d/%d runs, %ds\n' "$(printf '%*s' 50 '' | tr ' ' '#')" "$total" "$total" \
+  $(( $(date +%s) - start )) >&2
+
+"$BERTH_PYTHON" "$HERE/summarize_campaign.py" "$out" --profile "$profile" --disturbance "$disturbance"

@@ -132,10 +132,13 @@ TEST(EntranceCritic, PaperDistanceUntilLatched) {
 TEST(EntranceCritic, BerthPathGoesAroundTheDock) {
   const auto c = make<EntranceCritic>(Profile::kBerth);
   EXPECT_NEAR(costOf(c, {5, -5, 0, 0, 0, 0}, false), 9.0f, 1e-4f);  // on the axis: straight
-  // Behind at (15, -5): around the corner (3.2, 2.95) of the inflated box, along it, to G = (-3.6, 0), to E.
-  const double path = std::hypot(1.8, 2.95) + 6.4 + std::hypot(0.4, 2.95) + 1.6;
+  // Behind at (15, -5): around the corner (3.2, 2.95) of the inflated box, along it, to G = (-3.6, 0), to E;
+  // the way round is measured from the tie-break line 0.1 m right of the axis.
+  const double path = std::hypot(1.8, 2.95 - 0.1) + 6.4 + std::hypot(0.4, 2.95) + 1.6;
   EXPECT_NEAR(costOf(c, {15, -5, 0, 0, 0, 0}, false), 3 * path, 1e-3);
-  EXPECT_NEAR(costOf(c, {15, -9, 0, 0, 0, 0}, false), costOf(c, {15, -1, 0, 0, 0, 0}, false), 1e-4);  // symmetric
+  // Symmetric about the tie-break line (y_dock = -0.1), the side north of it shorter.
+  EXPECT_NEAR(costOf(c, {15, -9.1, 0, 0, 0, 0}, false), costOf(c, {15, -1.1, 0, 0, 0, 0}, false), 1e-4);
+  EXPECT_LT(costOf(c, {15, -4.8, 0, 0, 0, 0}, false), costOf(c, {15, -5.2, 0, 0, 0, 0}, false));
   EXPECT_EQ(costOf(c, {15, -5, 0, 0, 0, 0}, true), 0.0f);
 }
 

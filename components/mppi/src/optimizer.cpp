@@ -186,17 +186,29 @@ void Optimizer::updateWeights() {
     ess_fraction_ = computeWeights(costs_, lambda_, weights_);
     return;
   }
-  // Bisection on log(lambda) for the target ESS fraction (ESS grows with lambda).
-  double lo = std::log(s_.lambda_min), hi = std::log(s_.lambda_max);
+  // ESS grows with lambda: bracket the target from last cycle's lambda by factors of 2, then
+  // bisect in log(lambda). Usually a handful of evaluations, each a K-long exp.
+  const double target = s_.target_ess_fraction, tol = 0.1 * target;
   double lam = std::clamp(lambda_, s_.lambda_min, s_.lambda_max);
-  for (int i = 0; i < 24; ++i) {
-    const double ess = computeWeights(costs_, lam, weights_);
-    if (std::abs(ess - s_.target_ess_fraction) < 0.1 * s_.target_ess_fraction) break;
-    if (ess < s_.target_ess_fraction) lo = std::log(lam); else hi = std::log(lam);
-    lam = std::exp(0.5 * (lo + hi));
+  double ess = computeWeights(costs_, lam, weights_);
+  double lo = 0.0, hi = 0.0;
+  bool has_lo = false, has_hi = false;
+  for (int i = 0; i < 40 && std::abs(ess - target) > tol; ++i) {
+    if (ess < target) {
+      lo = lam;
+      has_lo = true;
+    } else {
+      hi = lam;
+      has_hi = true;
+    }
+    const double next = std::clamp(has_lo && has_hi ? std::sqrt(lo * hi) : (ess < target ? 2.0 * lam : 0.5 * lam),
+                                   s_.lambda_min, s_.lambda_max);
+    if (next == lam) break;  // at a bound
+    lam = next;
+    ess = computeWeights(costs_, lam, weights_);
   }
   lambda_ = lam;
-  ess_fraction_ = computeWeights(costs_, lambda_, weights_);
+  ess_fraction_ = ess;
 }
 
 void Optimizer::updateNominal(int t_begin, int t_end) {

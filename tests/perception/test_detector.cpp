@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -136,8 +138,8 @@ TEST(DockDetector, VesselFrameWithoutPoseAndWorldFrameWithIt) {
 
 TEST(DockDetector, CovarianceIsSmallAndPositive) {
   const auto m = detectIn(dockBoxes(DockTemplate{}, kPaperDock), {6.0, -5.0, 0.0});
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.covariance);
-  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  const Eigen::LLT<Eigen::Matrix3d> llt(m.covariance);  // positive definite
+  EXPECT_EQ(llt.info(), Eigen::Success);
   EXPECT_LT(std::sqrt(m.covariance(0, 0)), 0.05);
   EXPECT_LT(std::sqrt(m.covariance(2, 2)), degToRad(1.0));
 }

@@ -11,6 +11,9 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 namespace berth::perception {
 namespace {
 
@@ -52,12 +55,12 @@ TEST(ScanJson, ErrorsNameTheFileFieldAndExpectation) {
   EXPECT_THROW(readScanJson("/nonexistent/scan.json"), ScanFileError);
 }
 
-struct Run {
+struct CliRun {
   int code;
   std::string out, err;
 };
 
-Run runDetect(const std::string& args) {
+CliRun runDetect(const std::string& args) {
   const auto dir = std::filesystem::temp_directory_path();
   const auto out = dir / ("berth_detect_out_" + std::to_string(::getpid()));
   const auto err = dir / ("berth_detect_err_" + std::to_string(::getpid()));
@@ -69,7 +72,7 @@ Run runDetect(const std::string& args) {
     ss << in.rdbuf();
     return ss.str();
   };
-  Run r{WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(out), slurp(err)};
+  CliRun r{WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(out), slurp(err)};
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
@@ -102,7 +105,7 @@ std::string goodScanFile() {
 
 TEST(BerthDetectCli, GoodFileWorldAndVesselFrame) {
   const std::string f = goodScanFile();
-  Run r = runDetect("--scan " + f + " --pose 6,-5,0");
+  CliRun r = runDetect("--scan " + f + " --pose 6,-5,0");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"detected\": true"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"center\": [10"), std::string::npos) << r.out;
@@ -119,7 +122,7 @@ TEST(BerthDetectCli, GoodFileWorldAndVesselFrame) {
 
 TEST(BerthDetectCli, BadInputExitsTwoAndNamesTheField) {
   const std::string bad = writeFile("bad_scan.json", R"({"angle_min": 0, "angle_increment": 0.1, "ranges": [1, true]})");
-  Run r = runDetect("--scan " + bad);
+  CliRun r = runDetect("--scan " + bad);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'ranges'[1]"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;

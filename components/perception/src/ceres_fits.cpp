@@ -7,6 +7,8 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -149,7 +151,25 @@ TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& po
 
   // Without a covariance (a direction the points leave free) the pose is trusted little.
   Eigen::Matrix3d cov = Eigen::Vector3d(1.0, 1.0, 0.1).asDiagonal();
-  if (cfg.covariance) {
+  // ceres::Covariance logs an error on a rank-deficient problem (a view that leaves a direction
+  // free): check the conditioning of J^T J first and keep the large default then.
+  bool well_posed = false;
+  {
+    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+    const double c = std::cos(pose[2]), s = std::sin(pose[2]);
+    for (const Vec2& p : points) {
+      const double dx = p.x() - pose[0], dy = p.y() - pose[1];
+      const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+      double gx = 0.0, gy = 0.0;
+      detail::templateFaceResidual(tpl, side, lx, ly, nullptr, &gx, &gy);
+      const Eigen::Vector3d J(-c * gx + s * gy, -s * gx - c * gy, gx * ly - gy * lx);
+      JtJ += J * J.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ, Eigen::EigenvaluesOnly);
+    const double hi = es.eigenvalues().maxCoeff(), lo = es.eigenvalues().minCoeff();
+    well_posed = hi > 0.0 && lo > 1e-8 * hi;
+  }
+  if (cfg.covariance && well_posed) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = 1;

@@ -180,9 +180,10 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
       Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
       for (const Vec2& p : w.group) C += (p - mean) * (p - mean).transpose();
       C /= static_cast<double>(w.group.size());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
-      const double minor = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
-      const double major = std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+      const double half_tr = 0.5 * (C(0, 0) + C(1, 1));
+      const double disc = std::hypot(0.5 * (C(0, 0) - C(1, 1)), C(0, 1));
+      const double minor = std::sqrt(std::max(0.0, half_tr - disc));
+      const double major = std::sqrt(std::max(0.0, half_tr + disc));
       // A uniform segment of length l has a standard deviation l / sqrt(12) along it.
       if (minor < 0.2 && major * std::sqrt(12.0) > tpl.side_length + 1.0) continue;
     }
@@ -406,8 +407,17 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
         if (idx < 0 || idx >= static_cast<long>(scan.count)) continue;
         const Vec2& d = w.ray_dir[static_cast<std::size_t>(idx)];
         double rp = std::numeric_limits<double>::infinity();
-        for (const Segment& s : segs) rp = std::min(rp, rayHit(sensor, d, s));
-        if (!(rp < r_cap - cfg.free_space_margin)) continue;
+        double incidence = 0.0;  // |cos| between the ray and the normal of the wall it hits
+        for (const Segment& s : segs) {
+          const double t = rayHit(sensor, d, s);
+          if (t < rp) {
+            rp = t;
+            const Vec2 e = (s.b - s.a).normalized();
+            incidence = std::abs(d.x() * e.y() - d.y() * e.x());
+          }
+        }
+        // Grazing rays predict ranges that a centimetre of pose error moves by metres: no evidence.
+        if (!(rp < r_cap - cfg.free_space_margin) || incidence < 0.25) continue;
         ++sc.predicted;
         const double ro = scan.ranges[idx];
         const bool no_return = !std::isfinite(ro) || ro > r_cap;

@@ -23,7 +23,7 @@ berth_mppi:
       smoothing: {enabled: true, window: 9, order: 2}
       visualization_samples: 16
     supervisor:
-      max_estimate_age: 1.0
+      max_estimate_age: 30.0        # s; the dock is static and tracked in the world frame: keep driving to it while hidden (going around from behind)
       search_yaw_rate: 0.15
       latch_radius: 0.5
       latch_heading: 0.35

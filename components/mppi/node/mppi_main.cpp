@@ -160,6 +160,13 @@ class MppiNode {
           det.estimate.walls.push_back({{w.start().x(), w.start().y()}, {w.end().x(), w.end().y()}});
         }
       }
+    } else {
+      // No dock recognised, but walls seen (e.g. one side wall from beside the dock): the
+      // controller's explore behaviour looks around them.
+      for (const auto& w : d.walls()) {
+        if (!finitePoint(w.start()) || !finitePoint(w.end())) continue;
+        det.estimate.observed_walls.push_back({{w.start().x(), w.start().y()}, {w.end().x(), w.end().y()}});
+      }
     }
     std::lock_guard<std::mutex> l(m_);
     if (det.stamp < detection_.stamp) {
@@ -221,8 +228,8 @@ class MppiNode {
     model_.thrusters.updateActual(actual_, r.thrusts, nc_.control_period);
     namespace C = berth_msgs::msg::ThrustCommand_Constants;
     const std::uint8_t mode = r.mode == bm::ControlMode::kDocking ? C::MODE_DOCKING
-                              : r.mode == bm::ControlMode::kSearch ? C::MODE_SEARCH
-                                                                   : C::MODE_HOLD;
+                              : r.mode == bm::ControlMode::kHold   ? C::MODE_HOLD
+                                                                   : C::MODE_SEARCH;  // search or explore
     publishCommand(o, static_cast<std::uint64_t>(step), r.thrusts, mode, r.best_cost, r.compute_ms);
     publishViz(o, r);
     times_ms_.push_back(r.compute_ms);

@@ -17,6 +17,7 @@ const char* toString(ControlMode m) {
     case ControlMode::kDocking: return "docking";
     case ControlMode::kSearch: return "search";
     case ControlMode::kHold: return "hold";
+    case ControlMode::kExplore: return "explore";
   }
   return "?";
 }
@@ -63,6 +64,12 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   auto& sv = c.supervisor;
   sv.max_estimate_age = p.declareDouble("supervisor.max_estimate_age", 1.0, 0.0, 1e3, "older dock estimates are ignored (s)");
   sv.search_yaw_rate = p.declareDouble("supervisor.search_yaw_rate", 0.15, -2.0, 2.0, "yaw rate while searching (rad/s)");
+  sv.explore = p.declareBool("supervisor.explore", !paper,
+                             "without an estimate, drive to a vantage point beyond an observed wall's end");
+  sv.explore_along = p.declareDouble("supervisor.explore_along", 2.5, 0.0, 50.0, "vantage beyond the wall end (m)");
+  sv.explore_out = p.declareDouble("supervisor.explore_out", 2.0, 0.5, 50.0, "vantage out from the wall line (m)");
+  sv.explore_reached = p.declareDouble("supervisor.explore_reached", 0.6, 0.05, 10.0,
+                                       "vantage reached within (m); then the other end is tried");
   sv.hold_gain_surge = p.declareDouble("supervisor.hold_gain_surge", 20.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_sway = p.declareDouble("supervisor.hold_gain_sway", 30.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_yaw = p.declareDouble("supervisor.hold_gain_yaw", 4.0, 0.0, 1e4, "N m per rad/s");

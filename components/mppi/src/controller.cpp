@@ -17,6 +17,8 @@ Controller::Controller(ControllerConfig config, const sim::VesselParams& vessel,
       optimizer_(config_.optimizer, config_.critics, vessel, layout, footprint) {}
 
 void Controller::reset() {
+  explore_end_ = -1;
+  was_exploring_ = false;
   latched_ = false;
   have_command_ = false;
   was_docking_ = false;
@@ -43,6 +45,41 @@ sim::Thrusts Controller::holdCommand(const sim::VesselState& s, double yaw_rate)
   return rateLimited({f[0], f[1], f[2], f[3]});
 }
 
+bool Controller::vantagePoint(const sim::VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
+  // The longest wall seen: look around the end of it that is nearer, from the vessel's side.
+  const Segment* best = nullptr;
+  for (const auto& w : seen.observed_walls) {
+    if (w.length() > 0.5 && (!best || w.length() > best->length())) best = &w;
+  }
+  if (!best) return false;
+  const auto& sv = config_.supervisor;
+  const Vec2 p{s.x, s.y};
+  const Vec2 u = (best->b - best->a) / best->length();
+  Vec2 n{-u.y(), u.x()};
+  if ((p - best->a).dot(n) < 0) n = -n;
+  const Vec2 va = best->a - sv.explore_along * u + sv.explore_out * n;
+  const Vec2 vb = best->b + sv.explore_along * u + sv.explore_out * n;
+  // Keep the chosen end while the same wall is in view (its ends move a little between scans);
+  // once its vantage is reached without a detection, try the other end.
+  const Vec2 mid = best->midpoint();
+  if (explore_end_ < 0 || (mid - explore_wall_mid_).norm() > 2.0) {
+    explore_end_ = (va - p).norm() <= (vb - p).norm() ? 0 : 1;
+  }
+  explore_wall_mid_ = mid;
+  Vec2 target = explore_end_ == 0 ? va : vb;
+  if ((target - p).norm() < sv.explore_reached) {
+    explore_end_ = 1 - explore_end_;
+    target = explore_end_ == 0 ? va : vb;
+  }
+  const Vec2 end = explore_end_ == 0 ? best->a : best->b;
+  goal.valid = true;
+  goal.dock = {target.x(), target.y(), std::atan2(end.y() - target.y(), end.x() - target.x())};
+  goal.entry = target;
+  goal.walls = seen.observed_walls;
+  goal.age = 0.0;
+  return true;
+}
+
 ControlResult Controller::compute(const sim::VesselState& state, const sim::Thrusts& actual_thrust,
                                   const DockEstimate& dock, std::uint64_t cycle) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -53,10 +90,25 @@ ControlResult Controller::compute(const sim::VesselState& state, const sim::Thru
   }
   const auto& sv = config_.supervisor;
   const bool usable = dock.valid && dock.age <= sv.max_estimate_age;
-  if (!usable) {
+  DockEstimate explore_goal;
+  const bool explore = !usable && !latched_ && sv.explore && vantagePoint(state, dock, explore_goal);
+  if (!usable && !explore) {
     res.mode = latched_ ? ControlMode::kHold : ControlMode::kSearch;
     res.thrusts = holdCommand(state, latched_ ? 0.0 : sv.search_yaw_rate);
     was_docking_ = false;
+  } else if (explore) {
+    // Drive to the vantage point with the same optimizer: goal = vantage pose, walls = what was
+    // seen (clearance), no entrance phase. The perception takes over once it sees the dock.
+    if (was_docking_ || !was_exploring_) optimizer_.reset(last_command_);
+    was_docking_ = false;
+    const DockContext ctx = makeDockContext(explore_goal, true);
+    optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, 1.0f);
+    res.mode = ControlMode::kExplore;
+    res.thrusts = rateLimited(optimizer_.firstCommand());
+    res.best_cost = optimizer_.bestCost();
+    res.lambda = optimizer_.lambda();
+    res.ess_fraction = optimizer_.essFraction();
+    res.optimal_trajectory = optimizer_.rolloutNominal(state, actual_thrust);
   } else {
     if (!was_docking_) optimizer_.reset(last_command_);  // no stale warm start after a pause
     was_docking_ = true;
@@ -87,6 +139,7 @@ ControlResult Controller::compute(const sim::VesselState& state, const sim::Thru
       res.samples.push_back({optimizer_.rolloutSample(state, actual_thrust, k), double(optimizer_.costs()[k])});
     }
   }
+  was_exploring_ = explore;
   res.entrance_latched = latched_;
   last_command_ = res.thrusts;
   res.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -215,8 +215,20 @@ class PerceptionNode {
     msg.age(e.age);
     msg.processing_time_ms(static_cast<float>(e.processing_time_ms));
     msg.min_clearance(e.detected ? e.min_clearance : std::numeric_limits<double>::infinity());
-    if (!e.detected) return;
     namespace W = berth_msgs::msg::WallSegment_Constants;
+    if (!e.detected) {
+      // No dock recognised: report the wall lines seen (role unknown) so the controller can
+      // look around them.
+      for (const auto& seg : e.observed_walls) {
+        berth_msgs::msg::WallSegment ws;
+        ws.start(bd::toPoint(seg.a));
+        ws.end(bd::toPoint(seg.b));
+        ws.role(W::ROLE_UNKNOWN);
+        ws.clearance(std::numeric_limits<double>::infinity());
+        msg.walls().push_back(ws);
+      }
+      return;
+    }
     for (const auto& w : e.walls) {
       berth_msgs::msg::WallSegment ws;
       ws.start(bd::toPoint(w.segment.a));

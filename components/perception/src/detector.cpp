@@ -253,6 +253,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
       }
       if (own >= std::max(cfg.min_wall_points, fw.count / 2)) uniq.push_back(fw);
     }
+    for (const FoundWall& fw : uniq) m.observed_walls.push_back({vessel.toParent(fw.a), vessel.toParent(fw.b)});
     const std::size_t hyps_before = hyps.size();
 
     const double L = tpl.side_length, W = 2.0 * tpl.half_width, b = tpl.back_offset;

@@ -102,6 +102,7 @@ DockEstimate DockPerception::process(double stamp, const ScanView& scan, const P
   const auto t0 = std::chrono::steady_clock::now();
   last_ = detector_.detect(scan, vessel_pose_world);
   DockEstimate e = tracker_.update(stamp, last_, vessel_pose_world);
+  e.observed_walls = last_.observed_walls;
   e.processing_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }

@@ -8,7 +8,10 @@
 //
 // Modes: docking (valid estimate not older than supervisor.max_estimate_age); otherwise search
 // (hold position, turn at search_yaw_rate) — or hold (no turning) once the vessel is past the
-// entry, where turning would hit the walls. Never drives towards a stale estimate.
+// entry, where turning would hit the walls. Never drives towards a stale estimate. With no
+// estimate but walls in view (one side wall seen from beside the dock is ambiguous), explore:
+// drive to a vantage point beyond the nearer end of the longest wall, on the vessel's side of it,
+// from where the open face or the back wall comes into view.
 #pragma once
 
 #include "berth/geometry.hpp"
@@ -41,6 +44,8 @@ class Controller {
   const Optimizer& optimizer() const { return optimizer_; }
 
  private:
+  /// The explore goal for the walls seen without a dock estimate; false when there are none.
+  bool vantagePoint(const sim::VesselState& s, const DockEstimate& seen, DockEstimate& goal);
   sim::Thrusts holdCommand(const sim::VesselState& state, double yaw_rate) const;
   sim::Thrusts rateLimited(const sim::Thrusts& command) const;
 
@@ -52,6 +57,9 @@ class Controller {
   bool latched_ = false;
   bool have_command_ = false;
   bool was_docking_ = false;
+  bool was_exploring_ = false;
+  int explore_end_ = -1;  ///< which end of the observed wall is being looked around (-1: none)
+  Vec2 explore_wall_mid_ = Vec2::Zero();
   sim::Thrusts last_command_{};
 };
 

@@ -25,6 +25,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace berth::params {
 class Parameters;
@@ -95,6 +96,9 @@ struct DockMeasurement {
   int num_points = 0;     ///< points supporting the template
   int visible_walls = 0;
   double processing_time_ms = 0.0;
+  /// Every wall line found in a dock-sized cluster (world frame), whether or not a dock was
+  /// recognised: with one wall in view the controller explores around its ends.
+  std::vector<Segment> observed_walls;
   // diagnostics
   int scan_points = 0;
   int clusters = 0;

@@ -29,6 +29,7 @@ struct DockEstimate {
   int visible_walls = 0;  ///< of this update's measurement
   double age = 0.0;       ///< s since the last accepted measurement
   double processing_time_ms = 0.0;
+  std::vector<Segment> observed_walls;  ///< this scan's wall lines (world), see DockMeasurement
 };
 
 class DockTracker {

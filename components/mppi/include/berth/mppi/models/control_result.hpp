@@ -12,6 +12,7 @@ enum class ControlMode {
   kDocking,  ///< MPPI towards the dock estimate
   kSearch,   ///< no usable estimate: hold position and turn slowly to find the dock
   kHold,     ///< no usable estimate while in the berth: hold still, do not turn
+  kExplore,  ///< no usable estimate, but walls seen: go to a vantage point beyond a wall's end
 };
 const char* toString(ControlMode m);
 

@@ -43,6 +43,10 @@ struct OptimizerSettings {
 struct SupervisorSettings {
   double max_estimate_age = 1.0;   ///< s; older estimates are not driven to
   double search_yaw_rate = 0.15;   ///< rad/s while searching
+  bool explore = true;             ///< without an estimate, go look around the end of an observed wall
+  double explore_along = 2.5;      ///< vantage point: this far beyond the wall's end (m) ...
+  double explore_out = 2.0;        ///< ... and this far out from the wall line, on the vessel's side (m)
+  double explore_reached = 0.6;    ///< vantage reached within (m): try the other end next
   double hold_gain_surge = 20.0;   ///< N per m/s
   double hold_gain_sway = 30.0;    ///< N per m/s
   double hold_gain_yaw = 4.0;      ///< N m per rad/s

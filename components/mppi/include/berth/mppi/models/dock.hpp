@@ -17,6 +17,9 @@ struct DockEstimate {
   Vec2 entry = Vec2::Zero();
   std::vector<Segment> walls;
   double age = 0.0;  ///< seconds since the scan the estimate comes from
+  /// Wall segments seen in the last scan when no dock could be recognised (e.g. a single side
+  /// wall seen from beside the dock): the explore behaviour looks around their ends.
+  std::vector<Segment> observed_walls;
 };
 
 inline constexpr int kMaxWalls = 8;

@@ -62,11 +62,19 @@ start=$(date +%s)
 xargs -P "$jobs" -L 1 bash -c 'run_one "$0" "$1"' <"$joblist" &
 xpid=$!
 trap 'kill $xpid 2>/dev/null; pkill -P $xpid 2>/dev/null; exit 130' INT TERM
+last=-1
 while kill -0 "$xpid" 2>/dev/null; do
   done_n=$(wc -l <"$out/done.txt")
   pct=$((100 * done_n / total)); bar=$(printf '%*s' $((pct / 2)) '' | tr ' ' '#')
   el=$(( $(date +%s) - start ))
-  printf '\r[berth] [%-50s] %3d%% %d/%d runs, %ds' "$bar" "$pct" "$done_n" "$total" "$el" >&2
+  eta=""
+  [ "$done_n" -gt 0 ] && eta=", ~$(( el * (total - done_n) / done_n ))s left"
+  if [ -t 2 ]; then
+    printf '\r[berth] [%-50s] %3d%% %d/%d runs, %ds%s   ' "$bar" "$pct" "$done_n" "$total" "$el" "$eta" >&2
+  elif [ "$done_n" -ne "$last" ]; then
+    printf '[berth] %3d%% %d/%d runs, %ds%s\n' "$pct" "$done_n" "$total" "$el" "$eta" >&2   # not a terminal: a line per run
+  fi
+  last=$done_n
   sleep 1
 done
 wait "$xpid" || true

@@ -8,6 +8,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 using namespace berth::testing;
 using namespace std::chrono_literals;
@@ -100,4 +101,49 @@ TEST(SimProcess, BadInputExitsTwoWithMessage) {
     EXPECT_EQ(procs.waitExit(p, 20s).value_or(-1), 2) << procs.log(p);
     EXPECT_NE(procs.log(p).find(cases[i].needle), std::string::npos) << procs.log(p);
   }
+}
+
+TEST(SimProcess, RealTimeModeFollowsTheWallClock) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("sim_realtime"));
+  const std::string out = procs.logDir() + "/run";
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
+                                             "--thrust", "3,3,0,0"});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s));
+  auto args = simArgs(domain, out, "4");
+  args.insert(args.end(), {"--realtime", "--rate-factor", "4"});
+  const int sim = procs.start("sim", args);
+  ASSERT_EQ(procs.waitExit(sim, 60s).value_or(-1), 0) << procs.log(sim);
+  const std::string timing = readFile(out + "/timing.json");
+  EXPECT_NE(timing.find("\"mode\": \"realtime\""), std::string::npos) << timing;
+  const auto pos = timing.find("\"sim_per_wall\": ");
+  ASSERT_NE(pos, std::string::npos) << timing;
+  const double ratio = std::stod(timing.substr(pos + 16));
+  EXPECT_GT(ratio, 3.0) << timing;  // 4 s of sim time at 4x: about 1 s of wall time
+  EXPECT_LT(ratio, 4.3) << timing;
+  const std::string result = readFile(out + "/result.json");
+  EXPECT_NE(result.find("\"path_length\":"), std::string::npos);
+  EXPECT_EQ(result.find("\"path_length\":0.000000"), std::string::npos) << "the vessel did not move: " << result;
+}
+
+TEST(SimProcess, RealTimeWatchdogZeroesThrustWhenTheControllerDies) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("sim_watchdog"));
+  const std::string out = procs.logDir() + "/run";
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
+                                             "--thrust", "3,3,0,0"});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s));
+  auto args = simArgs(domain, out, "6");
+  args.insert(args.end(), {"--realtime", "--rate-factor", "2"});
+  const int sim = procs.start("sim", args);
+  ASSERT_TRUE(procs.waitForLog(sim, "ready", 10s));
+  std::this_thread::sleep_for(1200ms);
+  procs.signal(ctl, SIGKILL);
+  ASSERT_EQ(procs.waitExit(sim, 60s).value_or(-1), 0) << procs.log(sim);
+  EXPECT_NE(procs.log(sim).find("watchdog: last ThrustCommand older than"), std::string::npos) << procs.log(sim);
+  // The last rows of the trajectory have zero commanded thrust; earlier ones had 3 N.
+  const std::string csv = readFile(out + "/trajectory.csv");
+  EXPECT_NE(csv.find(",3.0000,3.0000,0.0000,0.0000,"), std::string::npos);
+  const auto last_line = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  EXPECT_NE(last_line.find(",0.0000,0.0000,0.0000,0.0000,"), std::string::npos) << last_line;
 }

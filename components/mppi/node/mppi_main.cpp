@@ -22,6 +22,8 @@
 #include <optional>
 #include <sstream>
 
+#include <sys/resource.h>
+
 namespace bd = berth::dds;
 namespace bm = berth::mppi;
 namespace bs = berth::sim;
@@ -136,6 +138,9 @@ class MppiNode {
       cycle(*odom);
     }
     logTiming("final");
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    bd::logLine(kNode, "INFO", "peak RSS " + fmt(ru.ru_maxrss / 1024.0, 1) + " MB");
     return 0;
   }
 

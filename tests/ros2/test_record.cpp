@@ -230,7 +230,9 @@ TEST(Ros2Bag, BagFollowsRosbag2SqliteSchemaAndMetadataV5) {
     EXPECT_EQ(topics[i].name, want_topics[i].first);
     EXPECT_EQ(topics[i].type, want_topics[i].second);
     EXPECT_EQ(topics[i].pk, i == 0) << topics[i].name;
-    if (i > 0) EXPECT_TRUE(topics[i].not_null) << topics[i].name;
+    if (i > 0) {
+      EXPECT_TRUE(topics[i].not_null) << topics[i].name;
+    }
   }
   const auto messages = columns(db, "messages");
   const std::vector<std::pair<std::string, std::string>> want_messages = {
@@ -240,7 +242,9 @@ TEST(Ros2Bag, BagFollowsRosbag2SqliteSchemaAndMetadataV5) {
     EXPECT_EQ(messages[i].name, want_messages[i].first);
     EXPECT_EQ(messages[i].type, want_messages[i].second);
     EXPECT_EQ(messages[i].pk, i == 0) << messages[i].name;
-    if (i > 0) EXPECT_TRUE(messages[i].not_null) << messages[i].name;
+    if (i > 0) {
+      EXPECT_TRUE(messages[i].not_null) << messages[i].name;
+    }
   }
   // An index whose only column is messages.timestamp.
   bool ts_index = false;

@@ -10,6 +10,8 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <cstdio>
+#include <cstdlib>
 
 namespace berth::perception {
 namespace {
@@ -98,6 +100,7 @@ std::array<DockWall, 3> dockWalls(const DockTemplate& tpl, const Pose2& dock, co
 
 DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) {
   const auto t0 = std::chrono::steady_clock::now();
+  const bool kDbg = std::getenv("PDBG") != nullptr;
   const DetectorConfig& cfg = config_;
   const DockTemplate& tpl = cfg.dock;
   Work& w = *work_;
@@ -254,6 +257,8 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
       if (own >= std::max(cfg.min_wall_points, fw.count / 2)) uniq.push_back(fw);
     }
     for (const FoundWall& fw : uniq) m.observed_walls.push_back({vessel.toParent(fw.a), vessel.toParent(fw.b)});
+    if (kDbg) { std::printf(" group n=%zu gmm k=%d walls=%zu uniq=%zu\n", w.group.size(), gmm.size(), walls.size(), uniq.size());
+      for (const FoundWall& fw : uniq) { Vec2 A=vessel.toParent(fw.a), Bq=vessel.toParent(fw.b); std::printf("   wall (%.2f,%.2f)-(%.2f,%.2f) n=%d\n", A.x(),A.y(),Bq.x(),Bq.y(),fw.count);} }
     const std::size_t hyps_before = hyps.size();
 
     const double L = tpl.side_length, W = 2.0 * tpl.half_width, b = tpl.back_offset;
@@ -435,6 +440,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   std::vector<std::pair<Score, Pose2>> scored;
   for (const Pose2& h : hyps) scored.emplace_back(score(h, nullptr, cfg.fit_gate), h);
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first.value > b.first.value; });
+  if (kDbg) for (const auto& [sc, h] : scored) { Pose2 hw = vessel.compose(h); std::printf("  hyp (%.2f,%.2f,%.1f) val %.2f inl %d viol %d/%d wp %d %d %d\n", hw.x, hw.y, radToDeg(hw.psi), sc.value, sc.inliers, sc.violations, sc.predicted, sc.wall_points[0], sc.wall_points[1], sc.wall_points[2]); }
 
   // --- Stage 5b: refine the best few distinct hypotheses, keep the best refined one.
   struct Refined {
@@ -493,6 +499,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     q_amb = std::clamp((best.sc.value - refined[1].sc.value) / (0.15 * best.sc.value), 0.0, 1.0);
   }
   m.quality = q_walls * q_fit * q_free * q_amb;
+  if (kDbg) { Pose2 hw = vessel.compose(best.pose); std::printf("  BEST (%.2f,%.2f,%.1f) q %.2f = %.2f*%.2f*%.2f*%.2f wp %d %d %d ext %.2f %.2f %.2f nref %zu\n", hw.x,hw.y,radToDeg(hw.psi), m.quality,q_walls,q_fit,q_free,q_amb, best.sc.wall_points[0], best.sc.wall_points[1], best.sc.wall_points[2], best.sc.wall_extent[0], best.sc.wall_extent[1], best.sc.wall_extent[2], refined.size()); for (auto& r: refined) { Pose2 rw = vessel.compose(r.pose); std::printf("   ref (%.2f,%.2f,%.1f) val %.2f\n", rw.x, rw.y, radToDeg(rw.psi), r.sc.value);} }
   m.visible_walls = visible;
   m.num_points = best.sc.inliers;
   m.fit_rms = best.fit.rms;

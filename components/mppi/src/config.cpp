@@ -70,6 +70,12 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   sv.explore_out = p.declareDouble("supervisor.explore_out", 2.0, 0.5, 50.0, "vantage out from the wall line (m)");
   sv.explore_reached = p.declareDouble("supervisor.explore_reached", 0.6, 0.05, 10.0,
                                        "vantage reached within (m); then the other end is tried");
+  sv.disturbance_observer = p.declareBool("supervisor.disturbance_observer", !paper,
+                                         "estimate the external force (current, wind) and roll it out (integral action)");
+  sv.observer_time_constant = p.declareDouble("supervisor.observer_time_constant", 1.0, 0.1, 100.0,
+                                              "disturbance estimate low-pass time constant (s)");
+  sv.observer_max_force = p.declareDouble("supervisor.observer_max_force", 5.0, 0.0, 100.0,
+                                          "disturbance estimate clamp (N)");
   sv.hold_gain_surge = p.declareDouble("supervisor.hold_gain_surge", 20.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_sway = p.declareDouble("supervisor.hold_gain_sway", 30.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_yaw = p.declareDouble("supervisor.hold_gain_yaw", 4.0, 0.0, 1e4, "N m per rad/s");

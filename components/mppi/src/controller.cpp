@@ -14,9 +14,14 @@ Controller::Controller(ControllerConfig config, const sim::VesselParams& vessel,
       vessel_(vessel),
       layout_(layout),
       footprint_(footprint),
-      optimizer_(config_.optimizer, config_.critics, vessel, layout, footprint) {}
+      optimizer_(config_.optimizer, config_.critics, vessel, layout, footprint),
+      observer_({config_.supervisor.disturbance_observer, config_.supervisor.observer_time_constant,
+                 config_.supervisor.observer_max_force, 2.0, 10},
+                vessel, layout) {}
 
 void Controller::reset() {
+  observer_.reset();
+  prev_actual_ = {};
   explore_end_ = -1;
   was_exploring_ = false;
   latched_ = false;
@@ -89,6 +94,9 @@ ControlResult Controller::compute(const sim::VesselState& state, const sim::Thru
     have_command_ = true;
   }
   const auto& sv = config_.supervisor;
+  observer_.update(state, prev_actual_, actual_thrust, config_.optimizer.dt);
+  prev_actual_ = actual_thrust;
+  optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
   const bool usable = dock.valid && dock.age <= sv.max_estimate_age;
   DockEstimate explore_goal;
   const bool explore = !usable && !latched_ && sv.explore && vantagePoint(state, dock, explore_goal);

@@ -141,6 +141,9 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::Ves
   const float dt = float(s_.dt);
   Lane cost = Lane::Zero();
   Lane z[4];
+  // cos/sin of the heading at the start of each step, for the world-frame disturbance force.
+  Lane cps = Lane::Constant(std::cos(float(st.psi))), sps = Lane::Constant(std::sin(float(st.psi)));
+  const bool disturbed = dist_fx_ != 0.0f || dist_fy_ != 0.0f || dist_n_ != 0.0f;
   for (int t = 0; t < t_; ++t) {
     CounterNoise::normals4(pass_key, std::uint32_t(k0), std::uint32_t(t), z);
     for (int j = 0; j < 4; ++j) {
@@ -154,8 +157,16 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::Ves
       if (ctrl_w[j] > 0.0f) cost += (ctrl_w[j] * nom) * (u - nom);
       advanceActual(act_, j, a[j], u);
     }
-    sim::vesselStepRk4(vessel_, s, bodyForce(act_, a), dt);
+    sim::BodyForceT<Lane> f = bodyForce(act_, a);
+    if (disturbed) {
+      f.X += cps * dist_fx_ + sps * dist_fy_;
+      f.Y += cps * dist_fy_ - sps * dist_fx_;
+      f.N += dist_n_;
+    }
+    sim::vesselStepRk4(vessel_, s, f, dt);
     const Lane cp = s.psi.cos(), sp = s.psi.sin();
+    cps = cp;
+    sps = sp;
     const Lane dx = s.x - dock.cx, dy = s.y - dock.cy;
     const Lane xd = dock.cos_psi * dx + dock.sin_psi * dy;
     const Lane yd = -dock.sin_psi * dx + dock.cos_psi * dy;
@@ -240,7 +251,8 @@ void Optimizer::smoothAndClamp(const sim::Thrusts& previous_command) {
 namespace {
 template <class GetU>
 std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& act, int horizon, float dt,
-                                 const sim::VesselState& st, const sim::Thrusts& actual, GetU get_u) {
+                                 const sim::VesselState& st, const sim::Thrusts& actual, const float dist[3],
+                                 GetU get_u) {
   sim::VesselStateT<float> s{float(st.x), float(st.y), float(st.psi), float(st.u), float(st.v), float(st.r)};
   float a[4];
   for (int j = 0; j < 4; ++j) a[j] = float(actual[j]);
@@ -248,7 +260,12 @@ std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& 
   poses.reserve(horizon);
   for (int t = 0; t < horizon; ++t) {
     for (int j = 0; j < 4; ++j) advanceActual(act, j, a[j], get_u(t, j));
-    sim::vesselStepRk4(vp, s, bodyForce(act, a), dt);
+    sim::BodyForceT<float> f = bodyForce(act, a);
+    const float c = std::cos(s.psi), sn = std::sin(s.psi);
+    f.X += c * dist[0] + sn * dist[1];
+    f.Y += c * dist[1] - sn * dist[0];
+    f.N += dist[2];
+    sim::vesselStepRk4(vp, s, f, dt);
     poses.push_back({s.x, s.y, wrapAngle(s.psi)});
   }
   return poses;
@@ -256,12 +273,14 @@ std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& 
 }  // namespace
 
 std::vector<Pose2> Optimizer::rolloutNominal(const sim::VesselState& state, const sim::Thrusts& actual) const {
-  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual,
+  const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
+  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
                        [&](int t, int j) { return nominal_[std::size_t(t) * 4 + j]; });
 }
 
 std::vector<Pose2> Optimizer::rolloutSample(const sim::VesselState& state, const sim::Thrusts& actual, int k) const {
-  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual,
+  const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
+  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
                        [&](int t, int j) { return u_[(std::size_t(t) * 4 + j) * k_ + k]; });
 }
 

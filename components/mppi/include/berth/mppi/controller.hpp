@@ -19,6 +19,7 @@
 #include "berth/mppi/models/controller_config.hpp"
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/optimizer.hpp"
+#include "berth/mppi/tools/disturbance_observer.hpp"
 #include "berth/sim/thrusters.hpp"
 #include "berth/sim/vessel_model.hpp"
 
@@ -40,6 +41,7 @@ class Controller {
   void reset();
 
   bool entranceLatched() const { return latched_; }
+  const DisturbanceObserver& disturbanceObserver() const { return observer_; }
   const ControllerConfig& config() const { return config_; }
   const Optimizer& optimizer() const { return optimizer_; }
 
@@ -54,6 +56,8 @@ class Controller {
   sim::ThrusterLayout layout_;
   Footprint footprint_;
   Optimizer optimizer_;
+  DisturbanceObserver observer_;
+  sim::Thrusts prev_actual_{};
   bool latched_ = false;
   bool have_command_ = false;
   bool was_docking_ = false;

@@ -46,6 +46,14 @@ class Optimizer {
   void optimize(const sim::VesselState& state, const sim::Thrusts& actual, const sim::Thrusts& previous_command,
                 const DockContext& dock, std::uint64_t cycle, float noise_scale = 1.0f);
 
+  /// An estimated external force held over the horizon: world-frame force (N) and yaw moment
+  /// (N m), e.g. from a disturbance observer. Zero by default.
+  void setDisturbance(double fx_world, double fy_world, double n_body) {
+    dist_fx_ = float(fx_world);
+    dist_fy_ = float(fy_world);
+    dist_n_ = float(n_body);
+  }
+
   /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
   void reset(const sim::Thrusts& fill);
 
@@ -84,6 +92,7 @@ class Optimizer {
   ActuatorModelF act_;
   float half_length_, half_beam_;
   int k_, t_;
+  float dist_fx_ = 0.0f, dist_fy_ = 0.0f, dist_n_ = 0.0f;  // see setDisturbance()
   std::vector<float> u_;        ///< sampled commands, (T*4) x K
   std::vector<float> nominal_;  ///< T x 4
   Eigen::ArrayXf costs_, weights_;

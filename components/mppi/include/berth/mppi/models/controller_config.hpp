@@ -47,6 +47,9 @@ struct SupervisorSettings {
   double explore_along = 2.5;      ///< vantage point: this far beyond the wall's end (m) ...
   double explore_out = 2.0;        ///< ... and this far out from the wall line, on the vessel's side (m)
   double explore_reached = 0.6;    ///< vantage reached within (m): try the other end next
+  bool disturbance_observer = true;      ///< estimate current/wind and feed it to the rollouts
+  double observer_time_constant = 1.0;   ///< s
+  double observer_max_force = 5.0;       ///< N
   double hold_gain_surge = 20.0;   ///< N per m/s
   double hold_gain_sway = 30.0;    ///< N per m/s
   double hold_gain_yaw = 4.0;      ///< N m per rad/s

@@ -1,0 +1,90 @@
+#!/usr/bin/python3
+"""Write docs/results.md from campaign folders made by monte_carlo.sh.
+
+Usage: results_page.py OUT.md CAMPAIGN_DIR [CAMPAIGN_DIR ...]
+
+Each CAMPAIGN_DIR holds summary.json (profile, disturbance, per-region statistics). The page
+puts the campaigns side by side with the results the paper's public code recorded.
+"""
+import json
+import os
+import sys
+
+PAPER = [  # seed-facts: results the paper's public code recorded (its own success test)
+    ("Scenario 1 (front)", "front", 0.122, 12.7, 0.084, "yes"),
+    ("Scenario 2 (side)", "side", 0.169, 13.3, 0.166, "no (speed)"),
+    ("Scenario 3 (behind)", "behind", 0.152, 10.3, 0.184, "no (speed)"),
+    ("Scenario 3, failed run", "behind", 3.82, 167.7, 0.154, "no"),
+]
+
+
+def f(x, nd=3):
+    return "–" if x is None else f"{x:.{nd}f}"
+
+
+def main():
+    if len(sys.argv) < 3:
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    out = sys.argv[1]
+    camps = []
+    for d in sys.argv[2:]:
+        p = os.path.join(d, "summary.json")
+        if not os.path.exists(p):
+            print(f"results_page.py: {p}: missing (run monte_carlo.sh first)", file=sys.stderr)
+            sys.exit(2)
+        camps.append(json.load(open(p)))
+    L = ["# Results", "",
+         "Monte Carlo campaigns of full three-process docking runs (berth_sim + berth_perception +",
+         "berth_mppi over Fast DDS, lockstep, LiDAR σ = 0.1 m, default world), made with",
+         "`launch_scripts/monte_carlo.sh --scenario all --runs N --profile P --disturbance D` and this page",
+         "with `launch_scripts/results_page.py`. Starts are seeded random draws in the regions of",
+         "`config/scenarios.yaml` (front x∈[4,8] y∈[−7,−3] ψ∈[−45°,45°]; side x∈[8,12] y∈[−2,1]",
+         "ψ∈[−90°,0°]; behind x∈[14,17] y∈[−8,−2] ψ any). **Success (Berth)** is Berth's episode",
+         "test: position ≤ 0.10 m, heading ≤ 2°, speed ≤ 0.02 m/s, yaw rate ≤ 0.02 rad/s, held",
+         "continuously for 10 s, no contact, within 180 s. **Success (paper test)** is the paper",
+         "code's test on the final state (0.3 m, 15°, 0.1 m/s, 0.1 rad/s). Errors are final values.", ""]
+    L += ["## Side by side with the paper", "",
+          "| scenario | paper code: pos err (m) | heading (°) | final speed (m/s) | success | "
+          + " | ".join(f"Berth `{c['profile']}`/{c['disturbance']}: success (Berth / paper test), pos err, heading, speed"
+                       for c in camps) + " |",
+          "|---|---|---|---|---|" + "---|" * len(camps)]
+    for name, region, pe, he, sp, ok in PAPER:
+        cells = []
+        for c in camps:
+            s = c["regions"].get(region)
+            if not s:
+                cells.append("–")
+                continue
+            cells.append(f"{100 * s['success_rate']:.0f} % / {100 * s['seed_success_rate']:.0f} %, "
+                         f"{f(s['position_error_median'])} m, {f(s['angle_error_deg_median'], 2)}°, "
+                         f"{f(s['final_speed_median'], 4)} m/s")
+        L.append(f"| {name} | {pe} | {he} | {sp} | {ok} | " + " | ".join(cells) + " |")
+    L += ["", "(Berth columns: medians over the region's runs; the paper's rows are single runs.)", ""]
+    cols = [("runs", "runs", None), ("success_rate", "success (Berth)", "pct"),
+            ("seed_success_rate", "success (paper test)", "pct"), ("collisions", "collisions", None),
+            ("position_error_median", "pos err median (m)", 3), ("position_error_p95", "pos err p95 (m)", 3),
+            ("angle_error_deg_median", "heading median (°)", 2), ("angle_error_deg_p95", "heading p95 (°)", 2),
+            ("final_speed_median", "final speed median (m/s)", 4), ("min_clearance_min", "min clearance (m)", 3),
+            ("time_to_dock_median", "time to dock median (s)", 1), ("path_efficiency_median", "path efficiency", 2),
+            ("mean_jerk_median", "mean jerk", 3), ("missed_deadlines", "missed deadlines", None)]
+    for c in camps:
+        L += [f"## Profile `{c['profile']}`, disturbance `{c['disturbance']}`", "",
+              "| region | " + " | ".join(x[1] for x in cols) + " |", "|---|" + "---|" * len(cols)]
+        for region, s in c["regions"].items():
+            cells = []
+            for key, _, nd in cols:
+                v = s[key]
+                cells.append(str(v) if nd is None else (f"{100 * v:.0f} %" if nd == "pct" else f(v, nd)))
+            L.append(f"| {region} | " + " | ".join(cells) + " |")
+        fails = [f"{r}: {', '.join(s['failures'][:8])}{' …' if len(s['failures']) > 8 else ''}"
+                 for r, s in c["regions"].items() if s["failures"]]
+        if fails:
+            L += ["", "Runs that did not dock (seed:outcome): " + "; ".join(fails)]
+        L.append("")
+    open(out, "w").write("\n".join(L) + "\n")
+    print(out)
+
+
+if __name__ == "__main__":
+    main()

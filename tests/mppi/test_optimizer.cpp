@@ -138,7 +138,7 @@ TEST(Controller, WithoutAnEstimateHoldsAndSearches) {
 TEST(Controller, IgnoresAStaleEstimate) {
   Controller c(berthConfig(), sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
   auto dock = loop::defaultDock();
-  dock.age = 5.0;  // older than supervisor.max_estimate_age
+  dock.age = c.config().supervisor.max_estimate_age + 1.0;  // older than the limit
   const auto r = c.compute({0, 0, 0, 0, 0, 0}, {}, dock, 0);
   EXPECT_EQ(r.mode, ControlMode::kSearch);
   // Zero velocity and a search yaw rate: translation thrusts cancel, only a yaw moment.

@@ -13,14 +13,14 @@ berth_perception:
       max_dock_extent: 8.0       # m, longer clusters (a quay wall) are not the dock
       merge_gap: 1.5             # m, clusters this close are also tried as one dock
       gmm:
-        max_iterations: 40
+        max_iterations: 15
         tolerance: 0.001
-        max_points: 150
+        max_points: 80
       ransac:
         threshold: 0.25          # m
         max_iterations: 200
       line_loss_scale: 0.1       # m, Huber
-      line_max_points: 100
+      line_max_points: 40
       parallel_tolerance_deg: 10.0
       width_tolerance: 0.6       # m
       fit_gate: 0.5              # m
@@ -41,7 +41,7 @@ berth_perception:
       wall_thickness: 0.1        # m
       entry_distance: 2.0        # m
       loss_scale: 0.15           # m, Cauchy
-      max_iterations: 25
+      max_iterations: 10
       min_sigma_xy: 0.01         # m
       min_sigma_theta_deg: 0.17
     tracker:

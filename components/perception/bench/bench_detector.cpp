@@ -136,13 +136,16 @@ int main(int argc, char** argv) {
             std::printf("MISS %s pose (%.2f, %.2f, %.1f) vis %d det-vis %d q %.2f hyps %d rms %.3f ce %.3f oe %.2f\n",
                       row.name.c_str(), pose.x, pose.y, radToDeg(pose.psi), visible, m.visible_walls, m.quality,
                       m.hypotheses, m.fit_rms, ce, oe);
-            if (std::getenv("BDBG")) { setenv("PDBG", "1", 1); det.detect(view(spec, ranges), pose); unsetenv("PDBG"); }
           }
         } else {
           ++row.one;
           if (m.detected) {
             ++row.one_detected;
             row.one_wrong += ce > 0.3 || oe > 5.0;
+            if (verbose && (ce > 0.3 || oe > 5.0)) {
+              std::printf("WRONG-1W %s pose (%.2f, %.2f, %.1f) vis %d det-vis %d ce %.3f oe %.2f q %.2f\n", row.name.c_str(), pose.x, pose.y,
+                          radToDeg(pose.psi), visible, m.visible_walls, ce, oe, m.quality);
+            }
           }
         }
       }

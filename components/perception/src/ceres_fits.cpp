@@ -77,7 +77,7 @@ class TemplateCost final : public ceres::SizedCostFunction<1, 3> {
 
 ceres::Solver::Options solverOptions(int max_iterations) {
   ceres::Solver::Options o;
-  o.linear_solver_type = ceres::DENSE_QR;
+  o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 2-3 parameters: J^T J is tiny
   o.max_num_iterations = max_iterations;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
@@ -105,7 +105,7 @@ Line2 refineLine(const std::vector<Vec2>& points, const Line2& initial, double l
     problem.AddResidualBlock(&costs.back(), &loss, line);
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(solverOptions(20), &problem, &summary);
+  ceres::Solve(solverOptions(5), &problem, &summary);  // RANSAC starts it close
   if (!std::isfinite(line[0]) || !std::isfinite(line[1])) return initial;
   return Line2::normalised(line[0], line[1]);
 }

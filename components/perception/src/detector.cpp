@@ -10,8 +10,6 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
-#include <cstdio>
-#include <cstdlib>
 
 namespace berth::perception {
 namespace {
@@ -37,6 +35,12 @@ struct Score {
   int predicted = 0;
   std::array<int, 3> wall_points{0, 0, 0};
   std::array<double, 3> wall_extent{0, 0, 0};
+  // Expected visibility from ray-casting the template at this pose (rays occluded by something
+  // nearer excluded): returns each wall should give, the length they span, and how many of those
+  // rays meet the wall at a non-grazing angle.
+  std::array<int, 3> expected_points{0, 0, 0};
+  std::array<double, 3> expected_extent{0, 0, 0};
+  std::array<int, 3> expected_strong{0, 0, 0};
 };
 
 /// Takes at most `max` elements of `v`, evenly strided (deterministic).
@@ -100,7 +104,6 @@ std::array<DockWall, 3> dockWalls(const DockTemplate& tpl, const Pose2& dock, co
 
 DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) {
   const auto t0 = std::chrono::steady_clock::now();
-  const bool kDbg = std::getenv("PDBG") != nullptr;
   const DetectorConfig& cfg = config_;
   const DockTemplate& tpl = cfg.dock;
   Work& w = *work_;
@@ -199,31 +202,15 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     }
     std::vector<int> lab(w.sub.size());
     for (std::size_t i = 0; i < w.sub.size(); ++i) lab[i] = gmm.classify(w.sub[i]);
-    std::vector<FoundWall> walls;
-    for (int k = 0; k < gmm.size(); ++k) {
-      w.comp.clear();
-      for (std::size_t i = 0; i < w.sub.size(); ++i) {
-        if (lab[i] == k) w.comp.push_back(w.sub[i]);
+    // A line's inliers in the whole group (into w.inl) and the longest run of them without a gap
+    // over 1 m along it.
+    auto measure = [&](const Line2& line) {
+      w.inl.clear();
+      for (const Vec2& p : w.group) {
+        if (std::abs(line.signedDistance(p)) < cfg.ransac.threshold) w.inl.push_back(p);
       }
-      if (w.comp.size() < 6) continue;
-      RansacConfig rc = cfg.ransac;
-      rc.seed = cfg.seed * 31 + static_cast<std::uint64_t>(k);
-      const auto lf = ransacLine(w.comp, rc);
-      if (!lf) continue;
-      Line2 line = lf->line;
-      for (int pass = 0; pass < 2; ++pass) {
-        w.inl.clear();
-        for (const Vec2& p : w.group) {
-          if (std::abs(line.signedDistance(p)) < cfg.ransac.threshold) w.inl.push_back(p);
-        }
-        if (static_cast<int>(w.inl.size()) < cfg.min_wall_points) break;
-        if (pass == 0) {
-          strided(w.inl, cfg.line_max_points, w.tmp);
-          line = refineLine(w.tmp, line, cfg.line_loss_scale);  // stage 5a
-        }
-      }
-      if (static_cast<int>(w.inl.size()) < cfg.min_wall_points) continue;
-      // Extent: the longest run of inliers without a gap over 1 m along the line.
+      FoundWall fw{line, Vec2::Zero(), Vec2::Zero(), 0};
+      if (static_cast<int>(w.inl.size()) < cfg.min_wall_points) return fw;
       const Vec2 u = line.direction();
       w.proj.clear();
       for (const Vec2& p : w.inl) w.proj.push_back(u.dot(p));
@@ -239,7 +226,23 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
         }
       }
       const Vec2 foot = line.d * line.normal();
-      FoundWall fw{line, foot + w.proj[bs] * u, foot + w.proj[be - 1] * u, static_cast<int>(be - bs)};
+      fw.a = foot + w.proj[bs] * u;
+      fw.b = foot + w.proj[be - 1] * u;
+      fw.count = static_cast<int>(be - bs);
+      return fw;
+    };
+    std::vector<FoundWall> walls;
+    for (int k = 0; k < gmm.size(); ++k) {
+      w.comp.clear();
+      for (std::size_t i = 0; i < w.sub.size(); ++i) {
+        if (lab[i] == k) w.comp.push_back(w.sub[i]);
+      }
+      if (w.comp.size() < 6) continue;
+      RansacConfig rc = cfg.ransac;
+      rc.seed = cfg.seed * 31 + static_cast<std::uint64_t>(k);
+      const auto lf = ransacLine(w.comp, rc);
+      if (!lf) continue;
+      const FoundWall fw = measure(lf->line);
       if (fw.count >= cfg.min_wall_points) walls.push_back(fw);
     }
     // Drop duplicates (two components on one wall, or a line across another's noise): a wall
@@ -256,9 +259,15 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
       }
       if (own >= std::max(cfg.min_wall_points, fw.count / 2)) uniq.push_back(fw);
     }
+    // Stage 5a on the distinct walls only: Huber refinement on the inliers, then re-measured.
+    for (FoundWall& fw : uniq) {
+      measure(fw.line);
+      strided(w.inl, cfg.line_max_points, w.tmp);
+      const Line2 line = refineLine(w.tmp, fw.line, cfg.line_loss_scale);
+      const FoundWall rf = measure(line);
+      if (rf.count >= cfg.min_wall_points) fw = rf;
+    }
     for (const FoundWall& fw : uniq) m.observed_walls.push_back({vessel.toParent(fw.a), vessel.toParent(fw.b)});
-    if (kDbg) { std::printf(" group n=%zu gmm k=%d walls=%zu uniq=%zu\n", w.group.size(), gmm.size(), walls.size(), uniq.size());
-      for (const FoundWall& fw : uniq) { Vec2 A=vessel.toParent(fw.a), Bq=vessel.toParent(fw.b); std::printf("   wall (%.2f,%.2f)-(%.2f,%.2f) n=%d\n", A.x(),A.y(),Bq.x(),Bq.y(),fw.count);} }
     const std::size_t hyps_before = hyps.size();
 
     const double L = tpl.side_length, W = 2.0 * tpl.half_width, b = tpl.back_offset;
@@ -359,7 +368,9 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   wt.resize(P.size());
   for (std::size_t i = 0; i < P.size(); ++i) wt[i] = (P[i] - sensor).norm() * dtheta;
   const double misfit_band = 4.0 * cfg.inlier_threshold;
-  auto score = [&](const Pose2& h, std::vector<Vec2>* gather, double gate) {
+  // `grazing`: also count rays that meet a wall at a grazing angle and return nothing at all (or
+  // from far beyond), which is only sound for a refined (cm-accurate) pose.
+  auto score = [&](const Pose2& h, std::vector<Vec2>* gather, double gate, bool grazing) {
     Score sc;
     const Vec2 c = h.position();
     const double ch = std::cos(h.psi), sh = std::sin(h.psi);
@@ -369,7 +380,40 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     const double band = std::max(gate, misfit_band);
     const double reach2 = (R + band) * (R + band);
     double support = 0.0, misfit = 0.0, violated = 0.0;
-    for (std::size_t i = 0; i < P.size(); ++i) {
+    // Only the rays that can reach the template's neighbourhood (points are in ray order).
+    std::array<std::pair<std::size_t, std::size_t>, 2> spans{{{0, P.size()}, {0, 0}}};
+    {
+      const Vec2 to_c = c - sensor;
+      const double dist = to_c.norm();
+      if (std::abs(inc) > 0 && dist > R + band + 0.1) {
+        const double half = std::asin(std::min(1.0, (R + band) / dist));
+        const double ac = std::atan2(to_c.y(), to_c.x());
+        long k0 = static_cast<long>(std::floor((ac - half - ray0) / inc));
+        long k1 = static_cast<long>(std::ceil((ac + half - ray0) / inc));
+        if (k1 < k0) std::swap(k0, k1);
+        const long n = static_cast<long>(scan.count);
+        auto pointsOf = [&](long r0, long r1) {  // rays [r0, r1] -> points [i0, i1)
+          const auto& ray = w.points.ray;
+          const auto i0 = std::lower_bound(ray.begin(), ray.end(), static_cast<std::uint32_t>(std::max(0L, r0)));
+          const auto i1 = std::upper_bound(ray.begin(), ray.end(), static_cast<std::uint32_t>(std::max(0L, r1)));
+          return std::pair<std::size_t, std::size_t>(static_cast<std::size_t>(i0 - ray.begin()),
+                                                     static_cast<std::size_t>(std::max(i0, i1) - ray.begin()));
+        };
+        if (k1 - k0 < n) {
+          if (is360) {
+            const long a0 = ((k0 % full) + full) % full, a1 = a0 + (k1 - k0);
+            spans[0] = pointsOf(a0, std::min(a1, n - 1));
+            if (a1 >= full) spans[1] = pointsOf(0, a1 - full);
+          } else if (k1 >= 0 && k0 < n) {
+            spans[0] = pointsOf(std::max(0L, k0), std::min(k1, n - 1));
+          } else {
+            spans[0] = {0, 0};
+          }
+        }
+      }
+    }
+    for (const auto& [i_begin, i_end] : spans)
+    for (std::size_t i = i_begin; i < i_end; ++i) {
       const Vec2 dp = P[i] - c;
       if (dp.squaredNorm() > reach2) continue;
       const double qx = ch * dp.x() + sh * dp.y(), qy = -sh * dp.x() + ch * dp.y();
@@ -391,9 +435,22 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     for (int k = 0; k < 3; ++k) {
       sc.wall_extent[static_cast<std::size_t>(k)] = std::max(0.0, hi[static_cast<std::size_t>(k)] - lo[static_cast<std::size_t>(k)]);
     }
-    // Free space: rays that should hit the template but return from well beyond it.
-    if (std::abs(inc) > 0) {
-      const auto segs = tpl.walls(h);
+    // Free space: rays that should hit the template but return from well beyond it (not needed
+    // when only gathering the points of a fit).
+    if (std::abs(inc) > 0 && !gather) {
+      // The faces the sensor sees (t/2 off the centre lines): at a grazing angle the difference
+      // is metres of range.
+      std::array<Segment, 3> segs;
+      {
+        const double ht = 0.5 * tpl.wall_thickness, hl = 0.5 * tpl.side_length, hb = tpl.half_width + ht;
+        const double yl = tpl.half_width + side[0] * ht, yr = -tpl.half_width + side[1] * ht, xb = tpl.back_offset + side[2] * ht;
+        segs[0] = {h.toParent({-hl, yl}), h.toParent({hl, yl})};
+        segs[1] = {h.toParent({-hl, yr}), h.toParent({hl, yr})};
+        segs[2] = {h.toParent({xb, -hb}), h.toParent({xb, hb})};
+      }
+      std::array<Vec2, 3> seg_dir;
+      for (std::size_t sk = 0; sk < 3; ++sk) seg_dir[sk] = (segs[sk].b - segs[sk].a).normalized();
+      std::array<double, 3> elo{1e18, 1e18, 1e18}, ehi{-1e18, -1e18, -1e18};
       const Vec2 to_c = c - sensor;
       const double dist = to_c.norm();
       double a_lo = 0.0, a_hi = 2.0 * kPi;
@@ -414,35 +471,61 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
         const Vec2& d = w.ray_dir[static_cast<std::size_t>(idx)];
         double rp = std::numeric_limits<double>::infinity();
         double incidence = 0.0;  // |cos| between the ray and the normal of the wall it hits
-        for (const Segment& s : segs) {
+        int hit = -1;
+        for (int sk = 0; sk < 3; ++sk) {
+          const Segment& s = segs[static_cast<std::size_t>(sk)];
           const double t = rayHit(sensor, d, s);
           if (t < rp) {
             rp = t;
-            const Vec2 e = (s.b - s.a).normalized();
+            hit = sk;
+            const Vec2& e = seg_dir[static_cast<std::size_t>(sk)];
             incidence = std::abs(d.x() * e.y() - d.y() * e.x());
           }
         }
-        // Grazing rays predict ranges that a centimetre of pose error moves by metres: no evidence.
-        if (!(rp < r_cap - cfg.free_space_margin) || incidence < 0.25) continue;
-        ++sc.predicted;
+        if (!(rp < r_cap - cfg.free_space_margin)) continue;
         const double ro = scan.ranges[idx];
         const bool no_return = !std::isfinite(ro) || ro > r_cap;
-        if (no_return || ro > rp + cfg.free_space_margin) {
+        const bool beyond = no_return || ro > rp + cfg.free_space_margin;
+        // Expected visibility: the wall should return this ray unless something nearer hides it.
+        if (no_return || ro > rp - cfg.free_space_margin - 0.05 / std::max(incidence, 0.02)) {
+          const auto hk = static_cast<std::size_t>(hit);
+          ++sc.expected_points[hk];
+          sc.expected_strong[hk] += incidence >= 0.25;
+          const Vec2 dq = sensor + rp * d - c;
+          const double along = hit == 2 ? -sh * dq.x() + ch * dq.y() : ch * dq.x() + sh * dq.y();
+          elo[hk] = std::min(elo[hk], along);
+          ehi[hk] = std::max(ehi[hk], along);
+        }
+        // Grazing rays predict ranges that a centimetre of pose error moves by metres: weak
+        // evidence, used only for refined poses and only when the ray went far past the wall.
+        if (incidence < 0.25) {
+          if (!grazing || incidence < 0.05) continue;
+          ++sc.predicted;
+          if (no_return || ro > rp + cfg.free_space_margin + 0.1 / incidence) {
+            ++sc.violations;
+            violated += rp * dtheta;
+          }
+          continue;
+        }
+        ++sc.predicted;
+        if (beyond) {
           ++sc.violations;
           violated += rp * dtheta;
         }
       }
+      for (std::size_t k = 0; k < 3; ++k) sc.expected_extent[k] = std::max(0.0, ehi[k] - elo[k]);
     }
     sc.value = support - misfit - 2.0 * violated;
     return sc;
   };
 
   std::vector<std::pair<Score, Pose2>> scored;
-  for (const Pose2& h : hyps) scored.emplace_back(score(h, nullptr, cfg.fit_gate), h);
+  for (const Pose2& h : hyps) scored.emplace_back(score(h, nullptr, cfg.fit_gate, false), h);
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first.value > b.first.value; });
-  if (kDbg) for (const auto& [sc, h] : scored) { Pose2 hw = vessel.compose(h); std::printf("  hyp (%.2f,%.2f,%.1f) val %.2f inl %d viol %d/%d wp %d %d %d\n", hw.x, hw.y, radToDeg(hw.psi), sc.value, sc.inliers, sc.violations, sc.predicted, sc.wall_points[0], sc.wall_points[1], sc.wall_points[2]); }
 
-  // --- Stage 5b: refine the best few distinct hypotheses, keep the best refined one.
+  // --- Stage 5b: refine the best few distinct hypotheses, keep the best refined one. A
+  // hypothesis built from one wall can be 0.3 m off along it and rank third before refinement.
+  constexpr std::size_t kMaxRefined = 4;
   struct Refined {
     Pose2 pose;
     TemplateFit fit;
@@ -450,16 +533,16 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   };
   std::vector<Refined> refined;
   for (const auto& [sc0, h0] : scored) {
-    if (refined.size() >= 2 || sc0.inliers < 2 * cfg.min_wall_points || sc0.value < 0.7 * scored.front().first.value) break;
+    if (refined.size() >= kMaxRefined || sc0.inliers < 2 * cfg.min_wall_points || sc0.value < 0.1 * scored.front().first.value) break;
     Pose2 h = h0;
     TemplateFit fit;
     for (int pass = 0; pass < 2; ++pass) {
       w.fitpts.clear();
-      score(h, &w.fitpts, cfg.fit_gate);
-      strided(w.fitpts, cfg.max_fit_points / 2, w.tmp);
+      score(h, &w.fitpts, cfg.fit_gate, false);
+      strided(w.fitpts, cfg.max_fit_points / 4, w.tmp);  // candidates: coarse; the final fit polishes
       TemplateFitConfig fc = cfg.fit;
       fc.covariance = false;
-      fc.max_iterations = std::min(fc.max_iterations, 10);  // candidates start close; the final fit polishes
+      fc.max_iterations = std::min(fc.max_iterations, 6);  // candidates start close; the final fit polishes
       fit = fitDockTemplate(tpl, w.tmp, sensor, h, fc);
       const bool moved = (fit.dock.position() - h.position()).norm() > 0.1 || std::abs(wrapAngle(fit.dock.psi - h.psi)) > 0.03;
       h = fit.dock;
@@ -469,29 +552,45 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     for (const Refined& r : refined) {
       if ((r.pose.position() - h.position()).norm() < 0.3 && std::abs(wrapAngle(r.pose.psi - h.psi)) < degToRad(10.0)) dup = true;
     }
-    if (!dup) refined.push_back({h, fit, score(h, nullptr, cfg.fit_gate)});
+    if (!dup) refined.push_back({h, fit, score(h, nullptr, cfg.fit_gate, true)});
   }
   if (refined.empty()) return finish();
   std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.sc.value > b.sc.value; });
   Refined best = refined[0];
   // Final fit with the covariance, on the points of the chosen pose.
   w.fitpts.clear();
-  score(best.pose, &w.fitpts, cfg.fit_gate);
+  score(best.pose, &w.fitpts, cfg.fit_gate, false);
   strided(w.fitpts, cfg.max_fit_points, w.tmp);
   best.fit = fitDockTemplate(tpl, w.tmp, sensor, best.pose, cfg.fit);
   best.pose = best.fit.dock;
-  best.sc = score(best.pose, nullptr, cfg.fit_gate);
+  best.sc = score(best.pose, nullptr, cfg.fit_gate, true);
 
   // --- Decision and quality.
-  int visible = 0;
+  int visible = 0, missing = 0;
+  constexpr int kMinPartialPoints = 8, kMinGrazingPoints = 6;
   std::array<bool, 3> vis{};
   for (int k = 0; k < 3; ++k) {
     const auto ki = static_cast<std::size_t>(k);
-    vis[ki] = best.sc.wall_points[ki] >= cfg.min_wall_points && best.sc.wall_extent[ki] >= cfg.min_wall_extent;
+    // A wall counts as seen with min_wall_points inliers over min_wall_extent, or, where the
+    // viewpoint lets it give fewer (seen at a grazing angle, partly occluded), with most of
+    // what the ray-cast template says it can give (never fewer than kMinPartialPoints).
+    const int pts = best.sc.wall_points[ki], exp_pts = best.sc.expected_points[ki];
+    const double ext = best.sc.wall_extent[ki];
+    const bool full_wall = pts >= cfg.min_wall_points && ext >= cfg.min_wall_extent;
+    const bool partial = exp_pts >= kMinPartialPoints &&
+                         pts >= std::max(kMinPartialPoints, static_cast<int>(std::ceil(0.6 * exp_pts))) &&
+                         ext >= std::max(0.3, 0.6 * best.sc.expected_extent[ki]);
+    // Seen only at a grazing angle (the template predicts fewer than min_wall_points non-grazing
+    // returns): a few points spread over the full extent are all it can give.
+    const bool grazing_wall = best.sc.expected_strong[ki] < cfg.min_wall_points && pts >= kMinGrazingPoints &&
+                              ext >= cfg.min_wall_extent;
+    vis[ki] = full_wall || partial || grazing_wall;
     visible += vis[ki];
+    // A wall the template says is clearly in view but that returned (almost) nothing.
+    missing += !vis[ki] && best.sc.expected_strong[ki] >= cfg.min_wall_points;
   }
   static constexpr double kWallQuality[4] = {0.0, 0.25, 0.8, 1.0};
-  const double q_walls = kWallQuality[visible];
+  const double q_walls = kWallQuality[visible] * (missing ? 0.5 : 1.0);
   const double q_fit = std::clamp(1.0 - (best.fit.rms - 0.12) / 0.13, 0.0, 1.0);
   const double q_free = std::clamp(1.0 - 4.0 * best.sc.violations / std::max(1, best.sc.predicted), 0.0, 1.0);
   double q_amb = 1.0;
@@ -499,7 +598,6 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     q_amb = std::clamp((best.sc.value - refined[1].sc.value) / (0.15 * best.sc.value), 0.0, 1.0);
   }
   m.quality = q_walls * q_fit * q_free * q_amb;
-  if (kDbg) { Pose2 hw = vessel.compose(best.pose); std::printf("  BEST (%.2f,%.2f,%.1f) q %.2f = %.2f*%.2f*%.2f*%.2f wp %d %d %d ext %.2f %.2f %.2f nref %zu\n", hw.x,hw.y,radToDeg(hw.psi), m.quality,q_walls,q_fit,q_free,q_amb, best.sc.wall_points[0], best.sc.wall_points[1], best.sc.wall_points[2], best.sc.wall_extent[0], best.sc.wall_extent[1], best.sc.wall_extent[2], refined.size()); for (auto& r: refined) { Pose2 rw = vessel.compose(r.pose); std::printf("   ref (%.2f,%.2f,%.1f) val %.2f\n", rw.x, rw.y, radToDeg(rw.psi), r.sc.value);} }
   m.visible_walls = visible;
   m.num_points = best.sc.inliers;
   m.fit_rms = best.fit.rms;

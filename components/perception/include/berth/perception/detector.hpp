@@ -52,10 +52,10 @@ struct DetectorConfig {
   double merge_gap = 1.5;        ///< clusters closer than this are tried as one dock (m)
   // walls
   GmmConfig gmm;
-  int gmm_max_points = 150;  ///< the GMM is fitted to at most this many points (evenly strided)
+  int gmm_max_points = 80;  ///< the GMM is fitted to at most this many points (evenly strided)
   RansacConfig ransac;
   double line_loss_scale = 0.1;  ///< Huber scale of the line refinement (m)
-  int line_max_points = 100;
+  int line_max_points = 40;
   double parallel_tolerance = 0.17;  ///< rad (~10°) for parallel / perpendicular wall pairs
   double width_tolerance = 0.6;      ///< |separation - 2w| allowed for the side-wall pair (m)
   // template fit and decision

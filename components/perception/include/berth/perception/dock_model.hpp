@@ -45,7 +45,7 @@ double templateResidual(const DockTemplate& tpl, const Vec2& point, const Vec2& 
 
 struct TemplateFitConfig {
   double loss_scale = 0.15;  ///< Cauchy loss scale (m)
-  int max_iterations = 25;
+  int max_iterations = 10;
   bool covariance = true;
   double min_sigma_xy = 0.01;     ///< floors added to the covariance (m)
   double min_sigma_theta = 0.003; ///< (rad)

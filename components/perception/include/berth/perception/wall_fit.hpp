@@ -47,7 +47,7 @@ struct GaussianMixture {
 };
 
 struct GmmConfig {
-  int max_iterations = 40;
+  int max_iterations = 15;
   double tolerance = 1e-3;  ///< stop when the mean log-likelihood per point improves less
   double reg_covar = 1e-4;  ///< added to covariance diagonals (m^2), keeps them invertible
   std::uint64_t seed = 1;

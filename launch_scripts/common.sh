@@ -12,6 +12,7 @@ BERTH_PACKAGES=(
   libeigen3-dev libpcl-dev libceres-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
+  clang libclang-rt-14-dev llvm openssl iproute2
 )
 
 berth_log() { echo "[berth] $*" >&2; }

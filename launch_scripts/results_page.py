@@ -18,6 +18,45 @@ PAPER = [  # seed-facts: results the paper's public code recorded (its own succe
 ]
 
 
+ANALYSIS = """## Why `paper` is worse, and where
+
+The `paper` profile is the paper's controller as its public code reads it (Table I weights,
+K = 500, T = 30, λ = 0.1, σ² = 6, no thrust-rate limit), running on Berth's perception, plant
+and episode rules. It fails in three distinct ways:
+
+- **Front: it reaches the berth but never stops.** The speed term w·(‖v‖ − 0.3)² rewards moving
+  at 0.3 m/s even at the berth, and the noisy weighted mean of 500 samples jitters the command
+  by several newtons every cycle (see the thrust panel of `img/paper-front.png`). The vessel
+  hovers within ~0.1 m of the centre at 0.1–0.2 m/s — the residual velocities the paper itself
+  reports (0.084–0.184 m/s) — so it never holds Berth's 0.02 m/s tolerance for 10 s, and only
+  sometimes ends inside the paper's own 0.1 m/s test.
+- **Side: it never finds the dock.** From beside the dock only the near side wall is visible;
+  one straight wall does not say which end is open, and Berth's perception (rightly) does not
+  guess. The paper's pipeline takes every non-noise point as the dock and would produce a
+  confident wrong estimate here; the `paper` controller, which has no explore behaviour and
+  ignores estimates older than 1 s, searches by turning on the spot forever. Berth's `berth`
+  profile drives to a vantage point beyond the seen wall's end (docs/controller.md).
+- **Behind: it drives into the back wall's shadow and loses the dock.** The paper's entrance
+  and goal terms pull in straight lines (through the dock); Berth's `berth` profile plans the
+  path length *around* the dock to the entry, and keeps the tracked estimate while the dock is
+  hidden.
+
+With the disturbance preset (`current_wind`: 0.1 m/s current plus 1 N wind with 0.5 N gusts) the
+`berth` profile's disturbance observer supplies the integral action MPPI lacks; without it the
+vessel hovered 0.1–0.3 m off the berth (measured during development).
+
+## Plots
+
+One run per scenario, `launch_scripts/run_docking.sh --scenario S --seed 1` (profile `berth`)
+and the `paper` profile from the front:
+
+![front](img/front.png)
+![side](img/side.png)
+![behind](img/behind.png)
+![paper profile, front](img/paper-front.png)
+"""
+
+
 def f(x, nd=3):
     return "–" if x is None else f"{x:.{nd}f}"
 
@@ -82,6 +121,7 @@ def main():
         if fails:
             L += ["", "Runs that did not dock (seed:outcome): " + "; ".join(fails)]
         L.append("")
+    L += ANALYSIS.splitlines()
     open(out, "w").write("\n".join(L) + "\n")
     print(out)
 

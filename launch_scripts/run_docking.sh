@@ -7,15 +7,17 @@
 #   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
-#       [--no-plot] [--quiet]
+#       [--no-plot] [--quiet] [--secure]
+#   --secure: DDS-Security (authentication, encryption, access control) with the material of
+#   launch_scripts/make_security.sh in $BERTH_SECURITY_DIR (default build/security, made once)
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 scenario="" start="" seed=1 profile=berth disturbance=none world=paper realtime=0 domain="" record=0
-out="" build=1 plot=1 quiet=0
+out="" build=1 plot=1 quiet=0 secure=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) scenario=${2:?--scenario needs a name}; shift 2 ;;
@@ -31,6 +33,7 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-plot) plot=0; shift ;;
     --quiet) quiet=1; shift ;;
+    --secure) secure=1; shift ;;
     -h|--help) usage ;;
     *) echo "run_docking.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -58,6 +61,12 @@ BIN=$BERTH_BUILD/bin
 for b in berth_sim berth_perception berth_mppi; do
   [ -x "$BIN/$b" ] || { echo "run_docking.sh: $BIN/$b missing: build first (drop --no-build)" >&2; exit 1; }
 done
+
+if [ "$secure" -eq 1 ]; then
+  export BERTH_SECURITY_DIR=${BERTH_SECURITY_DIR:-$BERTH_BUILD/security}
+  bash "$HERE/make_security.sh" "$BERTH_SECURITY_DIR"
+  berth_log "DDS-Security on: identities, governance and permissions from $BERTH_SECURITY_DIR"
+fi
 
 # A private DDS domain: the one given, else the first free one of 1..99 (held by a lock file).
 if [ -z "$domain" ]; then

@@ -1,9 +1,81 @@
 #!/usr/bin/env bash
 # The whole test suite: installs missing Debian packages, builds, runs ctest (unit and
 # multi-process tests). Extra arguments go to ctest, e.g. `-L unit` or `-R Dds`.
+#
+#   launch_scripts/run_tests.sh [--sanitize] [ctest args]
+#
+# In CI (env CI=true) or with --sanitize, two more stages follow the normal build + ctest:
+#   asan  the same suite built with -DBERTH_SANITIZE=ON (AddressSanitizer + UBSan, g++) in
+#         build-asan/ and its ctest, with ASAN_OPTIONS/UBSAN_OPTIONS that stop at the first
+#         report (tests/fuzz/sanitizers/*.supp suppress third-party code only, see
+#         docs/reliability.md); extra ctest args apply to it too;
+#   fuzz  tests/fuzz/run_fuzzers.sh: the libFuzzer targets (clang) for BERTH_FUZZ_SECONDS
+#         (default 60) each.
+# Every stage runs even if an earlier one failed; the exit code is non-zero if any failed.
+# Stage timings are printed at the end and written to build/test-stages.txt.
 source "$(dirname "$0")/common.sh"
+
+sanitize=0
+[ "${CI:-}" = true ] && sanitize=1
+ctest_args=()
+for a in "$@"; do
+  case "$a" in
+    --sanitize) sanitize=1 ;;
+    *) ctest_args+=("$a") ;;
+  esac
+done
+
 berth_install_deps
-berth_build
-cd "$BERTH_BUILD"
-berth_log "running ctest"
-ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 "$@"
+
+stages=() failed=()
+stage() {  # stage NAME COMMAND...: runs, times and records it
+  local name=$1 t0=$SECONDS rc=0
+  shift
+  berth_log "stage $name"
+  "$@" || rc=$?
+  stages+=("$(printf '%-12s %5d s  %s' "$name" $((SECONDS - t0)) "$([ "$rc" -eq 0 ] && echo ok || echo "FAILED ($rc)")")")
+  [ "$rc" -eq 0 ] || failed+=("$name")
+  return 0
+}
+run_ctest() {  # run_ctest BUILD_DIR
+  (cd "$1" && ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout "${BERTH_TEST_TIMEOUT:-600}" \
+    "${ctest_args[@]}")
+}
+
+if [ "$sanitize" -eq 0 ]; then
+  # The default: exactly the normal build and its ctest.
+  berth_build
+  cd "$BERTH_BUILD"
+  berth_log "running ctest"
+  exec ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 "${ctest_args[@]}"
+fi
+
+stage build berth_build
+stage test run_ctest "$BERTH_BUILD"
+
+SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
+asan_build() {
+  BERTH_BUILD=$BERTH_ROOT/build-asan berth_build -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF
+}
+asan_test() {
+  # halt_on_error/abort_on_error: the first report fails the process, hence the test (child
+  # component processes inherit these). detect_leaks: LeakSanitizer at exit.
+  ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1 \
+  LSAN_OPTIONS=suppressions=$SUPP/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$SUPP/ubsan.supp \
+  BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200} run_ctest "$BERTH_ROOT/build-asan"
+}
+stage asan-build asan_build
+stage asan-test asan_test
+stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-60}"
+
+{
+  echo "stage        time     result"
+  printf '%s\n' "${stages[@]}"
+  echo "total        $SECONDS s"
+} | tee "$BERTH_BUILD/test-stages.txt" >&2
+if [ ${#failed[@]} -gt 0 ]; then
+  berth_log "failed stages: ${failed[*]}"
+  exit 1
+fi
+berth_log "all stages passed"

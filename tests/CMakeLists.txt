@@ -4,7 +4,7 @@ if(BERTH_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
 endif()
 
-foreach(dir common sim perception mppi integration ros2)
+foreach(dir common sim perception mppi integration ros2 security netns fuzz reliability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST BERTH_EXCLUDE)
     add_subdirectory(${dir})
   endif()

@@ -11,6 +11,7 @@
 #include "berth/common/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
+#include "berth/common/diagnostics.hpp"
 #include "berth/sim/scenarios.hpp"
 #include "berth/sim/simulator.hpp"
 
@@ -20,6 +21,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -40,6 +42,9 @@ struct SimComponentConfig {
   bool require_perception = true;
   double watchdog_s = 0.5;
   double linger_s = 1.0;
+  double scan_drop_rate = 0.0;
+  double max_future_s = 1.0;
+  double diag_stale_s = 1.0;
 };
 
 SimComponentConfig componentConfig(berth::params::Parameters& p) {
@@ -55,6 +60,13 @@ SimComponentConfig componentConfig(berth::params::Parameters& p) {
   c.watchdog_s = p.declareDouble("realtime.watchdog_s", 0.5, 0.01, 10.0,
                                  "real-time mode: a command older than this (s) is dropped, thrust zero");
   c.linger_s = p.declareDouble("linger_s", 1.0, 0.0, 60.0, "keep the final /episode published this long (s)");
+  c.scan_drop_rate = p.declareDouble("lidar.publish_drop_rate", 0.0, 0.0, 1.0,
+                                     "fault injection: fraction of scans computed but not published (seeded); in "
+                                     "lockstep the simulator does not wait for a detection of a scan it dropped");
+  c.max_future_s = p.declareDouble("realtime.max_future_s", 1.0, 0.0, 3600.0,
+                                   "commands (real time) and detections stamped this far after sim time are rejected (s)");
+  c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 1.0, 0.05, 600.0,
+                                   "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
   return c;
 }
 
@@ -65,8 +77,10 @@ struct Inbox {
   berth_msgs::msg::ThrustCommand cmd;
   bool have_cmd = false;
   Clock::time_point cmd_wall{};
+  double cmd_stamp = 0.0;
   double last_detection_stamp = -1.0;
   std::uint64_t rejected = 0;
+  std::uint64_t clamped = 0;
 };
 
 bool finiteThrust(const berth_msgs::msg::ThrustCommand& c) {
@@ -105,15 +119,25 @@ class SimNode {
   SimNode(int domain, bs::SimulatorConfig sc, SimComponentConfig cc, Pose2 start, std::string out_dir, bool realtime,
           double rate_factor)
       : sim_(std::move(sc)), cc_(cc), start_(start), out_dir_(std::move(out_dir)), realtime_(realtime),
-        rate_factor_(rate_factor), part_(domain, kNode) {
-    clock_pub_ = part_.publisher<rosgraph_msgs::msg::Clock>("/clock", bd::QosProfile::kClock);
-    scan_pub_ = part_.publisher<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData);
-    odom_pub_ = part_.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault);
-    tf_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf", bd::QosProfile::kDefault);
+        rate_factor_(rate_factor), part_(domain, kNode), drop_rng_(sim_.config().seed ^ 0x5ca9d509ULL) {
+    // Real time: /odom and /scan offer a deadline (wall) that a real-time controller may request;
+    // lockstep offers none (sim time may stall waiting for an answer).
+    const auto odom_deadline = realtime_ ? bd::seconds(0.5) : std::chrono::nanoseconds{0};
+    const auto scan_deadline = realtime_ ? bd::seconds(1.0) : std::chrono::nanoseconds{0};
+    diag_ = std::make_unique<bd::Diagnostics>(part_);
+    cmd_peer_ = diag_->addPeer("/cmd_thrust", cc_.diag_stale_s);
+    det_peer_ = diag_->addPeer("/dock/detection", cc_.diag_stale_s);
+    clock_pub_ = part_.publisher<rosgraph_msgs::msg::Clock>("/clock", bd::QosProfile::kClock, bd::writerOptions());
+    scan_pub_ = part_.publisher<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData,
+                                                            bd::writerOptions(scan_deadline));
+    odom_pub_ = part_.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault,
+                                                        bd::writerOptions(odom_deadline));
+    tf_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf", bd::QosProfile::kDefault, bd::writerOptions());
     tf_static_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf_static", bd::QosProfile::kLatched);
     episode_pub_ = part_.publisher<berth_msgs::msg::EpisodeStatus>("/episode", bd::QosProfile::kLatched);
     cmd_sub_ = part_.subscribe<berth_msgs::msg::ThrustCommand>(
         "/cmd_thrust", bd::QosProfile::kDefault, [this](const berth_msgs::msg::ThrustCommand& c, const auto&) {
+          cmd_peer_->touch();
           if (!finiteThrust(c)) {
             bad_cmd_warning_.warn("rejected a ThrustCommand with non-finite thrust (step " +
                                   std::to_string(c.step()) + "); expected 4 finite forces in N");
@@ -121,18 +145,51 @@ class SimNode {
             ++inbox_.rejected;
             return;
           }
+          // Huge finite thrusts are clamped by the thrusters' saturation in the physics; say so.
+          const auto& th = sim_.config().thrusters.thrusters;
+          bool out_of_range = false;
+          for (int i = 0; i < bs::kThrusterCount; ++i) {
+            const double f = c.thrust()[static_cast<std::size_t>(i)];
+            out_of_range = out_of_range || f < th[static_cast<std::size_t>(i)].f_min - 1e-9 ||
+                           f > th[static_cast<std::size_t>(i)].f_max + 1e-9;
+          }
+          if (out_of_range) {
+            clamp_warning_.warn("clamped a ThrustCommand with thrust outside the thrusters' limits (step " +
+                                  std::to_string(c.step()) + "); saturated to [f_min, f_max]");
+          }
+          const double stamp = bd::fromTimeMsg(c.header().stamp());
           std::lock_guard<std::mutex> l(inbox_.m);
+          if (out_of_range) ++inbox_.clamped;
+          if (!std::isfinite(stamp)) {
+            ++inbox_.rejected;
+            return;
+          }
           inbox_.cmd = c;
+          inbox_.cmd_stamp = stamp;
           inbox_.have_cmd = true;
           inbox_.cmd_wall = Clock::now();
           inbox_.cv.notify_all();
         });
     det_sub_ = part_.subscribe<berth_msgs::msg::DockDetection>(
-        "/dock/detection", bd::QosProfile::kDefault, [this](const berth_msgs::msg::DockDetection& d, const auto&) {
+        "/dock/detection", bd::QosProfile::kDefault,
+        [this](const berth_msgs::msg::DockDetection& d, const auto&) {
+          det_peer_->touch();
+          const double stamp = bd::fromTimeMsg(d.header().stamp());
+          // A detection stamped after any scan published so far must not release a later wait.
+          if (!std::isfinite(stamp) || stamp > sim_time_.load() + cc_.max_future_s) {
+            bad_det_warning_.warn("ignored a DockDetection stamped t = " + fmt(stamp, 2) + " s, after sim time " +
+                                  fmt(sim_time_.load(), 2) + " s (realtime.max_future_s)");
+            return;
+          }
           std::lock_guard<std::mutex> l(inbox_.m);
-          inbox_.last_detection_stamp = std::max(inbox_.last_detection_stamp, bd::fromTimeMsg(d.header().stamp()));
+          inbox_.last_detection_stamp = std::max(inbox_.last_detection_stamp, stamp);
           inbox_.cv.notify_all();
-        });
+        },
+        bd::readerOptions());
+    cmd_peer_->bind(*cmd_sub_);
+    det_peer_->bind(*det_sub_);
+    updateDiagnostics();
+    diag_->start();
     scan_msg_.header().frame_id("lidar");
     const auto& ls = sim_.config().lidar;
     scan_msg_.angle_min(static_cast<float>(ls.angle_min));
@@ -244,8 +301,34 @@ class SimNode {
     }
     scan_msg_.header().stamp(bd::toTimeMsg(t));
     scan_msg_.ranges(ranges_);
-    scan_pub_->publish(scan_msg_);
+    // Fault injection (lidar.publish_drop_rate): the scan is computed (the noise stream stays
+    // the same) but not published. Seeded: the same seed drops the same scans.
+    last_scan_dropped_ = cc_.scan_drop_rate > 0.0 && drop_dist_(drop_rng_) < cc_.scan_drop_rate;
+    if (last_scan_dropped_) {
+      ++dropped_scans_;
+    } else {
+      scan_pub_->publish(scan_msg_);
+    }
     return bd::fromTimeMsg(scan_msg_.header().stamp());
+  }
+
+  void updateDiagnostics() {
+    std::uint64_t rejected = 0, clamped = 0;
+    {
+      std::lock_guard<std::mutex> l(inbox_.m);
+      rejected = inbox_.rejected;
+      clamped = inbox_.clamped;
+    }
+    const std::uint64_t missed = missed_.load();
+    diag_->setStatus("episode", missed > 0 ? bd::diag_level::kWarn : bd::diag_level::kOk,
+                     missed > 0 ? std::to_string(missed) + " missed deadline(s)" : "no missed deadlines",
+                     {{"missed_deadlines", std::to_string(missed)},
+                      {"late_commands", std::to_string(late_commands_.load())},
+                      {"dropped_scans", std::to_string(dropped_scans_.load())},
+                      {"rejected_commands", std::to_string(rejected)},
+                      {"clamped_commands", std::to_string(clamped)},
+                      {"sim_time", fmt(sim_time_.load(), 2)},
+                      {"mode", realtime_ ? "realtime" : "lockstep"}});
   }
 
   // A few scans as world-frame points, for the plot (trajectory.png).
@@ -306,8 +389,9 @@ class SimNode {
     e.path_length(m.path_length);
     const double hs = sim_.episode().holdStart();
     e.hold_time(hs >= 0 ? sim_.time() - hs : 0.0);
-    e.missed_deadlines(static_cast<uint32_t>(missed_));
+    e.missed_deadlines(static_cast<uint32_t>(missed_.load()));
     episode_pub_->publish(e);
+    if (control_step_ % 10 == 0) updateDiagnostics();
   }
 
   // Advances one control period under `cmd`, publishing odometry at its rate in between (the
@@ -352,6 +436,7 @@ class SimNode {
   int runLockstep() {
     double next_progress = 10.0;
     while (!sim_.episode().finished()) {
+      sim_time_.store(sim_.time());
       if (bd::ShutdownSignal::requested()) {
         sim_.episode().abort("signal");
         break;
@@ -360,7 +445,8 @@ class SimNode {
       publishOdomAndClock();
       if (control_step_ % controls_per_scan_ == 0) {
         const double stamp = publishScan();
-        if (cc_.require_perception && !waitDetection(stamp)) {
+        // A scan that was not published gets no detection: no wait, no missed deadline.
+        if (cc_.require_perception && !last_scan_dropped_ && !waitDetection(stamp)) {
           if (bd::ShutdownSignal::requested()) continue;
           ++missed_;
           bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + fmt(stamp, 2) + " s");
@@ -375,7 +461,7 @@ class SimNode {
                     "missed deadline: no ThrustCommand for step " + std::to_string(control_step_) + " (t = " +
                         fmt(sim_.time(), 2) + " s); thrust zero");
       }
-      sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_));
+      sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
       sim_.appendTrajectoryCsvRow(csv_);
       advanceControlPeriod(cmd);
       ++control_step_;
@@ -400,6 +486,7 @@ class SimNode {
     double next_progress = 10.0;
     std::uint64_t last_recorded_step = UINT64_MAX;
     while (!sim_.episode().finished()) {
+      sim_time_.store(sim_.time());
       if (bd::ShutdownSignal::requested()) {
         sim_.episode().abort("signal");
         break;
@@ -412,6 +499,21 @@ class SimNode {
       {
         std::lock_guard<std::mutex> l(inbox_.m);
         const double age_s = std::chrono::duration<double>(Clock::now() - inbox_.cmd_wall).count() * rate_factor_;
+        // A command answering odometry older than the watchdog (a late command), or stamped
+        // in the future, is dropped like a stale one.
+        const double lag_s = sim_.time() - inbox_.cmd_stamp;
+        if (inbox_.have_cmd && age_s <= cc_.watchdog_s && lag_s > cc_.watchdog_s) {
+          inbox_.have_cmd = false;
+          ++missed_;
+          ++late_commands_;
+          late_cmd_warning_.warn("late ThrustCommand: answers t = " + fmt(inbox_.cmd_stamp, 2) + " s at t = " +
+                                 fmt(sim_.time(), 2) + " s (more than realtime.watchdog_s); dropped, thrust zero");
+        } else if (inbox_.have_cmd && age_s <= cc_.watchdog_s && -lag_s > cc_.max_future_s) {
+          inbox_.have_cmd = false;
+          ++inbox_.rejected;
+          future_cmd_warning_.warn("rejected a ThrustCommand stamped t = " + fmt(inbox_.cmd_stamp, 2) +
+                                 " s, in the future of t = " + fmt(sim_.time(), 2) + " s (realtime.max_future_s)");
+        }
         if (inbox_.have_cmd && age_s <= cc_.watchdog_s) {
           for (int i = 0; i < bs::kThrusterCount; ++i) cmd[i] = inbox_.cmd.thrust()[i];
           if (inbox_.cmd.step() != last_recorded_step) {
@@ -426,7 +528,7 @@ class SimNode {
         }
       }
       if (k % steps_per_control_ == 0) {
-        sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_));
+        sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
         sim_.appendTrajectoryCsvRow(csv_);
         ++control_step_;
         publishEpisode();
@@ -446,7 +548,8 @@ class SimNode {
   }
 
   int finish(int rc) {
-    sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_));
+    diag_->stop();
+    sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
     publishEpisode();
     const auto m = sim_.episode().metrics();
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
@@ -459,13 +562,16 @@ class SimNode {
       std::ofstream(out_dir_ + "/timing.json")
           << "{\"wall_time_s\": " << fmt(wall, 3) << ", \"sim_time_s\": " << fmt(sim_.time(), 3)
           << ", \"sim_per_wall\": " << fmt(wall > 0 ? sim_.time() / wall : 0.0, 2) << ", \"mode\": \""
-          << (realtime_ ? "realtime" : "lockstep") << "\", \"rejected_commands\": " << inbox_.rejected << "}\n";
+          << (realtime_ ? "realtime" : "lockstep") << "\", \"rejected_commands\": " << inbox_.rejected
+          << ", \"clamped_commands\": " << inbox_.clamped << ", \"dropped_scans\": " << dropped_scans_.load()
+          << ", \"late_commands\": " << late_commands_.load() << ", \"missed_deadlines\": " << missed_.load() << "}\n";
     }
     bd::logLine(kNode, "INFO",
                 std::string("episode ") + bs::toString(m.outcome) + " at t = " + fmt(sim_.time(), 2) +
                     " s: position error " + fmt(m.position_error, 3) + " m, heading error " +
                     fmt(m.angle_error_deg, 2) + " deg, speed " + fmt(m.final_speed, 4) + " m/s, min clearance " +
-                    fmt(m.min_clearance, 3) + " m, missed deadlines " + std::to_string(missed_) + ", wall " +
+                    fmt(m.min_clearance, 3) + " m, missed deadlines " + std::to_string(missed_.load()) + " (late commands " +
+                    std::to_string(late_commands_.load()) + "), dropped scans " + std::to_string(dropped_scans_.load()) + ", wall " +
                     fmt(wall, 2) + " s");
     bd::ShutdownSignal::waitFor(std::chrono::milliseconds(static_cast<long>(cc_.linger_s * 1000)));
     return rc;
@@ -486,14 +592,23 @@ class SimNode {
   std::unique_ptr<bd::Subscription<berth_msgs::msg::ThrustCommand>> cmd_sub_;
   std::unique_ptr<bd::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
   Inbox inbox_;
-  RateLimitedWarning bad_cmd_warning_;
+  RateLimitedWarning bad_cmd_warning_, clamp_warning_, late_cmd_warning_, future_cmd_warning_, bad_det_warning_;
+  std::mt19937_64 drop_rng_;
+  std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
+  bool last_scan_dropped_ = false;
+  std::atomic<std::uint64_t> dropped_scans_{0}, late_commands_{0};
+  std::atomic<double> sim_time_{0.0};
+  bd::PeerTopic* cmd_peer_ = nullptr;
+  bd::PeerTopic* det_peer_ = nullptr;
   sensor_msgs::msg::LaserScan scan_msg_;
   std::vector<float> ranges_;
   std::string csv_, scan_csv_;
   double next_scan_dump_ = 0.0;
   int steps_per_control_ = 10, steps_per_odom_ = 2, controls_per_scan_ = 2;
-  std::uint64_t control_step_ = 0, missed_ = 0;
+  std::uint64_t control_step_ = 0;
+  std::atomic<std::uint64_t> missed_{0};
   Clock::time_point wall_start_ = Clock::now();
+  std::unique_ptr<bd::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };
 
 }  // namespace

@@ -129,3 +129,13 @@ TEST(CommandLine, DomainFromEnvironment) {
   unsetenv("ROS_DOMAIN_ID");
   EXPECT_EQ(berth::cli::resolveDomainId(cl), 0);
 }
+
+TEST(Parameters, OddYamlStructuresBecomeParameterErrors) {
+  // Found by fuzz_params: yaml-cpp accessors throw their own exceptions on these documents.
+  for (const char* doc : {"n: 3\n", "n:\n  ros__parameters: 5\n", "n:\n  ros__parameters:\n    [a, b]: 1\n",
+                          "n:\n  ros__paramtracker: {a: 1}\n"}) {
+    Parameters p("n");
+    const auto msg = errorOf([&] { p.loadString(doc, "odd.yaml"); });
+    EXPECT_NE(msg.find("odd.yaml"), std::string::npos) << doc << " -> " << msg;
+  }
+}

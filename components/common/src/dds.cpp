@@ -1,15 +1,18 @@
 #include "berth/common/dds.hpp"
 
 #include "berth/common/graph.hpp"
+#include "berth/common/security.hpp"
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <condition_variable>
 #include <csignal>
 #include <iostream>
@@ -219,9 +222,42 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
   q.name(node_);
   const std::string enclave = "enclave=/;";
   q.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
-  for (const auto& [k, v] : opts.properties) q.properties().properties().emplace_back(k, v);
+  std::map<std::string, std::string> props;
+  if (opts.security_from_env) {
+    if (const auto sec = security::configFromEnv(node_)) {
+      try {
+        props = security::participantProperties(*sec);
+      } catch (const security::SecurityError& e) {
+        throw DdsError(node_ + ": " + e.what());
+      }
+      logLine(node_, "INFO",
+              "DDS-Security on: PKI-DH authentication, AES-GCM-GMAC crypto, access control as '" + sec->identity +
+                  "' (" + sec->dir + ")");
+    }
+  }
+  for (const auto& [k, v] : opts.properties) props[k] = v;
+  for (const auto& [k, v] : props) q.properties().properties().emplace_back(k, v);
+  Transport transport = opts.transport;
+  if (transport == Transport::kFromEnv) {
+    const char* env = std::getenv("BERTH_DDS_TRANSPORT");
+    const std::string t = env ? env : "";
+    if (t == "udp") {
+      transport = Transport::kUdpOnly;
+    } else if (t.empty() || t == "builtin") {
+      transport = Transport::kBuiltin;
+    } else {
+      throw DdsError(node_ + ": BERTH_DDS_TRANSPORT='" + t + "': expected udp or builtin");
+    }
+  }
+  if (transport == Transport::kUdpOnly) {
+    q.transport().use_builtin_transports = false;
+    q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain_id, q);
-  if (!participant_) throw DdsError(node_ + ": cannot create a DDS participant on domain " + std::to_string(domain_id));
+  if (!participant_) {
+    throw DdsError(node_ + ": cannot create a DDS participant on domain " + std::to_string(domain_id) +
+                   (props.count("dds.sec.auth.plugin") ? " (DDS-Security: check the certificates, governance and permissions)" : ""));
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) {

@@ -90,6 +90,17 @@ void Parameters::loadFile(const std::string& path) {
 }
 
 void Parameters::loadString(const std::string& yaml, const std::string& origin) {
+  // yaml-cpp reports odd documents (a scalar where a map should be, a non-scalar key) with its
+  // own exceptions from accessors too: every one of them becomes a ParameterError naming the file.
+  try {
+    loadDocument(yaml, origin);
+  } catch (const YAML::Exception& e) {
+    throw ParameterError(origin + ": unexpected YAML structure: " + e.msg + " (expected '" + impl_->node +
+                         ": ros__parameters:' followed by a map of parameters)");
+  }
+}
+
+void Parameters::loadDocument(const std::string& yaml, const std::string& origin) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml);

@@ -9,6 +9,7 @@
 #include "berth/common/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
+#include "berth/common/diagnostics.hpp"
 #include "berth/mppi/controller.hpp"
 #include "berth/sim/simulator.hpp"
 #include "berth/sim/vessel_config.hpp"
@@ -41,6 +42,7 @@ struct NodeConfig {
   double detection_wait_s = 2.0;
   double max_future_s = 1.0;
   int rollout_markers = 32;
+  double diag_stale_s = 2.0;
 };
 
 NodeConfig nodeConfig(berth::params::Parameters& p) {
@@ -54,6 +56,8 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   c.max_future_s = p.declareDouble("sync.max_future_s", 1.0, 0.0, 3600.0,
                                    "detections stamped this far after the odometry are rejected (s)");
   c.rollout_markers = static_cast<int>(p.declareInt("viz.rollout_markers", 32, 0, 1024, "sampled rollouts drawn"));
+  c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 2.0, 0.05, 600.0,
+                                   "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
   return c;
 }
 
@@ -94,20 +98,42 @@ class MppiNode {
            std::optional<Pose2> true_dock)
       : controller_(cc, model.vessel, model.thrusters, model.footprint), model_(model), nc_(nc),
         true_dock_(true_dock), part_(domain, kNode) {
-    cmd_pub_ = part_.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault);
-    path_pub_ = part_.publisher<nav_msgs::msg::Path>("/mppi/path", bd::QosProfile::kDefault);
-    rollout_pub_ = part_.publisher<visualization_msgs::msg::MarkerArray>("/mppi/rollouts", bd::QosProfile::kDefault);
+    // Real time: offer a 0.5 s (wall) deadline on /cmd_thrust; lockstep: none (sim time stalls
+    // while a component waits for another). Readers request no deadline: a requested deadline
+    // would make every writer that offers none (ros2 tools, berth_play, test participants)
+    // incompatible; silence is detected by liveliness and the sample age (diagnostics.hpp).
+    const bool rt = !nc_.lockstep;
+    const auto none = std::chrono::nanoseconds{0};
+    diag_ = std::make_unique<bd::Diagnostics>(part_);
+    odom_peer_ = diag_->addPeer("/odom", nc_.diag_stale_s);
+    if (!true_dock_) det_peer_ = diag_->addPeer("/dock/detection", nc_.diag_stale_s);
+    cmd_pub_ = part_.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault,
+                                                              bd::writerOptions(rt ? bd::seconds(0.5) : none));
+    path_pub_ = part_.publisher<nav_msgs::msg::Path>("/mppi/path", bd::QosProfile::kDefault, bd::writerOptions());
+    rollout_pub_ = part_.publisher<visualization_msgs::msg::MarkerArray>("/mppi/rollouts", bd::QosProfile::kDefault,
+                                                                        bd::writerOptions());
     odom_sub_ = part_.subscribe<nav_msgs::msg::Odometry>(
-        "/odom", bd::QosProfile::kDefault, [this](const nav_msgs::msg::Odometry& o, const auto&) {
+        "/odom", bd::QosProfile::kDefault,
+        [this](const nav_msgs::msg::Odometry& o, const auto&) {
+          odom_peer_->touch();
           std::lock_guard<std::mutex> l(m_);
+          const double t = bd::fromTimeMsg(o.header().stamp());
+          if (std::isfinite(t)) latest_odom_t_ = t;
           odom_.push_back(o);
           if (odom_.size() > 200) odom_.pop_front();
           cv_.notify_all();
-        });
+        },
+        bd::readerOptions());
+    odom_peer_->bind(*odom_sub_);
     if (!true_dock_) {
       det_sub_ = part_.subscribe<berth_msgs::msg::DockDetection>(
           "/dock/detection", bd::QosProfile::kDefault,
-          [this](const berth_msgs::msg::DockDetection& d, const auto&) { onDetection(d); });
+          [this](const berth_msgs::msg::DockDetection& d, const auto&) {
+            det_peer_->touch();
+            onDetection(d);
+          },
+          bd::readerOptions());
+      det_peer_->bind(*det_sub_);
     } else {
       bs::DockSpec spec;
       spec.pose = *true_dock_;
@@ -126,6 +152,7 @@ class MppiNode {
                 std::string("ready on domain ") + std::to_string(part_.domainId()) + ", profile " +
                     (controller_.config().profile == bm::Profile::kPaper ? "paper" : "berth") +
                     (true_dock_ ? ", TRUE DOCK POSE (test mode)" : "") + (nc_.lockstep ? ", lockstep" : ", real time"));
+    diag_->start();
     while (!bd::ShutdownSignal::requested()) {
       std::optional<nav_msgs::msg::Odometry> odom;
       {
@@ -137,6 +164,7 @@ class MppiNode {
       }
       cycle(*odom);
     }
+    diag_->stop();
     logTiming("final");
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
@@ -156,7 +184,7 @@ class MppiNode {
       if (!ok) {
         bad_detection_.warn("rejected a DockDetection with a non-finite pose, entry, wall or age (stamp " +
                             fmt(det.stamp) + "); expected finite values in the map frame");
-        det.estimate.valid = false;
+        return;  // the tracked estimate stays
       } else {
         det.estimate.dock = {d.center().x(), d.center().y(), berth::wrapAngle(d.orientation())};
         det.estimate.entry = {d.entry().x(), d.entry().y()};
@@ -174,6 +202,14 @@ class MppiNode {
       }
     }
     std::lock_guard<std::mutex> l(m_);
+    // Stamped in the future of the newest odometry: rejected on arrival, so it can neither
+    // replace the tracked estimate nor make the next genuine detection look like time went back.
+    if (std::isfinite(det.stamp) && latest_odom_t_ >= 0 && det.stamp > latest_odom_t_ + nc_.max_future_s) {
+      future_detection_.warn("rejected a DockDetection stamped " + fmt(det.stamp, 2) + " s, after the odometry at " +
+                             fmt(latest_odom_t_, 2) + " s (more than sync.max_future_s)");
+      return;
+    }
+    if (!std::isfinite(det.stamp)) return;
     if (det.stamp < detection_.stamp) {
       // Time went back: a new episode (simulator restarted).
       fresh_episode_ = true;
@@ -201,7 +237,18 @@ class MppiNode {
       return {};
     }
     if (d.stamp < 0) return {};
+    // The tracked estimate ages with sim time also when no detection arrives at all (the
+    // perception is gone): age = its age at its stamp + the time since.
     d.estimate.age += std::max(0.0, t - d.stamp);
+    const bool stale = d.estimate.valid && d.estimate.age > controller_.config().supervisor.max_estimate_age;
+    if (stale != estimate_stale_) {
+      estimate_stale_ = stale;
+      bd::logLine(kNode, stale ? "WARN" : "INFO",
+                  stale ? "dock estimate stale at t = " + fmt(t, 2) + " s: age " + fmt(d.estimate.age, 2) +
+                              " s > supervisor.max_estimate_age " +
+                              fmt(controller_.config().supervisor.max_estimate_age, 1) + " s; holding position"
+                        : "dock estimate fresh again at t = " + fmt(t, 2) + " s (age " + fmt(d.estimate.age, 2) + " s)");
+    }
     return d.estimate;
   }
 
@@ -212,6 +259,12 @@ class MppiNode {
     if (step < last_step_ || fresh_episode_) {
       controller_.reset();
       actual_ = {};
+      {
+        // The old episode's estimate must not carry over into the new one.
+        std::lock_guard<std::mutex> l(m_);
+        if (detection_.stamp > t + nc_.max_future_s) detection_ = {};
+      }
+      estimate_stale_ = false;
       bd::logLine(kNode, "INFO", "sim time went back to " + fmt(t, 2) + " s: new episode, controller reset");
       fresh_episode_ = false;
     } else if (step == last_step_) {
@@ -330,7 +383,12 @@ class MppiNode {
   bs::Thrusts actual_{};
   std::vector<double> times_ms_;
   double next_timing_log_ = 0.0;
-  RateLimitedWarning bad_detection_, missing_detection_, bad_odom_;
+  RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_;
+  double latest_odom_t_ = -1.0;
+  bool estimate_stale_ = false;
+  bd::PeerTopic* odom_peer_ = nullptr;
+  bd::PeerTopic* det_peer_ = nullptr;
+  std::unique_ptr<bd::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };
 
 }  // namespace

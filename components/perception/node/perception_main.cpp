@@ -9,6 +9,7 @@
 #include "berth/common/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
+#include "berth/common/diagnostics.hpp"
 #include "berth/perception/tracker.hpp"
 
 #include <cmath>
@@ -33,6 +34,8 @@ struct NodeConfig {
   double odom_wait_s = 0.5;
   int expected_rays = 3600;
   double odom_buffer_s = 5.0;
+  double max_future_s = 1.0;
+  double diag_stale_s = 2.0;
 };
 
 NodeConfig nodeConfig(berth::params::Parameters& p) {
@@ -42,6 +45,10 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   c.expected_rays = static_cast<int>(p.declareInt("node.expected_rays", 3600, 0, 1000000,
                                                   "rays a scan must have (0: any number)"));
   c.odom_buffer_s = p.declareDouble("node.odom_buffer_s", 5.0, 0.1, 600.0, "odometry history kept (s)");
+  c.max_future_s = p.declareDouble("node.max_future_s", 1.0, 0.0, 3600.0,
+                                   "scans stamped this far after the newest odometry are dropped (s)");
+  c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 2.0, 0.05, 600.0,
+                                   "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
   return c;
 }
 
@@ -79,10 +86,18 @@ class PerceptionNode {
  public:
   PerceptionNode(int domain, bp::DetectorConfig dc, NodeConfig nc, std::string out_dir)
       : perception_(dc), dc_(dc), nc_(nc), out_dir_(std::move(out_dir)), part_(domain, kNode) {
-    det_pub_ = part_.publisher<berth_msgs::msg::DockDetection>("/dock/detection", bd::QosProfile::kDefault);
-    marker_pub_ = part_.publisher<visualization_msgs::msg::MarkerArray>("/dock/markers", bd::QosProfile::kDefault);
+    diag_ = std::make_unique<bd::Diagnostics>(part_);
+    scan_peer_ = diag_->addPeer("/scan", nc_.diag_stale_s);
+    odom_peer_ = diag_->addPeer("/odom", nc_.diag_stale_s);
+    // /dock/detection offers a 1 s (wall) deadline, so a real-time controller may request one;
+    // the perception itself runs the same in lockstep and real time and requests none.
+    det_pub_ = part_.publisher<berth_msgs::msg::DockDetection>("/dock/detection", bd::QosProfile::kDefault,
+                                                              bd::writerOptions(bd::seconds(1.0)));
+    marker_pub_ = part_.publisher<visualization_msgs::msg::MarkerArray>("/dock/markers", bd::QosProfile::kDefault,
+                                                                       bd::writerOptions());
     odom_sub_ = part_.subscribe<nav_msgs::msg::Odometry>(
         "/odom", bd::QosProfile::kDefault, [this](const nav_msgs::msg::Odometry& o, const auto&) {
+          odom_peer_->touch();
           const Pose2 p = bd::fromPose(o.pose().pose());
           const double t = bd::fromTimeMsg(o.header().stamp());
           if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.psi) || !std::isfinite(t)) {
@@ -97,10 +112,14 @@ class PerceptionNode {
         });
     scan_sub_ = part_.subscribe<sensor_msgs::msg::LaserScan>(
         "/scan", bd::QosProfile::kSensorData, [this](const sensor_msgs::msg::LaserScan& s, const auto&) {
+          scan_peer_->touch();
           std::lock_guard<std::mutex> l(m_);
           pending_ = s;
           cv_.notify_all();
         });
+    scan_peer_->bind(*scan_sub_);
+    odom_peer_->bind(*odom_sub_);
+    diag_->start();
     if (!out_dir_.empty()) {
       std::filesystem::create_directories(out_dir_);
       csv_.open(out_dir_ + "/detections.csv");
@@ -165,6 +184,16 @@ class PerceptionNode {
 
   void handle(const sensor_msgs::msg::LaserScan& s) {
     const double t = bd::fromTimeMsg(s.header().stamp());
+    {
+      // A scan stamped in the future of the odometry is not answered (its stamp would release
+      // the simulator's lockstep wait for scans not yet taken) and does not move last_stamp_.
+      std::lock_guard<std::mutex> l(m_);
+      if (!odom_.empty() && t > odom_.back().t + nc_.max_future_s) {
+        future_scan_warning_.warn("dropped a scan stamped t = " + fmt(t, 2) + " s, after the newest odometry at t = " +
+                           fmt(odom_.back().t, 2) + " s (more than node.max_future_s)");
+        return;
+      }
+    }
     if (t < last_stamp_) {
       perception_ = bp::DockPerception(dc_);  // sim time went back: a new episode, forget the old dock
       bd::logLine(kNode, "INFO", "scan time went back (" + fmt(t, 2) + " s < " + fmt(last_stamp_, 2) +
@@ -176,7 +205,8 @@ class PerceptionNode {
     msg.header().frame_id("map");
     msg.min_clearance(std::numeric_limits<double>::infinity());
     if (auto err = validate(s)) {
-      scan_warning_.warn("rejected " + *err);
+      // One rate limit per kind of defect, so each kind is reported.
+      (err->find("ranges: expected") != std::string::npos ? length_warning_ : scan_warning_).warn("rejected " + *err);
       det_pub_->publish(msg);
       return;
     }
@@ -314,8 +344,11 @@ class PerceptionNode {
   std::deque<OdomSample> odom_;
   std::optional<sensor_msgs::msg::LaserScan> pending_;
   double last_stamp_ = -1e300;
-  RateLimitedWarning scan_warning_, odom_warning_;
+  RateLimitedWarning scan_warning_, length_warning_, future_scan_warning_, odom_warning_;
   std::ofstream csv_;
+  bd::PeerTopic* scan_peer_ = nullptr;
+  bd::PeerTopic* odom_peer_ = nullptr;
+  std::unique_ptr<bd::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };
 
 }  // namespace

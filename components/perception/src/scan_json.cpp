@@ -18,7 +18,13 @@ struct Value {
   bool boolean = false;
   std::string string;
   std::vector<Value> array;
-  std::vector<std::pair<std::string, Value>> object;
+  struct Member;  // a named type: std::pair<std::string, Value> here is an incomplete type for clang
+  std::vector<Member> object;
+};
+struct Value::Member {
+  Member(std::string k, Value v) : first(std::move(k)), second(std::move(v)) {}
+  std::string first;
+  Value second;
 };
 
 const char* kindName(Value::Kind k) {

@@ -24,6 +24,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastcdr/exceptions/Exception.h>
 
 #include <atomic>
 #include <chrono>
@@ -82,6 +83,22 @@ class GraphAnnouncer;  // graph.hpp
 
 namespace detail {
 struct EntityDeleter;
+
+/// The generated PubSubType with a deserialize() that never throws: fastddsgen's code catches
+/// only fastcdr's NotEnoughMemoryException, so a malformed sample (a bool byte other than 0/1,
+/// a bad encapsulation) would let BadParamException escape into Fast DDS's receive thread and
+/// terminate the process. Found by tests/fuzz/fuzz_cdr.cpp; a rejected sample is dropped.
+template <class PubSub>
+class CheckedTypeSupport : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return PubSub::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    }
+  }
+};
 class WriterListener : public eprosima::fastdds::dds::DataWriterListener {
  public:
   WriterListener(std::string node, std::string topic) : node_(std::move(node)), topic_(std::move(topic)) {}
@@ -184,9 +201,20 @@ class Subscription {
   std::string topic_;
 };
 
+/// Which transports a participant uses.
+enum class Transport {
+  kFromEnv,  ///< BERTH_DDS_TRANSPORT: `udp` (UDPv4 only), else Fast DDS's builtin set (UDPv4 + SHM)
+  kBuiltin,  ///< Fast DDS's builtin transports (UDPv4 + shared memory between local processes)
+  kUdpOnly,  ///< UDPv4 only: traffic really crosses the network (namespaces, veth), no SHM
+};
+
 struct ParticipantOptions {
-  /// Extra participant properties (e.g. DDS-Security plugins), applied as given.
+  /// Extra participant properties (e.g. DDS-Security plugins), applied as given; they win over
+  /// the ones taken from the environment.
   std::map<std::string, std::string> properties;
+  /// DDS-Security from BERTH_SECURITY_DIR / BERTH_SECURITY_IDENTITY (security.hpp) when set.
+  bool security_from_env = true;
+  Transport transport = Transport::kFromEnv;
 };
 
 /// One DDS participant per component process, named after the ROS 2 node it stands for.
@@ -203,7 +231,7 @@ class Participant {
                                             const EndpointOptions& o = {}) {
     using PubSub = typename TypeSupportFor<Msg>::type;
     const std::string name = rosTopicName(ros_topic);
-    auto* topic = topicFor(name, new PubSub(), profile);
+    auto* topic = topicFor(name, new detail::CheckedTypeSupport<PubSub>(), profile);
     auto listener = std::make_unique<detail::WriterListener>(node_, ros_topic);
     auto* w = publisher_->create_datawriter(topic, writerQos(profile, o), listener.get(),
                                             eprosima::fastdds::dds::StatusMask::all());
@@ -218,7 +246,7 @@ class Participant {
                                                const EndpointOptions& o = {}) {
     using PubSub = typename TypeSupportFor<Msg>::type;
     const std::string name = rosTopicName(ros_topic);
-    auto* topic = topicFor(name, new PubSub(), profile);
+    auto* topic = topicFor(name, new detail::CheckedTypeSupport<PubSub>(), profile);
     auto listener = std::make_unique<typename Subscription<Msg>::Listener>(node_, ros_topic, std::move(cb));
     auto* r = subscriber_->create_datareader(topic, readerQos(profile, o), listener.get(),
                                              eprosima::fastdds::dds::StatusMask::all());

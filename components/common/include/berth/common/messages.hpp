@@ -8,6 +8,9 @@
 #include "berth_msgs/msg/ThrustCommandPubSubTypes.h"
 #include "berth_msgs/msg/WallSegmentPubSubTypes.h"
 #include "builtin_interfaces/msg/DurationPubSubTypes.h"
+#include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
+#include "diagnostic_msgs/msg/DiagnosticStatusPubSubTypes.h"
+#include "diagnostic_msgs/msg/KeyValuePubSubTypes.h"
 #include "builtin_interfaces/msg/TimePubSubTypes.h"
 #include "geometry_msgs/msg/PointPubSubTypes.h"
 #include "geometry_msgs/msg/PosePubSubTypes.h"
@@ -51,6 +54,9 @@ BERTH_TYPE_SUPPORT(berth_msgs, ThrustCommand)
 BERTH_TYPE_SUPPORT(berth_msgs, WallSegment)
 BERTH_TYPE_SUPPORT(builtin_interfaces, Duration)
 BERTH_TYPE_SUPPORT(builtin_interfaces, Time)
+BERTH_TYPE_SUPPORT(diagnostic_msgs, DiagnosticArray)
+BERTH_TYPE_SUPPORT(diagnostic_msgs, DiagnosticStatus)
+BERTH_TYPE_SUPPORT(diagnostic_msgs, KeyValue)
 BERTH_TYPE_SUPPORT(geometry_msgs, Point)
 BERTH_TYPE_SUPPORT(geometry_msgs, Pose)
 BERTH_TYPE_SUPPORT(geometry_msgs, PoseStamped)

@@ -61,6 +61,7 @@ class Parameters {
   std::vector<std::string> providedKeysUnder(const std::string& prefix) const;
 
  private:
+  void loadDocument(const std::string& yaml, const std::string& origin);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

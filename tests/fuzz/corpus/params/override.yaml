@@ -1,0 +1,4 @@
+w=[1, 2]
+berth_fuzz:
+  ros__parameters:
+    name: "x"

@@ -78,6 +78,7 @@ struct Inbox {
   bool have_cmd = false;
   Clock::time_point cmd_wall{};
   double cmd_stamp = 0.0;
+  bool cmd_new = false;  ///< not yet checked for lateness
   double last_detection_stamp = -1.0;
   std::uint64_t rejected = 0;
   std::uint64_t clamped = 0;
@@ -166,6 +167,7 @@ class SimNode {
           }
           inbox_.cmd = c;
           inbox_.cmd_stamp = stamp;
+          inbox_.cmd_new = true;
           inbox_.have_cmd = true;
           inbox_.cmd_wall = Clock::now();
           inbox_.cv.notify_all();
@@ -501,14 +503,18 @@ class SimNode {
         const double age_s = std::chrono::duration<double>(Clock::now() - inbox_.cmd_wall).count() * rate_factor_;
         // A command answering odometry older than the watchdog (a late command), or stamped
         // in the future, is dropped like a stale one.
+        // Checked once per received command; a command that was on time and then not followed
+        // by another one is the watchdog's case below.
         const double lag_s = sim_.time() - inbox_.cmd_stamp;
-        if (inbox_.have_cmd && age_s <= cc_.watchdog_s && lag_s > cc_.watchdog_s) {
+        const bool check_new = inbox_.have_cmd && inbox_.cmd_new;
+        inbox_.cmd_new = false;
+        if (check_new && age_s <= cc_.watchdog_s && lag_s > cc_.watchdog_s) {
           inbox_.have_cmd = false;
           ++missed_;
           ++late_commands_;
           late_cmd_warning_.warn("late ThrustCommand: answers t = " + fmt(inbox_.cmd_stamp, 2) + " s at t = " +
                                  fmt(sim_.time(), 2) + " s (more than realtime.watchdog_s); dropped, thrust zero");
-        } else if (inbox_.have_cmd && age_s <= cc_.watchdog_s && -lag_s > cc_.max_future_s) {
+        } else if (check_new && age_s <= cc_.watchdog_s && -lag_s > cc_.max_future_s) {
           inbox_.have_cmd = false;
           ++inbox_.rejected;
           future_cmd_warning_.warn("rejected a ThrustCommand stamped t = " + fmt(inbox_.cmd_stamp, 2) +

@@ -246,8 +246,8 @@ TEST(Faults, DiagnosticsReportSilentPeers) {
   const auto ep = obs.status("berth_sim: episode");
   EXPECT_EQ(ep.values.count("missed_deadlines"), 1u) << ep.message;
   EXPECT_EQ(ep.values.count("dropped_scans"), 1u);
-  // The perception dies: both of its readers see the writer lose liveliness (well before the
-  // participant lease would drop the match).
+  // The perception dies: both of its readers report it STALE (writer liveliness lost or no
+  // sample for diagnostics.stale_after_s), well before the participant lease drops the match.
   procs.signal(s.perception, SIGKILL);
   EXPECT_TRUE(obs.waitStatus("berth_mppi: /dock/detection", kStale, 6s))
       << obs.status("berth_mppi: /dock/detection").message;
@@ -276,7 +276,7 @@ TEST(Faults, LockstepDiagnosticsHaveNoSpuriousDeadlineMisses) {
   const int perc = procs.start("perception", {"berth_perception", "--domain", d});
   const int mppi = procs.start("mppi", {"berth_mppi", "--domain", d});
   const int sim = procs.start("sim", {"berth_sim", "--domain", d, "--out", out, "--scenario", "front", "--param",
-                                      "episode.max_time=8", "--param", "linger_s=0"});
+                                      "episode.max_time=40", "--param", "linger_s=0"});
   ASSERT_TRUE(procs.waitForLog(sim, "ready", 20s));
   ASSERT_TRUE(obs.waitStatus("berth_mppi: /odom", 0, 20s)) << tail(procs.log(mppi));
   ASSERT_TRUE(procs.waitExit(sim, 120s).has_value());

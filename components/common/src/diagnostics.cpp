@@ -68,12 +68,15 @@ diagnostic_msgs::msg::DiagnosticStatus PeerTopic::evaluate(const std::string& no
   } else if (alive == 0 && max_alive_ > 0) {
     st.level(diag_level::kStale);
     st.message("publisher lost liveliness (silent peer)");
+  } else if (age > stale_after_s_) {
+    st.level(diag_level::kStale);
+    st.message("silent peer: no sample for " + num(age, 1) + " s");
   } else if (new_misses > 0) {
     st.level(diag_level::kWarn);
     st.message("deadline missed " + std::to_string(new_misses) + " time(s) since the last report");
-  } else if (age < 0 || age > stale_after_s_) {
+  } else if (age < 0) {
     st.level(diag_level::kWarn);
-    st.message(age < 0 ? "no sample received yet" : "no sample for " + num(age, 1) + " s");
+    st.message("no sample received yet");
   } else {
     st.level(diag_level::kOk);
     st.message("receiving");

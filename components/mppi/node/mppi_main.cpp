@@ -241,7 +241,7 @@ class MppiNode {
     // perception is gone): age = its age at its stamp + the time since.
     d.estimate.age += std::max(0.0, t - d.stamp);
     const bool stale = d.estimate.valid && d.estimate.age > controller_.config().supervisor.max_estimate_age;
-    if (stale != estimate_stale_) {
+    if (d.estimate.valid && stale != estimate_stale_) {
       estimate_stale_ = stale;
       bd::logLine(kNode, stale ? "WARN" : "INFO",
                   stale ? "dock estimate stale at t = " + fmt(t, 2) + " s: age " + fmt(d.estimate.age, 2) +

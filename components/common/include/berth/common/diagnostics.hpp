@@ -9,8 +9,9 @@
 // that offer at most that; in lockstep no deadline is configured, because sim time may stall.
 //
 // Diagnostics publishes, every period (1 s wall), one DiagnosticStatus per watched peer topic:
-//   STALE  no matched writer, or the writers lost liveliness (the peer process is gone);
-//   WARN   a DDS deadline was missed since the last report, or no sample for stale_after_s;
+//   STALE  no matched writer, the writers lost liveliness (the peer process is gone), or no
+//          sample for stale_after_s (wall) — a silent peer;
+//   WARN   a DDS deadline was missed since the last report, or no sample received yet;
 //   OK     otherwise;
 // plus any status the component sets itself (setStatus), e.g. the simulator's missed deadlines.
 #pragma once

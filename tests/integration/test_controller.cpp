@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   cl.addOption("--domain", "N", "DDS domain id");
   cl.addOption("--thrust", "F0,F1,F2,F3", "constant thrusts (N)");
   cl.addOption("--period", "S", "control period (default 0.1 s)");
+  cl.addSwitch("--mute", "match the topics but never answer (every step becomes a missed deadline)");
   cl.addSwitch("--help", "print this help");
   try {
     cl.parse(argc, argv);
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     const int domain = berth::cli::resolveDomainId(cl);
     const auto f = cl.numbers("--thrust", 4).value_or(std::vector<double>{0, 0, 0, 0});
     const double period = cl.number("--period").value_or(0.1);
+    const bool mute = cl.has("--mute");
     bdds::ShutdownSignal::install();
     bdds::Participant part(domain, "berth_test_controller");
     auto pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bdds::QosProfile::kDefault);
@@ -32,7 +34,7 @@ int main(int argc, char** argv) {
         "/odom", bdds::QosProfile::kDefault, [&](const nav_msgs::msg::Odometry& o, const auto&) {
           const double t = bdds::fromTimeMsg(o.header().stamp());
           const auto step = static_cast<std::int64_t>(std::llround(t / period));
-          if (std::abs(t - step * period) > 1e-6 || step <= last) return;
+          if (mute || std::abs(t - step * period) > 1e-6 || step <= last) return;
           last = step;
           berth_msgs::msg::ThrustCommand c;
           c.header().stamp(o.header().stamp());

@@ -66,19 +66,32 @@ TEST(SimProcess, MissingControllerCountsMissedDeadlinesAndZeroThrust) {
   DomainLease domain;
   ProcessGroup procs(testOutputDir("sim_missed"));
   const std::string out = procs.logDir() + "/run";
-  // A controller that exits after matching makes every step a missed deadline.
-  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id())});
+  // A controller that matches the topics but never answers: every step is a missed deadline.
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()), "--mute"});
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s));
   auto args = simArgs(domain, out, "0.5");
   args.insert(args.end(), {"--param", "lockstep.timeout_s=0.05"});
   const int sim = procs.start("sim", args);
-  ASSERT_TRUE(procs.waitForLog(sim, "ready", 10s));
-  procs.signal(ctl, SIGKILL);
   const auto code = procs.waitExit(sim, 60s);
   ASSERT_TRUE(code.has_value()) << procs.log(sim);
+  EXPECT_EQ(*code, 0) << procs.log(sim);
   const std::string result = readFile(out + "/result.json");
-  EXPECT_EQ(result.find("\"missed_deadlines\":0}"), std::string::npos) << result;
-  EXPECT_NE(procs.log(sim).find("missed deadline"), std::string::npos) << procs.log(sim);
+  EXPECT_NE(result.find("\"missed_deadlines\":5}"), std::string::npos) << result;  // 0.5 s = 5 steps
+  EXPECT_NE(procs.log(sim).find("missed deadline: no ThrustCommand for step 0"), std::string::npos) << procs.log(sim);
+  // Zero thrust on every row (columns cmd0..cmd3).
+  std::istringstream rows(readFile(out + "/trajectory.csv"));
+  std::string row;
+  std::getline(rows, row);  // header
+  int n = 0;
+  while (std::getline(rows, row)) {
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_GE(f.size(), 11u) << row;
+    for (int j = 7; j <= 10; ++j) EXPECT_EQ(f[j], "0.0000") << row;
+    ++n;
+  }
+  EXPECT_GE(n, 5);
 }
 
 TEST(SimProcess, BadInputExitsTwoWithMessage) {

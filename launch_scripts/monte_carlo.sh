@@ -11,17 +11,18 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
 usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
 scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance=none world=paper seed0=1000 out="" build=1
 while [ $# -gt 0 ]; do
   case "$1" in
-    --scenario) scenario=${2:?}; shift 2 ;;
-    --runs) runs=${2:?}; shift 2 ;;
-    --jobs) jobs=${2:?}; shift 2 ;;
-    --profile) profile=${2:?}; shift 2 ;;
-    --disturbance) disturbance=${2:?}; shift 2 ;;
-    --world) world=${2:?}; shift 2 ;;
-    --seed0) seed0=${2:?}; shift 2 ;;
-    --out) out=${2:?}; shift 2 ;;
+    --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
+    --runs) need --runs "${2:-}"; runs=$2; shift 2 ;;
+    --jobs) need --jobs "${2:-}"; jobs=$2; shift 2 ;;
+    --profile) need --profile "${2:-}"; profile=$2; shift 2 ;;
+    --disturbance) need --disturbance "${2:-}"; disturbance=$2; shift 2 ;;
+    --world) need --world "${2:-}"; world=$2; shift 2 ;;
+    --seed0) need --seed0 "${2:-}"; seed0=$2; shift 2 ;;
+    --out) need --out "${2:-}"; out=$2; shift 2 ;;
     --no-build) build=0; shift ;;
     -h|--help) usage ;;
     *) echo "monte_carlo.sh: unknown argument '$1'" >&2; usage ;;

@@ -15,21 +15,22 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
 usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance=none world=paper realtime=0 domain="" record=0
 out="" build=1 plot=1 quiet=0 secure=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --scenario) scenario=${2:?--scenario needs a name}; shift 2 ;;
-    --start) start=${2:?--start needs X,Y,PSI_DEG}; shift 2 ;;
-    --seed) seed=${2:?--seed needs a number}; shift 2 ;;
-    --profile) profile=${2:?--profile needs berth or paper}; shift 2 ;;
-    --disturbance) disturbance=${2:?--disturbance needs a preset}; shift 2 ;;
-    --world) world=${2:?--world needs paper or clutter}; shift 2 ;;
+    --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
+    --start) need --start "${2:-}"; start=$2; shift 2 ;;
+    --seed) need --seed "${2:-}"; seed=$2; shift 2 ;;
+    --profile) need --profile "${2:-}"; profile=$2; shift 2 ;;
+    --disturbance) need --disturbance "${2:-}"; disturbance=$2; shift 2 ;;
+    --world) need --world "${2:-}"; world=$2; shift 2 ;;
     --realtime) realtime=1; shift ;;
-    --domain) domain=${2:?--domain needs a number}; shift 2 ;;
+    --domain) need --domain "${2:-}"; domain=$2; shift 2 ;;
     --record) record=1; shift ;;
-    --out) out=${2:?--out needs a folder}; shift 2 ;;
+    --out) need --out "${2:-}"; out=$2; shift 2 ;;
     --no-build) build=0; shift ;;
     --no-plot) plot=0; shift ;;
     --quiet) quiet=1; shift ;;
@@ -48,6 +49,10 @@ if [ -n "$start" ] && ! [[ "$start" =~ ^-?[0-9.]+,-?[0-9.]+,-?[0-9.]+$ ]]; then
   echo "run_docking.sh: --start '$start': expected X,Y,PSI_DEG (three numbers)" >&2; exit 2
 fi
 [ -n "$start" ] || [ -n "$scenario" ] || scenario=front
+if [ -n "$scenario" ] && ! grep -qE "^  $scenario:" "$BERTH_ROOT/config/scenarios.yaml"; then
+  known=$(grep -oE '^  [a-z_]+:' "$BERTH_ROOT/config/scenarios.yaml" | tr -d ' :' | paste -sd, -)
+  echo "run_docking.sh: --scenario '$scenario': unknown (known: $known)" >&2; usage
+fi
 if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
   echo "run_docking.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
 fi

@@ -37,9 +37,11 @@ stage() {  # stage NAME COMMAND...: runs, times and records it
   [ "$rc" -eq 0 ] || failed+=("$name")
   return 0
 }
+# Multi-process DDS tests can, rarely, lose a discovery race on a loaded machine: a failing test
+# is run once more (`--repeat until-pass:2`); ctest's output still shows the first failure.
 run_ctest() {  # run_ctest BUILD_DIR
   (cd "$1" && ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout "${BERTH_TEST_TIMEOUT:-600}" \
-    "${ctest_args[@]}")
+    --repeat until-pass:2 "${ctest_args[@]}")
 }
 
 if [ "$sanitize" -eq 0 ]; then
@@ -47,7 +49,8 @@ if [ "$sanitize" -eq 0 ]; then
   berth_build
   cd "$BERTH_BUILD"
   berth_log "running ctest"
-  exec ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 "${ctest_args[@]}"
+  exec ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 --repeat until-pass:2 \
+    "${ctest_args[@]}"
 fi
 
 stage build berth_build

@@ -1,5 +1,5 @@
 # berth_params / berth_cli: parameter files and command lines (no DDS).
-add_library(berth_params STATIC src/parameters.cpp src/cli.cpp src/component.cpp)
+add_library(berth_params STATIC src/parameters.cpp src/cli.cpp src/component.cpp src/log.cpp)
 target_include_directories(berth_params PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(berth_params PUBLIC yaml-cpp)
 target_compile_options(berth_params PRIVATE ${BERTH_WARNINGS})

@@ -1,4 +1,5 @@
 #include "berth/common/component.hpp"
+#include "berth/common/log.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -26,6 +27,7 @@ std::string defaultParamsFile(const std::string& node_name) {
 int runComponent(int argc, char** argv, const ComponentInfo& info,
                  const std::function<void(cli::CommandLine&)>& add_flags,
                  const std::function<int(ComponentContext&)>& body) {
+  setProcessNodeName(info.node_name);
   cli::CommandLine cl(info.node_name, info.summary);
   const std::string default_file = defaultParamsFile(info.node_name);
   if (info.takes_params) {

@@ -129,11 +129,6 @@ std::string rosTopicName(const std::string& ros_name) {
   return "rt/" + n;
 }
 
-void logLine(const std::string& node, const std::string& level, const std::string& text) {
-  static std::mutex m;
-  std::lock_guard<std::mutex> lock(m);
-  std::cerr << "[" << node << "] " << level << ": " << text << std::endl;
-}
 
 // ---- shutdown ----------------------------------------------------------------------------
 namespace {

@@ -52,30 +52,9 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   return c;
 }
 
-class RateLimitedWarning {
- public:
-  void warn(const std::string& text) {
-    const auto now = Clock::now();
-    ++count_;
-    if (now - last_ > std::chrono::seconds(2)) {
-      bd::logLine(kNode, "WARN", text + (count_ > 1 ? " (" + std::to_string(count_) + " so far)" : ""));
-      last_ = now;
-    }
-  }
+using berth::RateLimitedWarning;
 
- private:
-  Clock::time_point last_{};
-  std::uint64_t count_ = 0;
-};
-
-std::string fmt(double v, int prec = 4) {
-  if (!std::isfinite(v)) return "nan";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
+std::string fmt(double v, int prec = 4) { return berth::formatFixed(v, prec); }
 
 struct OdomSample {
   double t;

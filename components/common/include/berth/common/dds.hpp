@@ -11,6 +11,7 @@
 // an entity throws DdsError naming what failed.
 #pragma once
 
+#include "berth/common/log.hpp"
 #include "berth/common/messages.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -66,7 +67,9 @@ eprosima::fastdds::dds::TopicQos topicQos(QosProfile p);
 std::string rosTopicName(const std::string& ros_name);
 
 /// Log sink for the layer (stderr by default, one line per event, prefixed with the node name).
-void logLine(const std::string& node, const std::string& level, const std::string& text);
+inline void logLine(const std::string& node, const std::string& level, const std::string& text) {
+  berth::logLine(node, level, text);
+}
 
 /// Process-wide SIGINT/SIGTERM flag. install() once in main; components poll requested().
 class ShutdownSignal {

@@ -7,7 +7,7 @@ if(TARGET berth_sim AND TARGET berth_perception AND TARGET berth_mppi)
   add_executable(test_integration_docking test_docking.cpp)
   target_link_libraries(test_integration_docking PRIVATE berth_docking_harness GTest::gtest_main)
   add_dependencies(test_integration_docking berth_sim berth_perception berth_mppi)
-  gtest_discover_tests(test_integration_docking PROPERTIES LABELS "integration;docking" TIMEOUT 600)
+  gtest_discover_tests(test_integration_docking PROPERTIES LABELS "integration;docking" TIMEOUT 1200)
 
   add_executable(test_integration_perception test_perception_process.cpp)
   target_link_libraries(test_integration_perception PRIVATE berth_test_harness berth_dds GTest::gtest_main)

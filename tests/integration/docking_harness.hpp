@@ -25,7 +25,7 @@ struct DockingOptions {
   std::vector<std::string> perception_args;  ///< extra berth_perception flags
   bool with_perception = true;               ///< false: MPPI runs with --true-dock (test mode)
   bool with_mppi = true;
-  int timeout_s = 240;
+  int timeout_s = 900;  // wall s; an ASan build runs the pipeline about 4x slower
 };
 
 DockingRun runDocking(const std::string& name, const DockingOptions& opts);

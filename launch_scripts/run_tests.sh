@@ -39,9 +39,11 @@ stage() {  # stage NAME COMMAND...: runs, times and records it
 }
 # Multi-process DDS tests can, rarely, lose a discovery race on a loaded machine: a failing test
 # is run once more (`--repeat until-pass:2`); ctest's output still shows the first failure.
-run_ctest() {  # run_ctest BUILD_DIR
-  (cd "$1" && ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout "${BERTH_TEST_TIMEOUT:-600}" \
-    --repeat until-pass:2 "${ctest_args[@]}")
+run_ctest() {  # run_ctest BUILD_DIR [more ctest args]
+  local dir=$1
+  shift
+  (cd "$dir" && ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout "${BERTH_TEST_TIMEOUT:-600}" \
+    --repeat until-pass:2 "$@" "${ctest_args[@]}")
 }
 
 if [ "$sanitize" -eq 0 ]; then
@@ -65,10 +67,14 @@ asan_test() {
   # component processes inherit these). detect_leaks: LeakSanitizer at exit.
   # new_delete_type_mismatch=0: Fast DDS 2.9's own RTPSReader destructor deletes with a
   # mismatched size (third-party, reported on every reader teardown); nothing else is relaxed.
+  # The real-time fault tests check wall-clock behaviour (watchdog within 0.5 s, 2-4x real
+  # time); the ASan build runs the pipeline about 4x slower than real time, so they run in the
+  # normal build only. Their code paths run under ASan in the lockstep tests.
   ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1:new_delete_type_mismatch=0 \
   LSAN_OPTIONS=suppressions=$SUPP/lsan.supp:print_suppressions=0 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$SUPP/ubsan.supp \
-  BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200} run_ctest "$BERTH_ROOT/build-asan"
+  BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200} run_ctest "$BERTH_ROOT/build-asan" \
+    -E '^Faults\.(Killed|Restarted|RealTime|LateCommands|DiagnosticsReportSilentPeers)|^SimProcess\.RealTime'
 }
 stage asan-build asan_build
 stage asan-test asan_test

@@ -8,13 +8,6 @@
 
 namespace berth::testing {
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 double DockingRun::num(const std::string& key) const {
   const std::regex re("\"" + key + "\":\\s*(-?[0-9.eE+-]+|null|true|false)");
   std::smatch m;

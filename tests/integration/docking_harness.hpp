@@ -30,6 +30,4 @@ struct DockingOptions {
 
 DockingRun runDocking(const std::string& name, const DockingOptions& opts);
 
-std::string readTextFile(const std::string& path);
-
 }  // namespace berth::testing

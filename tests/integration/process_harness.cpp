@@ -27,6 +27,13 @@ std::string testOutputDir(const std::string& name) {
   return p.string();
 }
 
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 DomainLease::DomainLease() {
   // Domains 100..230 are for tests; ports 7400 + 250 d stay below 65535 up to d = 232.
   for (int d = 100; d <= 230; ++d) {

@@ -66,4 +66,7 @@ class ProcessGroup {
 /// A fresh directory under the build tree's test output folder, named after the running test.
 std::string testOutputDir(const std::string& name);
 
+/// The whole file as text ("" when it cannot be read).
+std::string readTextFile(const std::string& path);
+
 }  // namespace berth::testing

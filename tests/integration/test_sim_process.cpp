@@ -14,13 +14,6 @@ using namespace berth::testing;
 using namespace std::chrono_literals;
 
 namespace {
-std::string readFile(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
   return {"berth_sim", "--domain", std::to_string(d.id()), "--start", "2,-6,10", "--out", out,
           "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
@@ -39,8 +32,8 @@ TEST(SimProcess, ConstantThrustTrajectoryMatchesLibraryRun) {
   const auto code = procs.waitExit(sim, 60s);
   ASSERT_TRUE(code.has_value()) << procs.log(sim);
   ASSERT_EQ(*code, 0) << procs.log(sim);
-  const std::string csv = readFile(out + "/trajectory.csv");
-  const std::string result = readFile(out + "/result.json");
+  const std::string csv = readTextFile(out + "/trajectory.csv");
+  const std::string result = readTextFile(out + "/result.json");
   EXPECT_NE(result.find("\"outcome\":\"timeout\""), std::string::npos) << result;
   EXPECT_NE(result.find("\"missed_deadlines\":0}"), std::string::npos) << result;
 
@@ -75,11 +68,11 @@ TEST(SimProcess, MissingControllerCountsMissedDeadlinesAndZeroThrust) {
   const auto code = procs.waitExit(sim, 60s);
   ASSERT_TRUE(code.has_value()) << procs.log(sim);
   EXPECT_EQ(*code, 0) << procs.log(sim);
-  const std::string result = readFile(out + "/result.json");
+  const std::string result = readTextFile(out + "/result.json");
   EXPECT_NE(result.find("\"missed_deadlines\":5}"), std::string::npos) << result;  // 0.5 s = 5 steps
   EXPECT_NE(procs.log(sim).find("missed deadline: no ThrustCommand for step 0"), std::string::npos) << procs.log(sim);
   // Zero thrust on every row (columns cmd0..cmd3).
-  std::istringstream rows(readFile(out + "/trajectory.csv"));
+  std::istringstream rows(readTextFile(out + "/trajectory.csv"));
   std::string row;
   std::getline(rows, row);  // header
   int n = 0;
@@ -127,14 +120,14 @@ TEST(SimProcess, RealTimeModeFollowsTheWallClock) {
   args.insert(args.end(), {"--realtime", "--rate-factor", "4"});
   const int sim = procs.start("sim", args);
   ASSERT_EQ(procs.waitExit(sim, 60s).value_or(-1), 0) << procs.log(sim);
-  const std::string timing = readFile(out + "/timing.json");
+  const std::string timing = readTextFile(out + "/timing.json");
   EXPECT_NE(timing.find("\"mode\": \"realtime\""), std::string::npos) << timing;
   const auto pos = timing.find("\"sim_per_wall\": ");
   ASSERT_NE(pos, std::string::npos) << timing;
   const double ratio = std::stod(timing.substr(pos + 16));
   EXPECT_GT(ratio, 3.0) << timing;  // 4 s of sim time at 4x: about 1 s of wall time
   EXPECT_LT(ratio, 4.3) << timing;
-  const std::string result = readFile(out + "/result.json");
+  const std::string result = readTextFile(out + "/result.json");
   EXPECT_NE(result.find("\"path_length\":"), std::string::npos);
   EXPECT_EQ(result.find("\"path_length\":0.000000"), std::string::npos) << "the vessel did not move: " << result;
 }
@@ -155,7 +148,7 @@ TEST(SimProcess, RealTimeWatchdogZeroesThrustWhenTheControllerDies) {
   ASSERT_EQ(procs.waitExit(sim, 60s).value_or(-1), 0) << procs.log(sim);
   EXPECT_NE(procs.log(sim).find("watchdog: last ThrustCommand older than"), std::string::npos) << procs.log(sim);
   // The last rows of the trajectory have zero commanded thrust; earlier ones had 3 N.
-  const std::string csv = readFile(out + "/trajectory.csv");
+  const std::string csv = readTextFile(out + "/trajectory.csv");
   EXPECT_NE(csv.find(",3.0000,3.0000,0.0000,0.0000,"), std::string::npos);
   const auto last_line = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
   EXPECT_NE(last_line.find(",0.0000,0.0000,0.0000,0.0000,"), std::string::npos) << last_line;

@@ -35,17 +35,6 @@ inline std::vector<Box> dockBoxes(const DockTemplate& tpl, const Pose2& dock) {
   return out;
 }
 
-inline double rayHit(const Vec2& o, const Vec2& d, const Segment& s) {
-  const Vec2 e = s.b - s.a;
-  const double den = d.x() * e.y() - d.y() * e.x();
-  if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
-  const Vec2 w = s.a - o;
-  const double t = (w.x() * e.y() - w.y() * e.x()) / den;
-  const double u = (w.x() * d.y() - w.y() * d.x()) / den;
-  if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
-  return t;
-}
-
 struct SyntheticScan {
   std::vector<float> ranges;
   double angle_min = -std::numbers::pi;
@@ -64,7 +53,7 @@ inline SyntheticScan castScan(const std::vector<Box>& boxes, const Pose2& pose, 
     const Vec2 d(std::cos(th), std::sin(th));
     double r = std::numeric_limits<double>::infinity();
     for (const Box& b : boxes) {
-      for (const Segment& f : b.faces()) r = std::min(r, rayHit(pose.position(), d, f));
+      for (const Segment& f : b.faces()) r = std::min(r, f.rayHit(pose.position(), d));
     }
     if (r > 50.0) {
       s.ranges[static_cast<std::size_t>(i)] = std::numeric_limits<float>::infinity();

@@ -29,13 +29,6 @@ namespace bc = berth::cyclone;
 
 namespace {
 
-std::string readFile(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
   return {"berth_sim", "--domain", std::to_string(d.id()), "--start", "2,-6,10", "--out", out,
           "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
@@ -160,7 +153,7 @@ TEST(CycloneInterop, CycloneControllerDrivesSim) {
   ASSERT_TRUE(code.has_value()) << procs.log(sim);
   ASSERT_EQ(*code, 0) << procs.log(sim);
   EXPECT_GE(answered, 40u);
-  const std::string result = readFile(out + "/result.json");
+  const std::string result = readTextFile(out + "/result.json");
   EXPECT_NE(result.find("\"outcome\":\"timeout\""), std::string::npos) << result;
   EXPECT_NE(result.find("\"missed_deadlines\":0}"), std::string::npos) << result << procs.log(sim);
 
@@ -178,7 +171,7 @@ TEST(CycloneInterop, CycloneControllerDrivesSim) {
     for (int i = 0; i < 10 && !lib.episode().finished(); ++i) lib.step(cmd);
   }
   lib.appendTrajectoryCsvRow(expected);
-  EXPECT_EQ(readFile(out + "/trajectory.csv"), expected);
+  EXPECT_EQ(readTextFile(out + "/trajectory.csv"), expected);
 }
 
 // berth_perception is being written elsewhere: a Berth-side publisher stands in for it.

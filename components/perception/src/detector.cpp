@@ -54,18 +54,6 @@ void strided(const std::vector<Vec2>& v, int max, std::vector<Vec2>& out) {
   for (int i = 0; i < max; ++i) out.push_back(v[static_cast<std::size_t>(i * step)]);
 }
 
-/// Range along the ray o + t*d (d unit) to segment s, or +inf.
-double rayHit(const Vec2& o, const Vec2& d, const Segment& s) {
-  const Vec2 e = s.b - s.a;
-  const double den = d.x() * e.y() - d.y() * e.x();
-  if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
-  const Vec2 w = s.a - o;
-  const double t = (w.x() * e.y() - w.y() * e.x()) / den;
-  const double u = (w.x() * d.y() - w.y() * d.x()) / den;
-  if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
-  return t;
-}
-
 }  // namespace
 
 struct DockDetector::Work {
@@ -474,7 +462,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
         int hit = -1;
         for (int sk = 0; sk < 3; ++sk) {
           const Segment& s = segs[static_cast<std::size_t>(sk)];
-          const double t = rayHit(sensor, d, s);
+          const double t = s.rayHit(sensor, d);
           if (t < rp) {
             rp = t;
             hit = sk;

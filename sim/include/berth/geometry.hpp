@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace berth {
@@ -71,6 +72,17 @@ struct Segment {
     return a + t * d;
   }
   double distanceTo(const Vec2& p) const { return (p - closestPoint(p)).norm(); }
+  /// Range t > 0 along the ray o + t d (d a unit vector) to this segment, or +inf.
+  double rayHit(const Vec2& o, const Vec2& d) const {
+    const Vec2 e = b - a;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
+    const Vec2 w = a - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
+    return t;
+  }
 };
 
 /// The vessel's rectangular hull footprint, centred on base_link.

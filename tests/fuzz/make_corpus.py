@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Writes the seed corpus of the fuzz targets into tests/fuzz/corpus/<target>/ (deterministic;
-rerun after a message or file-format change). CDR seeds follow the berth_msgs IDL (XCDR1, little
+rerun after a message or file-format change). Inputs a fuzzer found are kept as
+corpus/<target>/found-<what>; this script leaves those alone. CDR seeds follow the berth_msgs IDL (XCDR1, little
 endian, alignment relative to the body after the 4-byte encapsulation header)."""
 import math
 import os
-import shutil
 import struct
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -122,7 +122,11 @@ def u_dock_ranges(n=720, x0=5.0, y0=-4.5):
 
 def main():
     corpus = os.path.join(HERE, "corpus")
-    shutil.rmtree(corpus, ignore_errors=True)
+    # Generated seeds are rewritten; inputs a fuzzer found (kept by hand as found-*) stay.
+    for root, _, files in os.walk(corpus):
+        for f in files:
+            if not f.startswith("found-"):
+                os.remove(os.path.join(root, f))
     seeds = {t: {} for t in ("params", "scan_json", "perception", "cdr")}
 
     # params: the real parameter files and a few small ones.
@@ -151,6 +155,13 @@ def main():
     seeds["perception"]["coarse.bin"] = scan_bin(u_dock_ranges(180), 5.0, -4.5)
     seeds["perception"]["empty_sea.bin"] = scan_bin([float("inf")] * 360)
     seeds["perception"]["nan.bin"] = scan_bin([float("nan")] * 64 + [3.0] * 64)
+    # Regression: a denormal angle_increment once overflowed the ray-index arithmetic (UB found
+    # by the CI fuzz run); a huge angle_min the same.
+    dock = u_dock_ranges(720, 5.0, -4.5)
+    seeds["perception"]["tiny_increment.bin"] = struct.pack("<6d", -math.pi, 1e-300, 0.1, 50.0, 5.0, -4.5) + \
+        struct.pack(f"<{len(dock)}f", *dock)
+    seeds["perception"]["huge_angle_min.bin"] = struct.pack("<6d", 1e300, 2 * math.pi / 720, 0.1, 50.0, 5.0, -4.5) + \
+        struct.pack(f"<{len(dock)}f", *dock)
 
     # cdr
     seeds["cdr"]["thrust.cdr"] = thrust(42, (100.0, -50.0, 0.0, 25.0), 0)

@@ -120,6 +120,44 @@ TEST(DockDetector, EmptyAllInfAndNaNScans) {
   expectPose(m, kPaperDock, 0.03, 0.5);
 }
 
+
+// A scan whose angles no real sensor sends (the CI fuzz run found a denormal angle_increment
+// overflowing the ray-index arithmetic): rejected by name, never detected, and the detector
+// still works on the next good scan.
+TEST(DockDetector, ScansWithUnusableAngularGeometryAreRejected) {
+  auto good = castScan(dockBoxes(DockTemplate{}, kPaperDock), {6.0, -5.0, 0.0}, 0.1, 3);
+  ScanView v = good.view();
+  ASSERT_FALSE(scanGeometryProblem(v).has_value());
+  DockDetector det;
+  const struct {
+    double angle_min, angle_increment;
+    const char* field;
+  } bad[] = {
+      {v.angle_min, 1e-300, "angle_increment"},
+      {v.angle_min, -1e-9, "angle_increment"},
+      {v.angle_min, 7.0, "angle_increment"},
+      {v.angle_min, std::numeric_limits<double>::quiet_NaN(), "angle_increment"},
+      {v.angle_min, std::numeric_limits<double>::infinity(), "angle_increment"},
+      {1e300, v.angle_increment, "angle_min"},
+      {std::numeric_limits<double>::quiet_NaN(), v.angle_increment, "angle_min"},
+  };
+  for (const auto& b : bad) {
+    ScanView s = v;
+    s.angle_min = b.angle_min;
+    s.angle_increment = b.angle_increment;
+    const auto problem = scanGeometryProblem(s);
+    ASSERT_TRUE(problem.has_value()) << b.angle_min << " " << b.angle_increment;
+    EXPECT_EQ(problem->rfind(b.field, 0), 0u) << *problem;
+    EXPECT_NE(problem->find("expected"), std::string::npos) << *problem;
+    EXPECT_FALSE(det.detect(s, {6.0, -5.0, 0.0}).detected) << *problem;
+  }
+  // A negative increment (a sensor sweeping clockwise) is a valid scan.
+  ScanView cw = v;
+  cw.angle_min = v.angle_min + static_cast<double>(v.count - 1) * v.angle_increment;
+  cw.angle_increment = -v.angle_increment;
+  EXPECT_FALSE(scanGeometryProblem(cw).has_value());
+  expectPose(det.detect(v, {6.0, -5.0, 0.0}), kPaperDock, 0.03, 0.5);
+}
 TEST(DockDetector, VesselFrameWithoutPoseAndWorldFrameWithIt) {
   const DockTemplate tpl;
   const Pose2 vessel{6.0, -4.0, 0.4};

@@ -151,10 +151,14 @@ class PerceptionNode {
       return "scan with " + std::to_string(s.ranges().size()) + " ranges: expected " +
              std::to_string(nc_.expected_rays) + " (node.expected_rays)";
     }
-    if (!std::isfinite(s.angle_min()) || !std::isfinite(s.angle_increment()) || s.angle_increment() <= 0.0f) {
-      return "scan with angle_min " + fmt(s.angle_min()) + ", angle_increment " + fmt(s.angle_increment()) +
-             ": expected finite values and angle_increment > 0";
+    if (!(s.angle_increment() > 0.0f)) {
+      return "scan with angle_increment " + fmt(s.angle_increment()) + ": expected a finite value > 0";
     }
+    bp::ScanView view;
+    view.angle_min = s.angle_min();
+    view.angle_increment = s.angle_increment();
+    view.count = s.ranges().size();
+    if (auto problem = bp::scanGeometryProblem(view)) return "scan with " + *problem;
     if (!std::isfinite(s.range_max()) || s.range_max() <= 0.0f) {
       return "scan with range_max " + fmt(s.range_max()) + ": expected a finite value > 0";
     }

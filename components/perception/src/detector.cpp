@@ -101,6 +101,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
     return m;
   };
 
+  if (scanGeometryProblem(scan)) return finish();  // the node reports what is wrong
   scanToPoints(scan, cfg.mount, cfg.max_range, w.points);
   const auto& P = w.points.xy;
   m.scan_points = static_cast<int>(P.size());

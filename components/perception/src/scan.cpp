@@ -2,8 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 
 namespace berth::perception {
+
+std::optional<std::string> scanGeometryProblem(const ScanView& scan) {
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  if (!std::isfinite(scan.angle_min) || std::abs(scan.angle_min) > kMaxScanAngle) {
+    return "angle_min " + num(scan.angle_min) + ": expected a finite angle within ±" + num(kMaxScanAngle) + " rad";
+  }
+  const double inc = std::abs(scan.angle_increment);
+  if (!std::isfinite(inc) || inc < kMinAngleIncrement || inc > 2.0 * std::numbers::pi) {
+    return "angle_increment " + num(scan.angle_increment) + ": expected " + num(kMinAngleIncrement) +
+           " <= |angle_increment| <= 2π rad";
+  }
+  if (scan.count > kMaxScanRays) {
+    return std::to_string(scan.count) + " ranges: expected at most " + std::to_string(kMaxScanRays);
+  }
+  return std::nullopt;
+}
 
 void scanToPoints(const ScanView& scan, const Pose2& mount, double max_range, ScanPoints& out) {
   out.clear();

@@ -27,6 +27,9 @@ berth_mppi:
       search_yaw_rate: 0.15
       latch_radius: 0.5
       latch_heading: 0.35
+      explore: true                 # one wall in view: look around its nearer end
+      disturbance_observer: true    # estimate current/wind from odometry, roll it out (integral action)
+      observer_time_constant: 1.0   # s
     critics:
       dock_goal: {weight: 3.0, only_after_entry: true, huber_delta: 0.1, axis_weight: 10.0}
       velocity: {back_weight: 0.5, lateral_weight: 1.0, rotation_weight: 5.0, max_speed_weight: 200.0,

@@ -13,19 +13,19 @@ berth_perception:
       max_dock_extent: 8.0       # m, longer clusters (a quay wall) are not the dock
       merge_gap: 1.5             # m, clusters this close are also tried as one dock
       gmm:
-        max_iterations: 40
+        max_iterations: 15
         tolerance: 0.001
         max_points: 80
       ransac:
         threshold: 0.25          # m
         max_iterations: 200
       line_loss_scale: 0.1       # m, Huber
-      line_max_points: 50
+      line_max_points: 40
       parallel_tolerance_deg: 10.0
       width_tolerance: 0.6       # m
       fit_gate: 0.5              # m
       inlier_threshold: 0.25     # m
-      max_fit_points: 200
+      max_fit_points: 300
       min_wall_points: 15
       min_wall_extent: 0.8       # m
       free_space_margin: 0.5     # m

@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace berth::perception {
@@ -38,6 +40,17 @@ struct ScanPoints {
     ray.clear();
   }
 };
+
+/// Limits on a scan's angular geometry that the detector relies on (ray indices from angles must
+/// fit an integer): |angle_min| <= kMaxScanAngle, kMinAngleIncrement <= |angle_increment| <= 2π,
+/// at most kMaxScanRays rays.
+inline constexpr double kMaxScanAngle = 16.0;          // rad, a few turns either way
+inline constexpr double kMinAngleIncrement = 1e-6;     // rad
+inline constexpr std::size_t kMaxScanRays = 1u << 20;  // rays per scan
+
+/// What is wrong with `scan`'s geometry (angles, ray count), naming the field and the expected
+/// value; nullopt for a usable scan. Ranges are not checked (bad returns are simply dropped).
+std::optional<std::string> scanGeometryProblem(const ScanView& scan);
 
 /// `mount` is the sensor pose in the vessel frame; `max_range` further limits the scan's range_max.
 void scanToPoints(const ScanView& scan, const Pose2& mount, double max_range, ScanPoints& out);

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
+#include <vector>
 
 namespace berth::perception {
 namespace {
@@ -83,6 +85,35 @@ TEST(DockTracker, IgnoresLowQualityAndWrapsAngles) {
   EXPECT_FALSE(e.measured);
   EXPECT_FALSE(e.rejected);
   EXPECT_NEAR(e.dock.x, 0.0, 1e-9);
+}
+
+// Found by the fuzzer: a NaN vessel pose made a "detected" dock at NaN. Non-finite input never
+// reaches the filter, and the track survives it.
+TEST(DockTracker, NonFiniteMeasurementsAndPosesAreNotUsed) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  const Pose2 vessel{6.0, -5.0, 0.0};
+  auto e = t.update(0.0, meas(nan, -5.0, 0.0), vessel);
+  EXPECT_FALSE(e.detected);
+  auto bad_cov = meas(10.0, -5.0, 0.0);
+  bad_cov.covariance(1, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(t.update(0.2, bad_cov, vessel).detected);
+  e = t.update(0.4, meas(10.0, -5.0, 0.0), vessel);
+  ASSERT_TRUE(e.detected);
+  e = t.update(0.6, meas(10.0, nan, 0.0), vessel);
+  EXPECT_TRUE(e.detected);
+  EXPECT_FALSE(e.measured);
+  EXPECT_NEAR(e.dock.x, 10.0, 1e-9);
+  EXPECT_NEAR(e.dock.y, -5.0, 1e-9);
+
+  DockPerception p;
+  std::vector<float> ranges(720, 5.0f);
+  const ScanView scan{-std::numbers::pi, 2 * std::numbers::pi / 720, 0.1, 50.0, ranges.data(), ranges.size()};
+  for (const Pose2& pose : {Pose2{nan, 0.0, 0.0}, Pose2{0.0, 0.0, nan}, Pose2{0.0, std::numeric_limits<double>::infinity(), 0.0}}) {
+    EXPECT_FALSE(p.process(0.0, scan, pose).detected);
+    EXPECT_FALSE(p.lastMeasurement().detected);
+  }
+  EXPECT_FALSE(p.process(nan, scan, Pose2{}).detected);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 
 #include <chrono>
+#include <cmath>
 
 namespace berth::perception {
 
@@ -33,7 +34,10 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
     P_(2, 2) += config_.process_noise_theta * config_.process_noise_theta * dt;
   }
   last_stamp_ = stamp;
-  const bool usable = meas && meas->detected && meas->quality >= config_.min_quality;
+  // A measurement with a non-finite pose or covariance would poison the filter for good.
+  const bool usable = meas && meas->detected && meas->quality >= config_.min_quality &&
+                      std::isfinite(meas->dock.x) && std::isfinite(meas->dock.y) && std::isfinite(meas->dock.psi) &&
+                      meas->covariance.allFinite();
   if (usable) {
     const DockMeasurement& m = *meas;
     if (!initialised_) {
@@ -100,6 +104,11 @@ DockPerception::DockPerception(DetectorConfig config)
 
 DockEstimate DockPerception::process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world) {
   const auto t0 = std::chrono::steady_clock::now();
+  const Pose2& v = vessel_pose_world;
+  if (!std::isfinite(stamp) || !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.psi)) {
+    last_ = DockMeasurement{};
+    return DockEstimate{};
+  }
   last_ = detector_.detect(scan, vessel_pose_world);
   DockEstimate e = tracker_.update(stamp, last_, vessel_pose_world);
   e.observed_walls = last_.observed_walls;

@@ -8,70 +8,107 @@
 
 namespace berth::mppi {
 namespace {
-constexpr int kSpin = 20000;  // ~0.1 ms of pause instructions
+constexpr int kIdleSpin = 20000;  // ~0.1 ms of pause instructions before a worker sleeps
+constexpr int kWaitSpin = 4000;   // the caller's spin on chunks in progress before it yields
 inline void cpuRelax() {
 #if defined(__x86_64__)
   _mm_pause();
 #endif
 }
+inline std::uint32_t generationOf(std::uint64_t s) { return std::uint32_t(s >> 32); }
 }  // namespace
 
 ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)) {
-  for (int i = 1; i < threads_; ++i) workers_.emplace_back([this, i] { worker(i); });
+  for (int i = 1; i < threads_; ++i) workers_.emplace_back([this] { worker(); });
 }
 
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
+    stop_.store(true);
   }
-  start_cv_.notify_all();
+  wake_.notify_all();
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::run(int n, const std::function<void(int, int)>& f) {
-  if (threads_ == 1 || n <= 1) {
+bool ThreadPool::claim(std::uint32_t gen, int chunks, int& chunk) {
+  std::uint64_t s = state_.load(std::memory_order_acquire);
+  for (;;) {
+    if (generationOf(s) != gen) return false;
+    const int next = int(std::uint32_t(s));
+    if (next >= chunks) return false;
+    if (state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      chunk = next;
+      return true;
+    }
+  }
+}
+
+void ThreadPool::work(std::uint32_t gen, const Job& job) {
+  int c = 0;
+  while (claim(gen, job.chunks, c)) {
+    const int begin = c * job.grain;
+    (*job.f)(begin, std::min(job.n, begin + job.grain));
+    done_.fetch_add(1, std::memory_order_acq_rel);
+  }
+}
+
+void ThreadPool::run(int n, const std::function<void(int, int)>& f, int grain) {
+  if (n <= 0) return;
+  if (grain <= 0) grain = std::max(1, n / (8 * threads_));
+  if (threads_ == 1 || n <= grain) {
     f(0, n);
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    job_ = &f;
-    job_n_ = n;
-    pending_.store(threads_ - 1);
-    generation_.fetch_add(1);
+  const Job job{&f, n, grain, (n + grain - 1) / grain};
+  // No chunk of the previous generation is unclaimed or running here, so no worker reads these.
+  job_f_.store(job.f, std::memory_order_relaxed);
+  job_n_.store(job.n, std::memory_order_relaxed);
+  job_grain_.store(job.grain, std::memory_order_relaxed);
+  job_chunks_.store(job.chunks, std::memory_order_relaxed);
+  done_.store(0, std::memory_order_relaxed);
+  ++generation_;
+  state_.store(std::uint64_t(generation_) << 32, std::memory_order_seq_cst);  // publishes the job
+  if (sleepers_.load(std::memory_order_seq_cst) > 0) {
+    { std::lock_guard<std::mutex> lock(mutex_); }  // a worker between its check and its wait
+    wake_.notify_all();
   }
-  start_cv_.notify_all();
-  f(0, int(std::int64_t(n) / threads_));
-  // The blocks are equal, so the others finish at about the same time: spin briefly first.
-  for (int i = 0; i < kSpin && pending_.load(std::memory_order_acquire) != 0; ++i) cpuRelax();
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_cv_.wait(lock, [this] { return pending_.load() == 0; });
-  job_ = nullptr;
+  work(generation_, job);
+  // Every chunk is claimed; wait for those still running on other threads.
+  for (int i = 0; done_.load(std::memory_order_acquire) < job.chunks; ++i) {
+    if (i < kWaitSpin) {
+      cpuRelax();
+    } else {
+      std::this_thread::yield();
+    }
+  }
 }
 
-void ThreadPool::worker(int index) {
-  std::uint64_t seen = 0;
+void ThreadPool::worker() {
+  std::uint32_t seen = 0;
   for (;;) {
-    const std::function<void(int, int)>* job = nullptr;
-    int n = 0;
-    {
-      // Jobs of one cycle follow each other within microseconds: spin a little before sleeping.
-      for (int i = 0; i < kSpin && generation_.load(std::memory_order_acquire) == seen; ++i) cpuRelax();
-      std::unique_lock<std::mutex> lock(mutex_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_.load() != seen; });
-      if (stop_) return;
-      seen = generation_;
-      job = job_;
-      n = job_n_;
+    std::uint64_t s = state_.load(std::memory_order_acquire);
+    for (int i = 0; generationOf(s) == seen && !stop_.load(std::memory_order_relaxed); ++i) {
+      if (i < kIdleSpin) {
+        cpuRelax();
+      } else {
+        std::unique_lock<std::mutex> lock(mutex_);
+        sleepers_.fetch_add(1, std::memory_order_seq_cst);
+        wake_.wait(lock, [&] {
+          return stop_.load() || generationOf(state_.load(std::memory_order_seq_cst)) != seen;
+        });
+        sleepers_.fetch_sub(1, std::memory_order_relaxed);
+        i = 0;
+      }
+      s = state_.load(std::memory_order_acquire);
     }
-    const int begin = int(std::int64_t(n) * index / threads_);
-    const int end = int(std::int64_t(n) * (index + 1) / threads_);
-    (*job)(begin, end);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (pending_.fetch_sub(1) == 1) done_cv_.notify_one();
-    }
+    if (stop_.load()) return;
+    seen = generationOf(s);
+    // Read after the generation (acquire): this generation's job, or a later one's, in which case
+    // every claim below fails on the generation check.
+    const Job job{job_f_.load(std::memory_order_relaxed), job_n_.load(std::memory_order_relaxed),
+                  job_grain_.load(std::memory_order_relaxed), job_chunks_.load(std::memory_order_relaxed)};
+    work(seen, job);
   }
 }
 

@@ -64,6 +64,8 @@ class DockPerception {
  public:
   explicit DockPerception(DetectorConfig config = {});
 
+  /// A non-finite stamp or vessel pose gives a not-detected answer and leaves the track as it is
+  /// (the node rejects such odometry before it gets here).
   DockEstimate process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world);
   /// The detector's raw result of the last process() call.
   const DockMeasurement& lastMeasurement() const { return last_; }

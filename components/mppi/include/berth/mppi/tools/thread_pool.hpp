@@ -1,6 +1,8 @@
-// A small persistent thread pool for the rollouts: run(n, f) calls f(i) for i in [0, n) split
-// into `threads` contiguous blocks, the caller's thread doing block 0, and returns when all are
-// done. Results must not depend on the split (the optimizer keeps every sample independent).
+// A small persistent thread pool for the rollouts. run(n, f) calls f(begin, end) on chunks of
+// [0, n) until all are done; the caller's thread works too. Chunks are claimed dynamically, so a
+// worker that wakes late or is preempted by the OS only delays the chunk it holds, never a fixed
+// half of the work: the caller takes what the worker has not. Results must not depend on which
+// thread ran which chunk (the optimizer keeps every sample and every step independent).
 #pragma once
 
 #include <atomic>
@@ -21,21 +23,36 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int threads() const { return threads_; }
-  /// f(begin, end) on each block; blocks are [n*t/threads, n*(t+1)/threads).
-  void run(int n, const std::function<void(int, int)>& f);
+  /// f(begin, end) on chunks of `grain` items covering [0, n) once each (grain <= 0: about eight
+  /// chunks per thread). Returns when every chunk is done. Not reentrant.
+  void run(int n, const std::function<void(int, int)>& f, int grain = 0);
 
  private:
-  void worker(int index);
+  struct Job {
+    const std::function<void(int, int)>* f;
+    int n, grain, chunks;
+  };
+  void worker();
+  /// Claims the next chunk of generation `gen`; false when that generation has none left (or has
+  /// been replaced).
+  bool claim(std::uint32_t gen, int chunks, int& chunk);
+  void work(std::uint32_t gen, const Job& job);
 
   int threads_;
   std::vector<std::thread> workers_;
+  // (generation << 32) | next unclaimed chunk. A claim is a CAS on the whole word, so a worker
+  // still holding an old generation can never take a chunk of the next one.
+  std::atomic<std::uint64_t> state_{0};
+  std::uint32_t generation_ = 0;  // the caller's copy
+  // The job of the current generation; written only while no chunk of any generation is unclaimed
+  // or unfinished, read by workers after seeing the generation.
+  std::atomic<const std::function<void(int, int)>*> job_f_{nullptr};
+  std::atomic<int> job_n_{0}, job_grain_{1}, job_chunks_{0};
+  std::atomic<int> done_{0};  // chunks finished in the current generation
+  std::atomic<int> sleepers_{0};
+  std::atomic<bool> stop_{false};
   std::mutex mutex_;
-  std::condition_variable start_cv_, done_cv_;
-  const std::function<void(int, int)>* job_ = nullptr;
-  int job_n_ = 0;
-  std::atomic<std::uint64_t> generation_{0};
-  std::atomic<int> pending_{0};
-  bool stop_ = false;
+  std::condition_variable wake_;
 };
 
 }  // namespace berth::mppi

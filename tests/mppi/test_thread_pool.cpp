@@ -1,0 +1,93 @@
+// The rollout thread pool: every index exactly once, whatever the thread count, grain and timing;
+// a slow or late worker never loses or repeats work; back-to-back runs reuse the workers.
+#include "berth/mppi/tools/thread_pool.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+namespace berth::mppi {
+namespace {
+
+// Runs `pool` over n items and returns how often each index was visited.
+std::vector<int> visits(ThreadPool& pool, int n, int grain, bool slow_first_chunk = false) {
+  std::vector<std::atomic<int>> count(static_cast<std::size_t>(n));
+  pool.run(
+      n,
+      [&](int begin, int end) {
+        ASSERT_LE(0, begin);
+        ASSERT_LT(begin, end);
+        ASSERT_LE(end, n);
+        if (slow_first_chunk && begin == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        for (int i = begin; i < end; ++i) count[static_cast<std::size_t>(i)].fetch_add(1);
+      },
+      grain);
+  std::vector<int> out;
+  for (auto& c : count) out.push_back(c.load());
+  return out;
+}
+
+TEST(ThreadPool, EveryIndexExactlyOnce) {
+  for (int threads : {1, 2, 3, 4}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.threads(), threads);
+    for (int n : {1, 2, 7, 64, 128, 1000}) {
+      for (int grain : {0, 1, 3, 16, 5000}) {
+        for (int rep = 0; rep < 20; ++rep) {
+          const auto v = visits(pool, n, grain);
+          for (int i = 0; i < n; ++i) {
+            ASSERT_EQ(v[static_cast<std::size_t>(i)], 1)
+                << "index " << i << " of " << n << ", grain " << grain << ", " << threads << " threads";
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ThreadPool, SlowChunkAndSleepingWorkersLoseNothing) {
+  ThreadPool pool(2);
+  for (int rep = 0; rep < 5; ++rep) {
+    // Long enough between runs for the worker to stop spinning and sleep on the condition variable.
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    const auto v = visits(pool, 256, 8, /*slow_first_chunk=*/true);
+    for (int i = 0; i < 256; ++i) ASSERT_EQ(v[static_cast<std::size_t>(i)], 1) << i;
+  }
+}
+
+TEST(ThreadPool, BothThreadsTakePartWhenTheWorkIsLong) {
+  ThreadPool pool(2);
+  std::atomic<int> on_caller{0}, elsewhere{0};
+  const auto caller = std::this_thread::get_id();
+  pool.run(
+      64,
+      [&](int, int) {
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+        (std::this_thread::get_id() == caller ? on_caller : elsewhere).fetch_add(1);
+      },
+      1);
+  EXPECT_EQ(on_caller.load() + elsewhere.load(), 64);
+  EXPECT_GT(elsewhere.load(), 0);  // the worker woke and took chunks
+  EXPECT_GT(on_caller.load(), 0);
+}
+
+TEST(ThreadPool, EmptyAndTrivialRuns) {
+  ThreadPool pool(2);
+  int calls = 0;
+  pool.run(0, [&](int, int) { ++calls; });
+  EXPECT_EQ(calls, 0);
+  pool.run(1, [&](int b, int e) {
+    EXPECT_EQ(b, 0);
+    EXPECT_EQ(e, 1);
+    ++calls;
+  });
+  EXPECT_EQ(calls, 1);
+  ThreadPool zero(0);  // fewer than one thread means the caller alone
+  EXPECT_EQ(zero.threads(), 1);
+}
+
+}  // namespace
+}  // namespace berth::mppi

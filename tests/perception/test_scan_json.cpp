@@ -46,7 +46,13 @@ TEST(ScanJson, ErrorsNameTheFileFieldAndExpectation) {
   EXPECT_NE(e1.find("expected a number"), std::string::npos);
   EXPECT_NE(errorOf(R"({"angle_min": "a", "angle_increment": 0.1, "ranges": []})").find("'angle_min'"), std::string::npos);
   EXPECT_NE(errorOf(R"({"angle_min": 0, "angle_increment": 0.1, "ranges": 5})").find("'ranges'"), std::string::npos);
-  EXPECT_NE(errorOf(R"({"angle_min": 0, "angle_increment": 0, "ranges": []})").find("'angle_increment'"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"angle_min": 0, "angle_increment": 0, "ranges": []})").find("field angle_increment 0: expected"),
+            std::string::npos);
+  // Angles the detector cannot index rays with (a fuzz finding) are refused at the file.
+  EXPECT_NE(errorOf(R"({"angle_min": 0, "angle_increment": 1e-300, "ranges": []})").find("field angle_increment"),
+            std::string::npos);
+  EXPECT_NE(errorOf(R"({"angle_min": 1e300, "angle_increment": 0.1, "ranges": []})").find("field angle_min"),
+            std::string::npos);
   EXPECT_NE(errorOf(R"({"angle_min": 0,)").find("malformed JSON"), std::string::npos);
   EXPECT_NE(errorOf("[1, 2]").find("expected a JSON object"), std::string::npos);
   EXPECT_NE(errorOf("").find("malformed JSON"), std::string::npos);

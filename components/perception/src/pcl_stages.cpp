@@ -3,6 +3,7 @@
 
 #include "berth/perception/wall_fit.hpp"
 
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/ransac.h>
@@ -100,6 +101,14 @@ Clustering kdTreeDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
 
 std::optional<LineFit> ransacLine(const std::vector<Vec2>& pts, const RansacConfig& cfg) {
   if (pts.size() < 2) return std::nullopt;
+  // PCL prints every degenerate sample and every failed fit to stderr (thousands of lines for one
+  // scan of coincident points); a failed fit is an answer here (no line), which the detector
+  // handles and reports, so PCL's console stays quiet.
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
   auto cloud = toCloud(pts);
   auto model = std::make_shared<SeededLineModel>(cloud, cfg.seed);
   pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, cfg.threshold);

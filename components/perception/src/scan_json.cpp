@@ -224,8 +224,11 @@ ScanData parseScanJson(const std::string& text, const std::string& origin) {
   ScanData d;
   d.angle_min = number("angle_min", true, 0.0, "a number (rad)");
   d.angle_increment = number("angle_increment", true, 0.0, "a non-zero number (rad)");
-  if (d.angle_increment == 0.0) {
-    throw ScanFileError(origin + ": field 'angle_increment' is 0: expected a non-zero number (rad)");
+  {
+    ScanView geometry;
+    geometry.angle_min = d.angle_min;
+    geometry.angle_increment = d.angle_increment;
+    if (auto problem = scanGeometryProblem(geometry)) throw ScanFileError(origin + ": field " + *problem);
   }
   d.range_max = number("range_max", false, std::numeric_limits<double>::infinity(), "a positive number (m)");
   if (!(d.range_max > 0.0)) throw ScanFileError(origin + ": field 'range_max' must be positive: expected a positive number (m)");

@@ -74,6 +74,33 @@ TEST(ThreadPool, BothThreadsTakePartWhenTheWorkIsLong) {
   EXPECT_GT(on_caller.load(), 0);
 }
 
+// The caller claims from the front and the worker from the back, so each thread's share is one
+// contiguous block (the same block every cycle while both are on time).
+TEST(ThreadPool, CallerTakesThePrefixWorkerTheSuffix) {
+  ThreadPool pool(2);
+  const auto caller = std::this_thread::get_id();
+  std::vector<std::atomic<int>> by_caller(64);
+  pool.run(
+      64,
+      [&](int b, int) {
+        std::this_thread::sleep_for(std::chrono::microseconds(300));
+        by_caller[static_cast<std::size_t>(b)].store(std::this_thread::get_id() == caller ? 1 : 0);
+      },
+      1);
+  int switches = 0;
+  for (std::size_t i = 1; i < by_caller.size(); ++i) switches += by_caller[i].load() != by_caller[i - 1].load();
+  EXPECT_EQ(by_caller.front().load(), 1);
+  EXPECT_EQ(by_caller.back().load(), 0);
+  EXPECT_EQ(switches, 1);
+}
+
+TEST(ThreadPool, MoreItemsThanChunksStillCoverEverything) {
+  ThreadPool pool(2);
+  const int n = 3 * ThreadPool::kMaxChunks + 7;
+  const auto v = visits(pool, n, 1);
+  for (int i = 0; i < n; ++i) ASSERT_EQ(v[static_cast<std::size_t>(i)], 1) << i;
+}
+
 TEST(ThreadPool, EmptyAndTrivialRuns) {
   ThreadPool pool(2);
   int calls = 0;

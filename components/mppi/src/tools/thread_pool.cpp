@@ -31,22 +31,23 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
-bool ThreadPool::claim(std::uint32_t gen, int chunks, int& chunk) {
+bool ThreadPool::claim(std::uint32_t gen, bool from_back, int& chunk) {
   std::uint64_t s = state_.load(std::memory_order_acquire);
   for (;;) {
     if (generationOf(s) != gen) return false;
-    const int next = int(std::uint32_t(s));
-    if (next >= chunks) return false;
-    if (state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
-      chunk = next;
+    const auto front = std::uint32_t(s >> 16) & 0xffffu, back = std::uint32_t(s) & 0xffffu;
+    if (front >= back) return false;
+    const std::uint64_t next = from_back ? s - 1 : s + (std::uint64_t(1) << 16);
+    if (state_.compare_exchange_weak(s, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      chunk = int(from_back ? back - 1 : front);
       return true;
     }
   }
 }
 
-void ThreadPool::work(std::uint32_t gen, const Job& job) {
+void ThreadPool::work(std::uint32_t gen, const Job& job, bool from_back) {
   int c = 0;
-  while (claim(gen, job.chunks, c)) {
+  while (claim(gen, from_back, c)) {
     const int begin = c * job.grain;
     (*job.f)(begin, std::min(job.n, begin + job.grain));
     done_.fetch_add(1, std::memory_order_acq_rel);
@@ -56,6 +57,7 @@ void ThreadPool::work(std::uint32_t gen, const Job& job) {
 void ThreadPool::run(int n, const std::function<void(int, int)>& f, int grain) {
   if (n <= 0) return;
   if (grain <= 0) grain = std::max(1, n / (8 * threads_));
+  grain = std::max(grain, (n + kMaxChunks - 1) / kMaxChunks);
   if (threads_ == 1 || n <= grain) {
     f(0, n);
     return;
@@ -68,12 +70,13 @@ void ThreadPool::run(int n, const std::function<void(int, int)>& f, int grain) {
   job_chunks_.store(job.chunks, std::memory_order_relaxed);
   done_.store(0, std::memory_order_relaxed);
   ++generation_;
-  state_.store(std::uint64_t(generation_) << 32, std::memory_order_seq_cst);  // publishes the job
+  state_.store((std::uint64_t(generation_) << 32) | std::uint64_t(job.chunks),  // front 0, back chunks
+               std::memory_order_seq_cst);                                      // publishes the job
   if (sleepers_.load(std::memory_order_seq_cst) > 0) {
     { std::lock_guard<std::mutex> lock(mutex_); }  // a worker between its check and its wait
     wake_.notify_all();
   }
-  work(generation_, job);
+  work(generation_, job, /*from_back=*/false);
   // Every chunk is claimed; wait for those still running on other threads.
   for (int i = 0; done_.load(std::memory_order_acquire) < job.chunks; ++i) {
     if (i < kWaitSpin) {
@@ -108,7 +111,7 @@ void ThreadPool::worker() {
     // every claim below fails on the generation check.
     const Job job{job_f_.load(std::memory_order_relaxed), job_n_.load(std::memory_order_relaxed),
                   job_grain_.load(std::memory_order_relaxed), job_chunks_.load(std::memory_order_relaxed)};
-    work(seen, job);
+    work(seen, job, /*from_back=*/true);
   }
 }
 

@@ -4,28 +4,32 @@
 # tests/fuzz/corpus/<target>/. Exit 0 only when every target ran its time without a crash, a
 # leak, a sanitizer report, an out-of-memory or a timeout.
 #
-#   tests/fuzz/run_fuzzers.sh [--seconds N] [--build DIR] [--no-build] [TARGET...]
+#   tests/fuzz/run_fuzzers.sh [--seconds N] [--seed N] [--build DIR] [--no-build] [TARGET...]
 #     TARGET: params scan_json perception cdr (default: all)
 #     --seconds N   per target (default $BERTH_FUZZ_SECONDS or 60)
 #     --build DIR   default build-fuzz/ in the repository
+#     --seed N      libFuzzer's mutation seed (default $BERTH_FUZZ_SEED or 1: a run is repeatable;
+#                   0 lets libFuzzer pick one)
 # New inputs libFuzzer finds go to DIR/corpus/<target>/ (not the source tree); a crash input
 # is written to DIR/artifacts/<target>/ and its path printed: copy it into
 # tests/fuzz/corpus/<target>/ once fixed, so the ctest replay keeps checking it.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-seconds=${BERTH_FUZZ_SECONDS:-60} build=$ROOT/build-fuzz do_build=1 targets=()
+seconds=${BERTH_FUZZ_SECONDS:-60} seed=${BERTH_FUZZ_SEED:-1} build=$ROOT/build-fuzz do_build=1 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=${2:?--seconds needs a number}; shift 2 ;;
     --build) build=${2:?--build needs a folder}; shift 2 ;;
     --no-build) do_build=0; shift ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --seed) seed=${2:?--seed needs a number}; shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     params|scan_json|perception|cdr) targets+=("$1"); shift ;;
     *) echo "run_fuzzers.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 [ ${#targets[@]} -gt 0 ] || targets=(params scan_json perception cdr)
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "run_fuzzers.sh: --seconds '$seconds': expected an integer" >&2; exit 2; }
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_fuzzers.sh: --seed '$seed': expected an integer >= 0" >&2; exit 2; }
 CLANG=$(command -v clang++-14 || command -v clang++ || true)
 [ -n "$CLANG" ] || { echo "run_fuzzers.sh: clang++ is missing (apt-get install clang libclang-rt-14-dev)" >&2; exit 1; }
 log() { echo "[berth-fuzz] $*" >&2; }
@@ -57,7 +61,7 @@ for t in "${targets[@]}"; do
   set +e
   # -rss_limit_mb / -malloc_limit_mb: an input that makes a parser allocate gigabytes is a bug too.
   "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=16384 \
-    -print_final_stats=1 -artifact_prefix="$build/artifacts/$t/" \
+    -seed="$seed" -print_final_stats=1 -artifact_prefix="$build/artifacts/$t/" \
     "$build/corpus/$t" "$ROOT/tests/fuzz/corpus/$t" >"$build/fuzz_$t.log" 2>&1
   rc=$?
   set -e

@@ -31,11 +31,18 @@ std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, c
 void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const std::string& bag_dir, RawCollector* capture) {
   const int rec = procs.start("record", {"berth_record", "--domain", std::to_string(domain.id()), "--out", bag_dir});
   ASSERT_TRUE(procs.waitForLog(rec, "ready", 10s)) << procs.log(rec);
+  // The simulator first (in lockstep it waits for the controller), then the controller once the
+  // recorder has matched every simulator topic: a 3 s episode runs in a fraction of a wall second,
+  // over before a late recorder would have matched anything.
+  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3"));
+  for (const char* topic : {"/scan", "/odom", "/clock", "/tf", "/tf_static", "/episode"}) {
+    ASSERT_TRUE(procs.waitForLog(rec, std::string("recording ") + topic + ": publisher matched", 15s))
+        << topic << "\n" << procs.log(rec) << procs.log(sim);
+  }
   const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
                                              "--thrust", "4,3,1,-0.5"});
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
-  std::this_thread::sleep_for(500ms);  // let the recorder discover the controller too
-  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3"));
+  ASSERT_TRUE(procs.waitForLog(rec, "recording /cmd_thrust: publisher matched", 15s)) << procs.log(rec);
   const auto code = procs.waitExit(sim, 60s);
   ASSERT_TRUE(code.has_value()) << procs.log(sim);
   ASSERT_EQ(*code, 0) << procs.log(sim);

@@ -49,6 +49,13 @@ class TopicRecorder : public fdds::DataReaderListener {
       }
     }
   }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
+    // Says what is being recorded (and lets a script start a run once the recorder is listening).
+    if (st.current_count_change > 0) {
+      bd::logLine(kNode, "INFO", "recording " + topic_.name + ": publisher matched (" +
+                                     std::to_string(st.current_count) + " now)");
+    }
+  }
   void on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus&) override {
     bd::logLine(kNode, "WARN", "a publisher of " + topic_.name + " offers incompatible QoS; not recorded");
   }

@@ -89,7 +89,9 @@ void print(const std::string& profile, int k, int t, int threads, const Timing& 
 }
 
 // Speed-up measured in one time window: a 1-thread and an N-thread controller take turns in
-// blocks of 10 cycles, so a slow spell of the machine weighs on both alike.
+// blocks of 60 cycles, so a slow spell of the machine weighs on both alike. The first 10 cycles
+// of each block are not counted: they pay for the caches the other controller evicted and for
+// waking the pool's worker, which sleeps while the other controller runs.
 void speedup(const std::string& profile, int k, int t, int threads, int cycles) {
   Bench one(profile, k, t, 1), many(profile, k, t, threads);
   for (int i = 0; i < kWarmup; ++i) {
@@ -97,9 +99,16 @@ void speedup(const std::string& profile, int k, int t, int threads, int cycles) 
     many.cycle();
   }
   std::vector<double> a, b;
+  constexpr int kBlock = 60, kRewarm = 10;
   while (static_cast<int>(a.size()) < cycles) {
-    for (int i = 0; i < 10; ++i) a.push_back(one.cycle());
-    for (int i = 0; i < 10; ++i) b.push_back(many.cycle());
+    for (int i = 0; i < kBlock; ++i) {
+      const double ms = one.cycle();
+      if (i >= kRewarm) a.push_back(ms);
+    }
+    for (int i = 0; i < kBlock; ++i) {
+      const double ms = many.cycle();
+      if (i >= kRewarm) b.push_back(ms);
+    }
   }
   const Timing t1 = summarize(a), tn = summarize(b);
   std::printf("{\"profile\": \"%s\", \"samples\": %d, \"horizon\": %d, \"threads\": %d, \"ms_median\": %.4f, "

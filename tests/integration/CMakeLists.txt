@@ -12,7 +12,7 @@ target_compile_options(berth_bench_dds PRIVATE ${BERTH_WARNINGS})
 
 add_executable(test_integration_dds test_dds_exchange.cpp)
 target_link_libraries(test_integration_dds PRIVATE berth_test_harness GTest::gtest_main)
-add_dependencies(test_integration_dds berth_bench_dds)
+add_dependencies(test_integration_dds berth_bench_dds berth_sim)
 gtest_discover_tests(test_integration_dds PROPERTIES LABELS "integration" TIMEOUT 120)
 
 # Further multi-process tests are added by the component work (integration.cmake per area).

@@ -22,6 +22,31 @@ TEST(DdsExchange, LaserScanAndThrustCommandBetweenTwoProcesses) {
   EXPECT_NE(procs.log(ping).find("\"count\": 20, \"errors\": 0"), std::string::npos) << procs.log(ping);
 }
 
+// Both transports work between processes (UDP only is the default, SHM + UDP on request), and a
+// misspelt BERTH_DDS_TRANSPORT is refused by name before anything starts.
+TEST(DdsExchange, EachTransportCarriesTheExchangeAndABadOneIsRefused) {
+  for (const std::string transport : {"udp", "shm"}) {
+    DomainLease domain;
+    ProcessGroup procs(testOutputDir("dds_transport_" + transport));
+    const std::string d = std::to_string(domain.id());
+    const std::vector<std::string> env = {"BERTH_DDS_TRANSPORT=" + transport};
+    const int pong = procs.start("pong", {"berth_bench_dds", "--role", "pong", "--domain", d, "--count", "5", "--warmup", "0"}, env);
+    ASSERT_TRUE(procs.waitForLog(pong, "ready", 10s)) << procs.log(pong);
+    const int ping = procs.start("ping", {"berth_bench_dds", "--role", "ping", "--domain", d, "--count", "5", "--warmup", "0"}, env);
+    const auto code = procs.waitExit(ping, 60s);
+    ASSERT_TRUE(code.has_value()) << transport << ": ping did not finish\n" << procs.log(ping);
+    EXPECT_EQ(*code, 0) << transport << "\n" << procs.log(ping) << "\n--- pong ---\n" << procs.log(pong);
+  }
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("dds_transport_bad"));
+  const int bad = procs.start("bad", {"berth_sim", "--domain", std::to_string(domain.id())}, {"BERTH_DDS_TRANSPORT=tcp"});
+  const auto code = procs.waitExit(bad, 20s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_NE(*code, 0);
+  EXPECT_NE(procs.log(bad).find("BERTH_DDS_TRANSPORT='tcp': expected udp (the default) or shm"), std::string::npos)
+      << procs.log(bad);
+}
+
 TEST(DdsExchange, PingWithoutPeerFailsAfterTimeout) {
   // The exchange test must be able to fail: with no pong on the domain the ping reports it.
   DomainLease domain;

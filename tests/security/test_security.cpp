@@ -10,9 +10,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+
+#include <unistd.h>
 
 using namespace berth::testing;
 using namespace std::chrono_literals;
@@ -20,6 +23,7 @@ using namespace std::chrono_literals;
 namespace {
 
 std::string g_sec_dir;
+std::string g_material_error;  // empty once the material is made
 
 std::vector<std::string> secureEnv(const std::string& identity = "") {
   std::vector<std::string> env = {"BERTH_SECURITY_DIR=" + g_sec_dir};
@@ -36,13 +40,24 @@ int reported(const std::string& log, const std::string& prefix) {
 
 class Security : public ::testing::Test {
  protected:
+  // ctest runs each test as its own process, several at once: each makes its own material (one
+  // shared folder was rewritten by a parallel test while another read it, and the failed set-up
+  // made gtest report the tests as skipped, which ctest does not count as a failure).
   static void SetUpTestSuite() {
     ::unsetenv("BERTH_SECURITY_DIR");
     ::unsetenv("BERTH_SECURITY_IDENTITY");
-    g_sec_dir = testOutputDir("security_material");
+    g_sec_dir = testOutputDir("security_material_" + std::to_string(::getpid()));
     const std::string cmd = std::string("bash ") + BERTH_SOURCE_DIR + "/launch_scripts/make_security.sh '" + g_sec_dir +
                             "' --force >'" + g_sec_dir + "/make_security.log' 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << "make_security.sh failed, see " << g_sec_dir << "/make_security.log";
+    g_material_error = std::system(cmd.c_str()) == 0 ? "" : "make_security.sh failed, see " + g_sec_dir + "/make_security.log";
+  }
+  static void TearDownTestSuite() {
+    // Kept after a failure, for its logs and certificates.
+    if (::testing::UnitTest::GetInstance()->failed_test_count() == 0) std::filesystem::remove_all(g_sec_dir);
+  }
+  void SetUp() override {
+    // A failure here fails the test (a fatal failure in SetUpTestSuite would only skip it).
+    ASSERT_TRUE(g_material_error.empty()) << g_material_error;
   }
   static std::vector<std::string> probe(const std::string& d, const std::string& node, const std::string& mode,
                                         double seconds, const std::string& tag = "") {

@@ -236,12 +236,12 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
   if (transport == Transport::kFromEnv) {
     const char* env = std::getenv("BERTH_DDS_TRANSPORT");
     const std::string t = env ? env : "";
-    if (t == "udp") {
+    if (t.empty() || t == "udp") {
       transport = Transport::kUdpOnly;
-    } else if (t.empty() || t == "builtin") {
+    } else if (t == "shm" || t == "builtin") {
       transport = Transport::kBuiltin;
     } else {
-      throw DdsError(node_ + ": BERTH_DDS_TRANSPORT='" + t + "': expected udp or builtin");
+      throw DdsError(node_ + ": BERTH_DDS_TRANSPORT='" + t + "': expected udp (the default) or shm");
     }
   }
   if (transport == Transport::kUdpOnly) {

@@ -204,11 +204,14 @@ class Subscription {
   std::string topic_;
 };
 
-/// Which transports a participant uses.
+/// Which transports a participant uses. UDPv4 only is the default: Fast DDS 2.9's shared-memory
+/// transport can lose a restarted process for good (a process started after a `kill -9` reuses
+/// the dead one's port and deletes its segment, which the running writers keep sending into:
+/// matched, no data; eProsima/Fast-DDS#4728, fixed after 2.9). Berth must survive restarts.
 enum class Transport {
-  kFromEnv,  ///< BERTH_DDS_TRANSPORT: `udp` (UDPv4 only), else Fast DDS's builtin set (UDPv4 + SHM)
+  kFromEnv,  ///< BERTH_DDS_TRANSPORT: `udp` or unset (UDPv4 only), `shm` (Fast DDS's builtin set)
   kBuiltin,  ///< Fast DDS's builtin transports (UDPv4 + shared memory between local processes)
-  kUdpOnly,  ///< UDPv4 only: traffic really crosses the network (namespaces, veth), no SHM
+  kUdpOnly,  ///< UDPv4 only (loopback between local processes, the network between hosts)
 };
 
 struct ParticipantOptions {

@@ -22,7 +22,7 @@ TEST(DdsExchange, LaserScanAndThrustCommandBetweenTwoProcesses) {
   EXPECT_NE(procs.log(ping).find("\"count\": 20, \"errors\": 0"), std::string::npos) << procs.log(ping);
 }
 
-// Both transports work between processes (UDP only is the default, SHM + UDP on request), and a
+// Both transports work between processes (SHM + UDP is the default, UDP only on request), and a
 // misspelt BERTH_DDS_TRANSPORT is refused by name before anything starts.
 TEST(DdsExchange, EachTransportCarriesTheExchangeAndABadOneIsRefused) {
   for (const std::string transport : {"udp", "shm"}) {
@@ -43,7 +43,7 @@ TEST(DdsExchange, EachTransportCarriesTheExchangeAndABadOneIsRefused) {
   const auto code = procs.waitExit(bad, 20s);
   ASSERT_TRUE(code.has_value());
   EXPECT_NE(*code, 0);
-  EXPECT_NE(procs.log(bad).find("BERTH_DDS_TRANSPORT='tcp': expected udp (the default) or shm"), std::string::npos)
+  EXPECT_NE(procs.log(bad).find("BERTH_DDS_TRANSPORT='tcp': expected shm (the default) or udp"), std::string::npos)
       << procs.log(bad);
 }
 

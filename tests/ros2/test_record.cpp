@@ -170,6 +170,7 @@ TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
     ASSERT_TRUE(rc.has_value()) << procs.log(play);
     ASSERT_EQ(*rc, 0) << procs.log(play);
     sink.waitCount("/odom", recorded["/odom"].size(), 5s);
+    sink.waitCount("/cmd_thrust", recorded["/cmd_thrust"].size(), 5s);
     EXPECT_EQ(sink.samples("/odom"), recorded["/odom"]);
     EXPECT_EQ(sink.samples("/cmd_thrust"), recorded["/cmd_thrust"]);
     ASSERT_FALSE(sink.samples("/tf_static").empty());

@@ -91,6 +91,10 @@ fdds::DataWriterQos writerQos(QosProfile p, const EndpointOptions& o) {
   applyCommon(q, p, o);
   q.lifespan().duration = eprosima::fastrtps::c_TimeInfinite;
   q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // A reliable sample lost on the wire (a full UDP receive buffer under load) is repaired after
+  // the next heartbeat. Fast DDS's default period is 3 s: longer than a lockstep answer may take
+  // (lockstep.timeout_s, 2 s) and 30 control steps. 100 ms keeps repairs inside one step.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   return q;
 }
 
@@ -236,12 +240,12 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
   if (transport == Transport::kFromEnv) {
     const char* env = std::getenv("BERTH_DDS_TRANSPORT");
     const std::string t = env ? env : "";
-    if (t.empty() || t == "udp") {
+    if (t == "udp") {
       transport = Transport::kUdpOnly;
-    } else if (t == "shm" || t == "builtin") {
+    } else if (t.empty() || t == "shm" || t == "builtin") {
       transport = Transport::kBuiltin;
     } else {
-      throw DdsError(node_ + ": BERTH_DDS_TRANSPORT='" + t + "': expected udp (the default) or shm");
+      throw DdsError(node_ + ": BERTH_DDS_TRANSPORT='" + t + "': expected shm (the default) or udp");
     }
   }
   if (transport == Transport::kUdpOnly) {

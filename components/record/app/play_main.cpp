@@ -8,6 +8,7 @@
 #include "berth/record/bag.hpp"
 #include "berth/record/raw_cdr.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <set>
@@ -107,7 +108,15 @@ int run(berth::ComponentContext& ctx) {
     if (!it->second->write(&s)) bd::logLine(kNode, "WARN", "write failed on " + it->second->get_topic()->get_name());
     ++played;
   }
-  for (const auto& [id, w] : writers) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // Every reliable sample reaches the matched subscribers before the writers go (with --fast a
+  // burst can overflow a UDP receive buffer; the repairs take a few heartbeats).
+  const eprosima::fastrtps::Duration_t ack_wait(static_cast<std::int32_t>(std::clamp(wait_s, 2.0, 3600.0)), 0);
+  for (const auto& [id, w] : writers) {
+    if (w->wait_for_acknowledgments(ack_wait) != ReturnCode_t::RETCODE_OK) {
+      bd::logLine(kNode, "WARN", "not every sample of " + w->get_topic()->get_name() + " was acknowledged within " +
+                                     std::to_string(ack_wait.seconds) + " s");
+    }
+  }
   bd::logLine(kNode, "INFO", "played " + std::to_string(played) + " messages");
   for (const auto& [id, w] : writers) part.deleteWriter(w);
   return 0;

@@ -204,12 +204,14 @@ class Subscription {
   std::string topic_;
 };
 
-/// Which transports a participant uses. UDPv4 only is the default: Fast DDS 2.9's shared-memory
-/// transport can lose a restarted process for good (a process started after a `kill -9` reuses
-/// the dead one's port and deletes its segment, which the running writers keep sending into:
-/// matched, no data; eProsima/Fast-DDS#4728, fixed after 2.9). Berth must survive restarts.
+/// Which transports a participant uses. Fast DDS's builtin set (shared memory + UDPv4) is the
+/// default. Its shared memory can lose a process restarted after a `kill -9` (the new process
+/// reuses the dead one's port and deletes its segment, which running writers keep sending into:
+/// matched, no data; eProsima/Fast-DDS#4728, fixed after 2.9). UDPv4 only avoids that, but on a
+/// loaded machine loopback UDP drops datagrams of lockstep bursts, and KEEP_LAST 10 reliable
+/// writers then lose samples (docs/reliability.md), so it is a choice, not the default.
 enum class Transport {
-  kFromEnv,  ///< BERTH_DDS_TRANSPORT: `udp` or unset (UDPv4 only), `shm` (Fast DDS's builtin set)
+  kFromEnv,  ///< BERTH_DDS_TRANSPORT: `shm` or unset (Fast DDS's builtin set), `udp` (UDPv4 only)
   kBuiltin,  ///< Fast DDS's builtin transports (UDPv4 + shared memory between local processes)
   kUdpOnly,  ///< UDPv4 only (loopback between local processes, the network between hosts)
 };

@@ -281,7 +281,7 @@ TEST(Faults, LockstepDiagnosticsHaveNoSpuriousDeadlineMisses) {
   ASSERT_TRUE(obs.waitStatus("berth_mppi: /odom", 0, 20s)) << tail(procs.log(mppi));
   // 40 s of sim time: ~3 s normally, 85-100 s under ASan, over 120 s under ASan next to the other
   // docking tests (seen twice); the limit is sized for that, like the docking tests' limits.
-  ASSERT_TRUE(procs.waitExit(sim, 300s).has_value());
+  ASSERT_TRUE(procs.waitExit(sim, 240s).has_value());  // inside the ctest TIMEOUT of 300 s
   for (const char* name : {"berth_mppi: /odom", "berth_mppi: /dock/detection", "berth_perception: /scan"}) {
     const auto st = obs.status(name);
     EXPECT_EQ(st.values.count("deadline_misses") ? st.values.at("deadline_misses") : "?", "0") << name;

@@ -85,23 +85,52 @@ TEST(Optimizer, KeptSamplesAreTheNominalAndZero) {
   }
 }
 
+TEST(Optimizer, NominalIsTheWeightedMeanOfTheSamples) {
+  // 300 samples: 19 packets, so the last block of the weighted mean is a partial one.
+  for (int threads : {1, 2}) {
+    auto cfg = berthConfig({"mppi.samples=300", "mppi.horizon=24", "mppi.thrust_rate_limit=0.0",
+                            "mppi.smoothing.enabled=false", "mppi.threads=" + std::to_string(threads)});
+    Optimizer opt(cfg.optimizer, cfg.critics, sim::VesselParams{}, sim::ThrusterLayout::paperDefault(), Footprint{});
+    const sim::Thrusts fill{1.0, 2.0, -1.0, 0.5};
+    opt.reset(fill);
+    opt.optimize({5, -6, 0.2, 0.3, 0, 0}, fill, fill, makeDockContext(loop::defaultDock(), false), 3);
+    ASSERT_EQ(opt.samples(), 304);
+    const Eigen::ArrayXf& w = opt.weights();
+    ASSERT_NEAR(w.sum(), 1.0f, 1e-5f);
+    double spread = 0.0;
+    for (int t = 0; t < opt.horizon(); ++t) {
+      for (int j = 0; j < 4; ++j) {
+        double mean = 0.0;
+        for (int k = 0; k < opt.samples(); ++k) mean += double(w[k]) * opt.sampleCommand(k, t, j);
+        EXPECT_NEAR(opt.nominal(t, j), mean, 1e-4) << "threads " << threads << " step " << t << " thruster " << j;
+        spread += std::abs(opt.sampleCommand(303, t, j) - opt.sampleCommand(2, t, j));
+      }
+    }
+    EXPECT_GT(spread, 1.0);  // the samples differ, so the mean is not trivially the fill
+  }
+}
+
 TEST(Optimizer, OneAndTwoThreadsGiveIdenticalCommands) {
   const auto dock = loop::defaultDock();
-  std::vector<sim::Thrusts> out[2];
-  for (int th = 1; th <= 2; ++th) {
-    Controller c(berthConfig({"mppi.threads=" + std::to_string(th), "mppi.iterations=2"}), sim::VesselParams{},
-                 sim::ThrusterLayout::paperDefault());
-    sim::VesselState s{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
-    sim::Thrusts actual{};
-    for (int cyc = 0; cyc < 15; ++cyc) {
-      const auto r = c.compute(s, actual, dock, std::uint64_t(cyc));
-      out[th - 1].push_back(r.thrusts);
-      actual = r.thrusts;
-      s.x += 0.02;  // a moving state so every cycle differs
+  // 2048 samples fill whole blocks of the weighted mean; 300 end in a partial one.
+  for (const char* samples : {"mppi.samples=2048", "mppi.samples=300"}) {
+    SCOPED_TRACE(samples);
+    std::vector<sim::Thrusts> out[2];
+    for (int th = 1; th <= 2; ++th) {
+      Controller c(berthConfig({"mppi.threads=" + std::to_string(th), "mppi.iterations=2", samples}),
+                   sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
+      sim::VesselState s{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
+      sim::Thrusts actual{};
+      for (int cyc = 0; cyc < 15; ++cyc) {
+        const auto r = c.compute(s, actual, dock, std::uint64_t(cyc));
+        out[th - 1].push_back(r.thrusts);
+        actual = r.thrusts;
+        s.x += 0.02;  // a moving state so every cycle differs
+      }
     }
-  }
-  for (std::size_t i = 0; i < out[0].size(); ++i) {
-    for (int j = 0; j < 4; ++j) EXPECT_EQ(out[0][i][j], out[1][i][j]) << "cycle " << i << " thruster " << j;
+    for (std::size_t i = 0; i < out[0].size(); ++i) {
+      for (int j = 0; j < 4; ++j) EXPECT_EQ(out[0][i][j], out[1][i][j]) << "cycle " << i << " thruster " << j;
+    }
   }
 }
 

@@ -60,12 +60,14 @@ Optimizer::Optimizer(const OptimizerSettings& settings, std::vector<std::shared_
       half_beam_(float(0.5 * footprint.beam)),
       k_((std::max(settings.samples, 1) + kLanes - 1) / kLanes * kLanes),
       t_(std::max(settings.horizon, 1)),
+      blocks_((k_ / kLanes + kBlockPackets - 1) / kBlockPackets),
       pool_(settings.threads),
       lambda_(settings.lambda) {
   for (auto& c : critics) {
     if (c && c->enabled()) critics_.push_back(std::move(c));
   }
   u_.assign(std::size_t(t_) * 4 * k_, 0.0f);
+  block_sums_.assign(std::size_t(blocks_) * t_ * 4, 0.0f);
   nominal_.assign(std::size_t(t_) * 4, 0.0f);
   costs_ = Eigen::ArrayXf::Zero(k_);
   weights_ = Eigen::ArrayXf::Constant(k_, 1.0f / float(k_));
@@ -106,11 +108,18 @@ void Optimizer::optimize(const sim::VesselState& state, const sim::Thrusts& actu
   const int packets = k_ / kLanes;
   for (int it = 0; it < std::max(s_.iterations, 1); ++it) {
     const std::uint32_t key = CounterNoise::passKey(s_.seed, cycle, std::uint32_t(it));
-    pool_.run(packets, [&](int begin, int end) {
-      for (int p = begin; p < end; ++p) rolloutPacket(p, key, state, actual, previous_command, dock, noise_scale);
-    });
+    // One packet per chunk: the caller and the worker meet within a packet's time (~20 us).
+    pool_.run(
+        packets,
+        [&](int begin, int end) {
+          for (int p = begin; p < end; ++p) rolloutPacket(p, key, state, actual, previous_command, dock, noise_scale);
+        },
+        1);
     updateWeights();
-    pool_.run(t_, [&](int begin, int end) { updateNominal(begin, end); });
+    // The caller takes blocks from the front and the worker from the back, as with the packets
+    // just rolled out: each mostly sums the commands it wrote, from its own cache.
+    pool_.run(blocks_, [&](int begin, int end) { sumBlocks(begin, end); }, 1);
+    updateNominal();
     smoothAndClamp(previous_command);
   }
 }
@@ -152,7 +161,7 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::Ves
       u = clampT(u, act_.f_min[j], act_.f_max[j]);
       if (act_.command_step[j] < kNoLimit) u = clampT(u, prev[j] - act_.command_step[j], prev[j] + act_.command_step[j]);
       prev[j] = u;
-      Eigen::Map<Lane> out(&u_[(std::size_t(t) * 4 + j) * k_ + k0]);
+      Eigen::Map<Lane, Eigen::Aligned64> out(&u_[((std::size_t(packet) * t_ + t) * 4 + j) * kLanes]);
       out = u;
       if (ctrl_w[j] > 0.0f) cost += (ctrl_w[j] * nom) * (u - nom);
       advanceActual(act_, j, a[j], u);
@@ -222,12 +231,29 @@ void Optimizer::updateWeights() {
   ess_fraction_ = ess;
 }
 
-void Optimizer::updateNominal(int t_begin, int t_end) {
-  for (int t = t_begin; t < t_end; ++t) {
-    for (int j = 0; j < 4; ++j) {
-      const Eigen::Map<const Eigen::ArrayXf> u(&u_[(std::size_t(t) * 4 + j) * k_], k_);
-      nominal_[std::size_t(t) * 4 + j] = (u * weights_).sum();
+void Optimizer::sumBlocks(int b_begin, int b_end) {
+  const int packets = k_ / kLanes, rows = t_ * 4;
+  for (int b = b_begin; b < b_end; ++b) {
+    const int p0 = b * kBlockPackets, p1 = std::min(packets, p0 + kBlockPackets);
+    float* sums = &block_sums_[std::size_t(b) * rows];
+    // Lane-wise accumulation over the block's packets, then one horizontal sum per row.
+    for (int r = 0; r < rows; ++r) {
+      Lane acc = Lane::Zero();
+      for (int p = p0; p < p1; ++p) {
+        const Eigen::Map<const Lane, Eigen::Aligned64> u(&u_[(std::size_t(p) * rows + r) * kLanes]);
+        acc += u * weights_.segment<kLanes>(p * kLanes);
+      }
+      sums[r] = acc.sum();
     }
+  }
+}
+
+void Optimizer::updateNominal() {
+  const int rows = t_ * 4;
+  Eigen::Map<Eigen::ArrayXf> nominal(nominal_.data(), rows);
+  nominal = Eigen::Map<const Eigen::ArrayXf>(block_sums_.data(), rows);
+  for (int b = 1; b < blocks_; ++b) {
+    nominal += Eigen::Map<const Eigen::ArrayXf>(&block_sums_[std::size_t(b) * rows], rows);
   }
 }
 
@@ -281,7 +307,7 @@ std::vector<Pose2> Optimizer::rolloutNominal(const sim::VesselState& state, cons
 std::vector<Pose2> Optimizer::rolloutSample(const sim::VesselState& state, const sim::Thrusts& actual, int k) const {
   const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
   return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
-                       [&](int t, int j) { return u_[(std::size_t(t) * 4 + j) * k_ + k]; });
+                       [&](int t, int j) { return sampleCommand(k, t, j); });
 }
 
 }  // namespace berth::mppi

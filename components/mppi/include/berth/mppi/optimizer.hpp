@@ -2,10 +2,14 @@
 // out through the thrusters (limits, rate limit, lag) and the one vessel model, scored by the
 // critics, weighted by exp(-(S - S_min) / lambda), averaged. No allocation after construction.
 //
-// Data layout: commands are stored step-major, thruster-major, sample-contiguous:
-// U[(t * 4 + j) * K + k]. Rollouts walk kLanes samples at a time through all T steps (states in
-// registers); packets are split over the thread pool. Noise is keyed by (seed, cycle, iteration,
-// sample, step), so the result does not depend on the number of threads.
+// Data layout: commands are stored packet-major: packet p = k / kLanes holds its T x 4 x kLanes
+// block contiguously, U[((p * T + t) * 4 + j) * kLanes + k % kLanes]. Rollouts walk one packet
+// through all T steps (states in registers) and write its commands to one contiguous 16 KB run
+// (T = 64); packets are split over the thread pool. The weighted mean (eq. 5) is summed per fixed
+// block of kBlockPackets packets, on the thread that most likely rolled that block out (its data
+// is still in that core's cache), then the block sums are added in block order. Noise is keyed by
+// (seed, cycle, iteration, sample, step) and the blocks depend on K only, so the result does not
+// depend on the number of threads.
 #pragma once
 
 #include "berth/geometry.hpp"
@@ -62,7 +66,7 @@ class Optimizer {
   int horizon() const { return t_; }
   float nominal(int step, int thruster) const { return nominal_[std::size_t(step) * 4 + thruster]; }
   float sampleCommand(int sample, int step, int thruster) const {
-    return u_[(std::size_t(step) * 4 + thruster) * k_ + sample];
+    return u_[((std::size_t(sample / kLanes) * t_ + step) * 4 + thruster) * kLanes + sample % kLanes];
   }
   const Eigen::ArrayXf& costs() const { return costs_; }
   const Eigen::ArrayXf& weights() const { return weights_; }
@@ -83,7 +87,10 @@ class Optimizer {
   void rolloutPacket(int packet, std::uint32_t pass_key, const sim::VesselState& state, const sim::Thrusts& actual,
                      const sim::Thrusts& previous_command, const DockContext& dock, float noise_scale);
   void updateWeights();
-  void updateNominal(int t_begin, int t_end);
+  /// Weighted sums of eq. 5 over the samples of blocks [b_begin, b_end), into block_sums_.
+  void sumBlocks(int b_begin, int b_end);
+  /// Nominal = the block sums added in block order (independent of the thread count).
+  void updateNominal();
   void smoothAndClamp(const sim::Thrusts& previous_command);
 
   OptimizerSettings s_;
@@ -93,7 +100,12 @@ class Optimizer {
   float half_length_, half_beam_;
   int k_, t_;
   float dist_fx_ = 0.0f, dist_fy_ = 0.0f, dist_n_ = 0.0f;  // see setDisturbance()
-  std::vector<float> u_;        ///< sampled commands, (T*4) x K
+  /// Packets per block of the weighted mean: fixed, so the summation order depends on K only.
+  static constexpr int kBlockPackets = 8;
+  using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
+  int blocks_;
+  AlignedFloats u_;           ///< sampled commands, packet-major (see above)
+  AlignedFloats block_sums_;  ///< per block: T x 4 weighted sums
   std::vector<float> nominal_;  ///< T x 4
   Eigen::ArrayXf costs_, weights_;
   std::vector<float> history_;  ///< last applied commands per thruster (smoothing pad), 4 x half

@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   perception = new berth::perception::DockPerception();
   for (int k = 0; k < 3; ++k) {
     const auto est = perception->process(0.2 * k, scan, pose);
-    if (est.detected && !(std::isfinite(est.dock.x) && std::isfinite(est.dock.y) && std::isfinite(est.dock.psi))) {
+    if (est.detected && !est.dock.finite()) {
       std::abort();  // a detection must be a finite pose
     }
   }

@@ -1,11 +1,13 @@
 // The shared vessel model and thrusters as the simulator integrates them: analytic steady states
 // and decays, energy conservation of C(nu), the paper's allocation matrix, lag and rate limit.
+#include "berth/geometry.hpp"
 #include "berth/sim/thrusters.hpp"
 #include "berth/sim/vessel_model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace berth::sim;
 
@@ -101,4 +103,16 @@ TEST(Thrusters, NoLagMeansImmediate) {
   l.updateActual(a, {1.5, 2.5, -3.5, 9.0}, 0.01);
   EXPECT_EQ(a[0], 1.5);
   EXPECT_EQ(a[3], 6.0);
+}
+
+TEST(Geometry, PoseIsFiniteOnlyWhenEveryComponentIs) {
+  using berth::Pose2;
+  EXPECT_TRUE((Pose2{1.0, -2.0, 3.0}.finite()));
+  for (int i = 0; i < 3; ++i) {
+    for (double bad : {std::nan(""), std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+      Pose2 p{1.0, -2.0, 3.0};
+      (i == 0 ? p.x : i == 1 ? p.y : p.psi) = bad;
+      EXPECT_FALSE(p.finite()) << "component " << i << " = " << bad;
+    }
+  }
 }

@@ -79,7 +79,7 @@ class PerceptionNode {
           odom_peer_->touch();
           const Pose2 p = bd::fromPose(o.pose().pose());
           const double t = bd::fromTimeMsg(o.header().stamp());
-          if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.psi) || !std::isfinite(t)) {
+          if (!p.finite() || !std::isfinite(t)) {
             odom_warning_.warn("ignored an Odometry sample with a non-finite pose or stamp");
             return;
           }

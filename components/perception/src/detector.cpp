@@ -102,7 +102,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   };
 
   if (scanGeometryProblem(scan)) return finish();  // the node reports what is wrong
-  if (!std::isfinite(vessel.x) || !std::isfinite(vessel.y) || !std::isfinite(vessel.psi)) return finish();
+  if (!vessel.finite()) return finish();
   scanToPoints(scan, cfg.mount, cfg.max_range, w.points);
   const auto& P = w.points.xy;
   m.scan_points = static_cast<int>(P.size());

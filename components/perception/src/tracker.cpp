@@ -36,8 +36,7 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
   last_stamp_ = stamp;
   // A measurement with a non-finite pose or covariance would poison the filter for good.
   const bool usable = meas && meas->detected && meas->quality >= config_.min_quality &&
-                      std::isfinite(meas->dock.x) && std::isfinite(meas->dock.y) && std::isfinite(meas->dock.psi) &&
-                      meas->covariance.allFinite();
+                      meas->dock.finite() && meas->covariance.allFinite();
   if (usable) {
     const DockMeasurement& m = *meas;
     if (!initialised_) {
@@ -105,7 +104,7 @@ DockPerception::DockPerception(DetectorConfig config)
 DockEstimate DockPerception::process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world) {
   const auto t0 = std::chrono::steady_clock::now();
   const Pose2& v = vessel_pose_world;
-  if (!std::isfinite(stamp) || !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.psi)) {
+  if (!std::isfinite(stamp) || !v.finite()) {
     last_ = DockMeasurement{};
     return DockEstimate{};
   }

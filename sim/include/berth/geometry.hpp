@@ -33,6 +33,8 @@ struct Pose2 {
   double psi = 0.0;
 
   Vec2 position() const { return {x, y}; }
+  /// All three components finite (no NaN or infinity).
+  bool finite() const { return std::isfinite(x) && std::isfinite(y) && std::isfinite(psi); }
   /// A point given in this pose's frame, expressed in the parent frame (eq. 17-18).
   Vec2 toParent(const Vec2& local) const {
     const double c = std::cos(psi), s = std::sin(psi);

@@ -20,6 +20,7 @@ option(BERTH_BUILD_BENCHMARKS "Build the benchmark binaries" ON)
 option(BERTH_NATIVE "Compile for this machine's CPU (-march=native: AVX-512 here)" ON)
 set(BERTH_EXCLUDE "" CACHE STRING "Areas to leave out of the build (e.g. \"mppi;perception\"), for partial builds")
 option(BERTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BERTH_SANITIZE_THREAD "Build with ThreadSanitizer (CI builds only the MPPI library tests with it)" OFF)
 
 set(BERTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter -Wno-restrict)
 if(BERTH_NATIVE)
@@ -29,6 +30,15 @@ if(BERTH_SANITIZE)
   # float-cast-overflow is not part of GCC's `undefined` (it is of clang's, which the fuzz build uses).
   add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+
+if(BERTH_SANITIZE_THREAD)
+  if(BERTH_SANITIZE)
+    message(FATAL_ERROR "BERTH_SANITIZE and BERTH_SANITIZE_THREAD: ThreadSanitizer cannot be combined with "
+                        "AddressSanitizer; configure one build directory for each")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

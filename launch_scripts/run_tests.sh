@@ -4,11 +4,14 @@
 #
 #   launch_scripts/run_tests.sh [--sanitize] [ctest args]
 #
-# In CI (env CI=true) or with --sanitize, two more stages follow the normal build + ctest:
+# In CI (env CI=true) or with --sanitize, three more stages follow the normal build + ctest:
 #   asan  the same suite built with -DBERTH_SANITIZE=ON (AddressSanitizer + UBSan, g++) in
 #         build-asan/ and its ctest, with ASAN_OPTIONS/UBSAN_OPTIONS that stop at the first
 #         report (tests/fuzz/sanitizers/*.supp suppress third-party code only, see
 #         docs/reliability.md); extra ctest args apply to it too;
+#   tsan  the MPPI library tests (thread pool, optimizer, controller) built with
+#         -DBERTH_SANITIZE_THREAD=ON (ThreadSanitizer) in build-tsan/, stopping at the first
+#         report: the one piece of lock-free code in Berth is the rollouts' thread pool;
 #   fuzz  tests/fuzz/run_fuzzers.sh: the libFuzzer targets (clang) for BERTH_FUZZ_SECONDS
 #         (default 60) each.
 # Every stage runs even if an earlier one failed; the exit code is non-zero if any failed.
@@ -78,6 +81,18 @@ asan_test() {
 }
 stage asan-build asan_build
 stage asan-test asan_test
+tsan_test() {
+  # Only the MPPI library's tests: Fast DDS is not built with ThreadSanitizer, so the component
+  # processes would report its internals, not Berth's code.
+  local dir=$BERTH_ROOT/build-tsan
+  berth_log "building berth_mppi_tests in $dir (ThreadSanitizer, -j$BERTH_JOBS)"
+  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DBERTH_EXCLUDE= -DBERTH_SANITIZE_THREAD=ON \
+    -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
+    cmake --build "$dir" -j "$BERTH_JOBS" --target berth_mppi_tests &&
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 "$dir/bin/berth_mppi_tests" \
+      --gtest_filter='ThreadPool.*:Optimizer.*:Controller.*' --gtest_brief=1
+}
+stage tsan tsan_test
 stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-60}"
 
 {

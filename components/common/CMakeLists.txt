@@ -6,7 +6,7 @@ target_compile_options(berth_params PRIVATE ${BERTH_WARNINGS})
 
 # berth_dds: the one DDS layer (participant, QoS profiles, typed publishers/subscriptions).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/dds.cpp)
-  add_library(berth_dds STATIC src/dds.cpp src/graph.cpp src/security.cpp src/diagnostics.cpp)
+  add_library(berth_dds STATIC src/dds.cpp src/graph.cpp src/security.cpp src/diagnostics.cpp src/shm_ports.cpp)
   target_include_directories(berth_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(berth_dds PUBLIC berth_msgs_types berth_params berth_model fastrtps fastcdr Threads::Threads)
   target_compile_options(berth_dds PRIVATE ${BERTH_WARNINGS})

@@ -11,7 +11,7 @@ target_link_libraries(berth_bench_dds PRIVATE berth_dds)
 target_compile_options(berth_bench_dds PRIVATE ${BERTH_WARNINGS})
 
 add_executable(test_integration_dds test_dds_exchange.cpp)
-target_link_libraries(test_integration_dds PRIVATE berth_test_harness GTest::gtest_main)
+target_link_libraries(test_integration_dds PRIVATE berth_test_harness berth_dds GTest::gtest_main)
 add_dependencies(test_integration_dds berth_bench_dds berth_sim)
 gtest_discover_tests(test_integration_dds PROPERTIES LABELS "integration" TIMEOUT 120)
 

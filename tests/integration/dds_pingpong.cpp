@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
       Mailbox<sensor_msgs::msg::LaserScan> box;
       auto sub = part.subscribe<sensor_msgs::msg::LaserScan>(
           "/scan", bdds::QosProfile::kDefault, [&](const sensor_msgs::msg::LaserScan& s, const auto&) { box.put(s); });
-      bdds::logLine(part.nodeName(), "INFO", "ready");
+      bdds::logLine(part.nodeName(), "INFO", "ready (participant id " + std::to_string(part.participantId()) + ")");
       long served = 0;
       while (!bdds::ShutdownSignal::requested() && served < count + warmup) {
         if (auto s = box.take(std::chrono::milliseconds(100))) {
@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
     auto sub = part.subscribe<berth_msgs::msg::ThrustCommand>(
         "/cmd_thrust", bdds::QosProfile::kDefault,
         [&](const berth_msgs::msg::ThrustCommand& c, const auto&) { box.put(c); });
-    bdds::logLine(part.nodeName(), "INFO", "ready");
+    bdds::logLine(part.nodeName(), "INFO", "ready (participant id " + std::to_string(part.participantId()) + ")");
     const double peer_timeout = cl.number("--peer-timeout").value_or(20.0);
     const auto t_wait = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(peer_timeout * 1000));
     while ((pub->matched() < 1 || sub->matched() < 1) && std::chrono::steady_clock::now() < t_wait) {

@@ -47,6 +47,8 @@ class ProcessGroup {
   std::optional<int> waitExit(int i, std::chrono::milliseconds timeout);
   void signal(int i, int sig);
   bool running(int i);
+  /// The process id of process `i` (valid until it is reaped).
+  int pid(int i) const { return children_.at(i).pid; }
   std::string log(int i) const;
   const std::string& logDir() const { return log_dir_; }
   /// SIGTERM everything still running, SIGKILL after a grace period, reap all.

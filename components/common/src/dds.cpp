@@ -2,6 +2,7 @@
 
 #include "berth/common/graph.hpp"
 #include "berth/common/security.hpp"
+#include "berth/common/shm_ports.hpp"
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -17,6 +18,10 @@
 #include <csignal>
 #include <iostream>
 #include <thread>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 namespace berth::dds {
 
@@ -212,6 +217,30 @@ void ReaderListenerBase::on_liveliness_changed(fdds::DataReader*, const fdds::Li
 }  // namespace detail
 
 // ---- participant -------------------------------------------------------------------------
+namespace {
+/// An exclusive flock on /dev/shm/berth_participant_ids_<domain>.lock while a participant id is
+/// chosen and the participant created; nothing when the file cannot be opened (no /dev/shm).
+class ShmIdLock {
+ public:
+  explicit ShmIdLock(int domain) {
+    if (domain < 0) return;
+    const std::string path = "/dev/shm/berth_participant_ids_" + std::to_string(domain) + ".lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) release();
+  }
+  ~ShmIdLock() { release(); }
+  ShmIdLock(const ShmIdLock&) = delete;
+  ShmIdLock& operator=(const ShmIdLock&) = delete;
+  void release() {
+    if (fd_ >= 0) ::close(fd_);  // closing drops the lock
+    fd_ = -1;
+  }
+
+ private:
+  int fd_ = -1;
+};
+}  // namespace
+
 Participant::Participant(int domain_id, std::string node_name, const ParticipantOptions& opts)
     : node_(std::move(node_name)), domain_id_(domain_id) {
   if (domain_id < 0 || domain_id > 232) {
@@ -252,7 +281,17 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
     q.transport().use_builtin_transports = false;
     q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
+  // With shared memory on, never take a participant id whose ports a live process still maps
+  // (a process restarted after kill -9 would otherwise get the dead one's ports: shm_ports.hpp).
+  // Berth processes on one domain choose one at a time, each holding a lock on a file in
+  // /dev/shm until its participant (hence its ports) exists.
+  ShmIdLock id_lock(transport == Transport::kBuiltin ? domain_id : -1);
+  if (transport == Transport::kBuiltin) {
+    participant_id_ = firstParticipantIdWithUnusedPorts(domain_id, shmPortsMappedByLiveProcesses());
+    q.wire_protocol().participant_id = participant_id_;
+  }
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain_id, q);
+  id_lock.release();
   if (!participant_) {
     throw DdsError(node_ + ": cannot create a DDS participant on domain " + std::to_string(domain_id) +
                    (props.count("dds.sec.auth.plugin") ? " (DDS-Security: check the certificates, governance and permissions)" : ""));

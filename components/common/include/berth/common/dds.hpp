@@ -205,11 +205,13 @@ class Subscription {
 };
 
 /// Which transports a participant uses. Fast DDS's builtin set (shared memory + UDPv4) is the
-/// default. Its shared memory can lose a process restarted after a `kill -9` (the new process
-/// reuses the dead one's port and deletes its segment, which running writers keep sending into:
-/// matched, no data; eProsima/Fast-DDS#4728, fixed after 2.9). UDPv4 only avoids that, but on a
-/// loaded machine loopback UDP drops datagrams of lockstep bursts, and KEEP_LAST 10 reliable
-/// writers then lose samples (docs/reliability.md), so it is a choice, not the default.
+/// default. Fast DDS 2.9 alone would let a process restarted after a `kill -9` reuse the dead
+/// one's shared-memory port and delete its segment, which running writers keep sending into:
+/// matched, no data (eProsima/Fast-DDS#4728, fixed after 2.9). Berth therefore picks the
+/// participant id itself, skipping ports that a live process still maps (shm_ports.hpp).
+/// UDPv4 only is the other way round it, but on a loaded machine loopback UDP drops datagrams
+/// of lockstep bursts, and KEEP_LAST 10 reliable writers then lose samples
+/// (docs/reliability.md), so it is a choice, not the default.
 enum class Transport {
   kFromEnv,  ///< BERTH_DDS_TRANSPORT: `shm` or unset (Fast DDS's builtin set), `udp` (UDPv4 only)
   kBuiltin,  ///< Fast DDS's builtin transports (UDPv4 + shared memory between local processes)
@@ -278,6 +280,9 @@ class Participant {
 
   const std::string& nodeName() const { return node_; }
   int domainId() const { return domain_id_; }
+  /// The RTPS participant id (it selects the unicast ports), or -1 where Fast DDS chose it
+  /// (UDP only). With shared memory Berth chooses it: see shm_ports.hpp.
+  int participantId() const { return participant_id_; }
   eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
   void deleteWriter(eprosima::fastdds::dds::DataWriter* w);
   void deleteReader(eprosima::fastdds::dds::DataReader* r);
@@ -291,6 +296,7 @@ class Participant {
                                           QosProfile profile);
   std::string node_;
   int domain_id_;
+  int participant_id_ = -1;
   std::mutex mutex_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -150,4 +150,34 @@ inline std::string tail(const std::string& s, std::size_t n = 3000) {
   return s.substr(s.size() > n ? s.size() - n : 0);
 }
 
+/// A real-time run of the three components on a leased domain, watched by an Observer.
+struct RtRun {
+  explicit RtRun(const std::string& name) : procs(testOutputDir(name)), out(procs.logDir() + "/run"), obs(domain.id()) {}
+
+  /// Starts the perception and the controller (with `mppi_extra`), then, once both are ready,
+  /// the simulator at `rate` sim seconds per wall second with `sim_extra`, writing to
+  /// `sim_out` (default `out`).
+  ::testing::AssertionResult start(const std::string& rate, const std::vector<std::string>& sim_extra,
+                                   const std::vector<std::string>& mppi_extra = {}, const std::string& sim_out = "") {
+    s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
+    s.mppi = procs.start("mppi", mppiArgs(domain.id(), mppi_extra));
+    for (int i : {s.mppi, s.perception}) {
+      if (!procs.waitForLog(i, "ready", 20s)) return ::testing::AssertionFailure() << "component not ready\n" << logs();
+    }
+    s.sim = procs.start("sim", rtSimArgs(domain.id(), sim_out.empty() ? out : sim_out, rate, sim_extra));
+    return ::testing::AssertionSuccess();
+  }
+  /// The ends of the three logs, for failure messages.
+  std::string logs() const {
+    return "--- sim ---\n" + tail(procs.log(s.sim)) + "\n--- mppi ---\n" + tail(procs.log(s.mppi)) +
+           "\n--- perception ---\n" + tail(procs.log(s.perception), 1500);
+  }
+
+  DomainLease domain;
+  ProcessGroup procs;
+  std::string out;
+  Observer obs;
+  RtSystem s;
+};
+
 }  // namespace berth::testing

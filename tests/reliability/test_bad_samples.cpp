@@ -11,22 +11,14 @@ using namespace berth::testing;
 namespace bd = berth::dds;
 
 TEST(BadSamples, ComponentsRejectOrClampAndKeepRunning) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_bad_samples"));
-  const std::string out = procs.logDir() + "/run";
-  Observer obs(domain.id());
+  RtRun run("rel_bad_samples");
+  auto& [domain, procs, out, obs, s] = run;
   auto& part = obs.participant();
   auto cmd_pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault);
   auto scan_pub = part.publisher<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData);
   auto det_pub = part.publisher<berth_msgs::msg::DockDetection>("/dock/detection", bd::QosProfile::kDefault);
   auto odom_pub = part.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault);
-  RtSystem s;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id()));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  ASSERT_TRUE(procs.waitForLog(s.perception, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out, "2",
-                                       {"--scenario", "front", "--seed", "11", "--param", "episode.max_time=14"}));
+  ASSERT_TRUE(run.start("2", {"--scenario", "front", "--seed", "11", "--param", "episode.max_time=14"}));
   ASSERT_TRUE(obs.waitSimTime(1.0, 30s));
 
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();

@@ -12,37 +12,27 @@ constexpr const char* kRate = "3";  // sim seconds per wall second
 
 namespace C = berth_msgs::msg::ThrustCommand_Constants;
 
-std::string logs(ProcessGroup& p, const RtSystem& s) {
-  return "--- sim ---\n" + tail(p.log(s.sim)) + "\n--- mppi ---\n" + tail(p.log(s.mppi)) + "\n--- perception ---\n" +
-         tail(p.log(s.perception), 1500);
-}
 }  // namespace
 
 // 1. kill -9 the controller during the approach: the watchdog zeroes thrust within
 //    realtime.watchdog_s, nothing collides; a restarted controller picks up and docks.
 TEST(Faults, KilledControllerWatchdogThenRestartDocks) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_kill_controller"));
-  const std::string out = procs.logDir() + "/run";
-  Observer obs(domain.id());
-  RtSystem s;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id()));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out, kRate, {"--scenario", "front", "--seed", "11"}));
-  ASSERT_TRUE(obs.waitSimTime(5.0, 30s)) << logs(procs, s);
+  RtRun run("rel_kill_controller");
+  auto& [domain, procs, out, obs, s] = run;
+  ASSERT_TRUE(run.start(kRate, {"--scenario", "front", "--seed", "11"}));
+  ASSERT_TRUE(obs.waitSimTime(5.0, 30s)) << run.logs();
   const double t_kill = obs.simTime();
   procs.signal(s.mppi, SIGKILL);
   ASSERT_TRUE(procs.waitExit(s.mppi, 5s).has_value());
-  ASSERT_TRUE(procs.waitForLog(s.sim, "watchdog: last ThrustCommand older than", 5s)) << logs(procs, s);
+  ASSERT_TRUE(procs.waitForLog(s.sim, "watchdog: last ThrustCommand older than", 5s)) << run.logs();
   ASSERT_TRUE(obs.waitSimTime(t_kill + 4.0, 10s));
   const double t_restart = obs.simTime();
   const int mppi2 = procs.start("mppi2", mppiArgs(domain.id()));
   const auto code = procs.waitExit(s.sim, 200s);
-  ASSERT_TRUE(code.has_value()) << logs(procs, s);
+  ASSERT_TRUE(code.has_value()) << run.logs();
   EXPECT_EQ(*code, 0);
   const std::string result = readTextFile(out + "/result.json");
-  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << logs(procs, s);
+  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << run.logs();
   EXPECT_NE(procs.log(mppi2).find("ready"), std::string::npos);
   // The watchdog's log line names the sim time it fired at: within watchdog_s (+ one report
   // step) of the kill.
@@ -70,20 +60,14 @@ TEST(Faults, KilledControllerWatchdogThenRestartDocks) {
 //    a restarted perception restores docking. supervisor.max_estimate_age is 6 s here instead
 //    of the berth profile's 30 s to keep the test short (same code path).
 TEST(Faults, KilledPerceptionEstimateAgesThenHoldsThenRestartDocks) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_kill_perception"));
-  const std::string out = procs.logDir() + "/run";
-  Observer obs(domain.id());
-  RtSystem s;
+  RtRun run("rel_kill_perception");
+  auto& [domain, procs, out, obs, s] = run;
   constexpr double kMaxAge = 6.0;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id(), {"--param", "supervisor.max_estimate_age=6"}));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out, kRate, {"--scenario", "front", "--seed", "11"}));
-  ASSERT_TRUE(obs.waitSimTime(3.0, 30s)) << logs(procs, s);
+  ASSERT_TRUE(run.start(kRate, {"--scenario", "front", "--seed", "11"}, {"--param", "supervisor.max_estimate_age=6"}));
+  ASSERT_TRUE(obs.waitSimTime(3.0, 30s)) << run.logs();
   const double t_kill = obs.simTime();
   procs.signal(s.perception, SIGKILL);
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "dock estimate stale", 30s)) << logs(procs, s);
+  ASSERT_TRUE(procs.waitForLog(s.mppi, "dock estimate stale", 30s)) << run.logs();
   std::smatch m;
   const std::string mlog = procs.log(s.mppi);
   ASSERT_TRUE(std::regex_search(mlog, m, std::regex("dock estimate stale at t = ([0-9.]+) s")));
@@ -94,10 +78,10 @@ TEST(Faults, KilledPerceptionEstimateAgesThenHoldsThenRestartDocks) {
   const double t_restart = obs.simTime();
   const int perc2 = procs.start("perception2", perceptionArgs(domain.id(), out + "2"));
   const auto code = procs.waitExit(s.sim, 200s);
-  ASSERT_TRUE(code.has_value()) << logs(procs, s);
+  ASSERT_TRUE(code.has_value()) << run.logs();
   const std::string result = readTextFile(out + "/result.json");
-  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << logs(procs, s);
-  EXPECT_NE(procs.log(s.mppi).find("dock estimate fresh again"), std::string::npos) << logs(procs, s);
+  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << run.logs();
+  EXPECT_NE(procs.log(s.mppi).find("dock estimate fresh again"), std::string::npos) << run.logs();
   EXPECT_NE(procs.log(perc2).find("ready"), std::string::npos);
   // Modes: docking while the estimate is fresh, hold/search while stale, docking after restart.
   int docking_fresh = 0, other_fresh = 0, holding = 0, docking_stale = 0;
@@ -114,48 +98,36 @@ TEST(Faults, KilledPerceptionEstimateAgesThenHoldsThenRestartDocks) {
 // 3. Kill and restart the simulator: perception and controller keep running, notice that sim
 //    time went back, reset, and serve the new episode to a dock.
 TEST(Faults, RestartedSimulatorIsServedWithoutRestartingTheOthers) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_restart_sim"));
-  const std::string out = procs.logDir() + "/run";
-  Observer obs(domain.id());
-  RtSystem s;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id()));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out + "1", kRate, {"--scenario", "front", "--seed", "11"}));
-  ASSERT_TRUE(obs.waitSimTime(8.0, 30s)) << logs(procs, s);
+  RtRun run("rel_restart_sim");
+  auto& [domain, procs, out, obs, s] = run;
+  ASSERT_TRUE(run.start(kRate, {"--scenario", "front", "--seed", "11"}, {}, out + "1"));
+  ASSERT_TRUE(obs.waitSimTime(8.0, 30s)) << run.logs();
   procs.signal(s.sim, SIGKILL);
   ASSERT_TRUE(procs.waitExit(s.sim, 5s).has_value());
   std::this_thread::sleep_for(2s);
   s.sim = procs.start("sim2", rtSimArgs(domain.id(), out, kRate, {"--scenario", "side", "--seed", "12"}));
   const auto code = procs.waitExit(s.sim, 200s);
-  ASSERT_TRUE(code.has_value()) << logs(procs, s);
+  ASSERT_TRUE(code.has_value()) << run.logs();
   EXPECT_EQ(*code, 0);
   const std::string result = readTextFile(out + "/result.json");
-  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << logs(procs, s);
+  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << run.logs();
   EXPECT_TRUE(procs.running(s.perception));
   EXPECT_TRUE(procs.running(s.mppi));
-  EXPECT_NE(procs.log(s.perception).find("new episode, tracker reset"), std::string::npos) << logs(procs, s);
-  EXPECT_NE(procs.log(s.mppi).find("new episode, controller reset"), std::string::npos) << logs(procs, s);
+  EXPECT_NE(procs.log(s.perception).find("new episode, tracker reset"), std::string::npos) << run.logs();
+  EXPECT_NE(procs.log(s.mppi).find("new episode, controller reset"), std::string::npos) << run.logs();
 }
 
 // 4a. 20 % of the scans lost (lidar.publish_drop_rate, seeded) in real time: still docks; the
 //     drops and missed deadlines are counted and reported.
 TEST(Faults, RealTimeDocksWithTwentyPercentScanLoss) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_scan_loss_rt"));
-  const std::string out = procs.logDir() + "/run";
-  RtSystem s;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id()));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out, kRate,
-                                       {"--scenario", "front", "--seed", "11", "--param", "lidar.publish_drop_rate=0.2"}));
+  RtRun run("rel_scan_loss_rt");
+  auto& [domain, procs, out, obs, s] = run;
+  ASSERT_TRUE(run.start(kRate, {"--scenario", "front", "--seed", "11", "--param", "lidar.publish_drop_rate=0.2"}));
   const auto code = procs.waitExit(s.sim, 200s);
-  ASSERT_TRUE(code.has_value()) << logs(procs, s);
+  ASSERT_TRUE(code.has_value()) << run.logs();
   const std::string result = readTextFile(out + "/result.json");
   const std::string timing = readTextFile(out + "/timing.json");
-  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << logs(procs, s);
+  EXPECT_NE(result.find("\"outcome\":\"docked\""), std::string::npos) << result << run.logs();
   const double dropped = jsonNumber(timing, "dropped_scans");
   const double sim_time = jsonNumber(timing, "sim_time_s");
   EXPECT_GT(dropped, 0.1 * sim_time * 5.0) << timing;  // about 20 % of 5 Hz
@@ -228,20 +200,13 @@ TEST(Faults, LateCommandsAreDroppedCountedAndReported) {
 // 5. Silent peers: DDS liveliness (every component writer offers a 1.5 s lease) and, in real
 //    time, deadlines; each component reports its peers on /diagnostics at 1 Hz.
 TEST(Faults, DiagnosticsReportSilentPeers) {
-  DomainLease domain;
-  ProcessGroup procs(testOutputDir("rel_diagnostics"));
-  const std::string out = procs.logDir() + "/run";
-  Observer obs(domain.id());
-  RtSystem s;
-  s.perception = procs.start("perception", perceptionArgs(domain.id(), out));
-  s.mppi = procs.start("mppi", mppiArgs(domain.id()));
-  ASSERT_TRUE(procs.waitForLog(s.mppi, "ready", 20s));
-  s.sim = procs.start("sim", rtSimArgs(domain.id(), out, "1", {"--scenario", "front", "--seed", "11",
-                                                              "--param", "episode.max_time=60"}));
+  RtRun run("rel_diagnostics");
+  auto& [domain, procs, out, obs, s] = run;
+  ASSERT_TRUE(run.start("1", {"--scenario", "front", "--seed", "11", "--param", "episode.max_time=60"}));
   constexpr int kOk = 0, kStale = 3;
   for (const char* name : {"berth_sim: /cmd_thrust", "berth_sim: /dock/detection", "berth_mppi: /odom",
                            "berth_mppi: /dock/detection", "berth_perception: /scan", "berth_perception: /odom"}) {
-    EXPECT_TRUE(obs.waitStatus(name, kOk, 15s)) << name << ": " << obs.status(name).message << logs(procs, s);
+    EXPECT_TRUE(obs.waitStatus(name, kOk, 15s)) << name << ": " << obs.status(name).message << run.logs();
   }
   const auto ep = obs.status("berth_sim: episode");
   EXPECT_EQ(ep.values.count("missed_deadlines"), 1u) << ep.message;
@@ -254,11 +219,11 @@ TEST(Faults, DiagnosticsReportSilentPeers) {
   EXPECT_TRUE(obs.waitStatus("berth_sim: /dock/detection", kStale, 6s))
       << obs.status("berth_sim: /dock/detection").message;
   EXPECT_EQ(obs.status("berth_sim: /cmd_thrust").level, kOk);
-  EXPECT_TRUE(procs.waitForLog(s.mppi, "diagnostics: /dock/detection STALE", 5s)) << logs(procs, s);
+  EXPECT_TRUE(procs.waitForLog(s.mppi, "diagnostics: /dock/detection STALE", 5s)) << run.logs();
   // The controller dies: the simulator's /cmd_thrust goes STALE (and the watchdog fires).
   procs.signal(s.mppi, SIGKILL);
   EXPECT_TRUE(obs.waitStatus("berth_sim: /cmd_thrust", kStale, 6s)) << obs.status("berth_sim: /cmd_thrust").message;
-  EXPECT_TRUE(procs.waitForLog(s.sim, "diagnostics: /cmd_thrust STALE", 5s)) << logs(procs, s);
+  EXPECT_TRUE(procs.waitForLog(s.sim, "diagnostics: /cmd_thrust STALE", 5s)) << run.logs();
   std::this_thread::sleep_for(1500ms);
   const auto ep2 = obs.status("berth_sim: episode");
   EXPECT_GT(std::stoi(ep2.values.count("missed_deadlines") ? ep2.values.at("missed_deadlines") : "0"), 0);

@@ -226,6 +226,7 @@ class ShmIdLock {
     if (domain < 0) return;
     const std::string path = "/dev/shm/berth_participant_ids_" + std::to_string(domain) + ".lock";
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ < 0) fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // another user's file: flock works read-only
     if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) release();
   }
   ~ShmIdLock() { release(); }

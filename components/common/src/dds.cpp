@@ -17,6 +17,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <fcntl.h>
@@ -223,21 +224,20 @@ namespace {
 class ShmIdLock {
  public:
   explicit ShmIdLock(int domain) {
-    if (domain < 0) return;
     const std::string path = "/dev/shm/berth_participant_ids_" + std::to_string(domain) + ".lock";
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
     if (fd_ < 0) fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // another user's file: flock works read-only
-    if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) release();
+    if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) close();
   }
-  ~ShmIdLock() { release(); }
+  ~ShmIdLock() { close(); }
   ShmIdLock(const ShmIdLock&) = delete;
   ShmIdLock& operator=(const ShmIdLock&) = delete;
-  void release() {
+
+ private:
+  void close() {
     if (fd_ >= 0) ::close(fd_);  // closing drops the lock
     fd_ = -1;
   }
-
- private:
   int fd_ = -1;
 };
 }  // namespace
@@ -286,13 +286,14 @@ Participant::Participant(int domain_id, std::string node_name, const Participant
   // (a process restarted after kill -9 would otherwise get the dead one's ports: shm_ports.hpp).
   // Berth processes on one domain choose one at a time, each holding a lock on a file in
   // /dev/shm until its participant (hence its ports) exists.
-  ShmIdLock id_lock(transport == Transport::kBuiltin ? domain_id : -1);
+  std::optional<ShmIdLock> id_lock;
   if (transport == Transport::kBuiltin) {
+    id_lock.emplace(domain_id);
     participant_id_ = firstParticipantIdWithUnusedPorts(domain_id, shmPortsMappedByLiveProcesses());
     q.wire_protocol().participant_id = participant_id_;
   }
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain_id, q);
-  id_lock.release();
+  id_lock.reset();
   if (!participant_) {
     throw DdsError(node_ + ": cannot create a DDS participant on domain " + std::to_string(domain_id) +
                    (props.count("dds.sec.auth.plugin") ? " (DDS-Security: check the certificates, governance and permissions)" : ""));

@@ -161,7 +161,7 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::Ves
       u = clampT(u, act_.f_min[j], act_.f_max[j]);
       if (act_.command_step[j] < kNoLimit) u = clampT(u, prev[j] - act_.command_step[j], prev[j] + act_.command_step[j]);
       prev[j] = u;
-      Eigen::Map<Lane, Eigen::Aligned64> out(&u_[((std::size_t(packet) * t_ + t) * 4 + j) * kLanes]);
+      Eigen::Map<Lane, Eigen::Aligned64> out(&u_[packetRow(packet, t * 4 + j)]);
       out = u;
       if (ctrl_w[j] > 0.0f) cost += (ctrl_w[j] * nom) * (u - nom);
       advanceActual(act_, j, a[j], u);
@@ -240,7 +240,7 @@ void Optimizer::sumBlocks(int b_begin, int b_end) {
     for (int r = 0; r < rows; ++r) {
       Lane acc = Lane::Zero();
       for (int p = p0; p < p1; ++p) {
-        const Eigen::Map<const Lane, Eigen::Aligned64> u(&u_[(std::size_t(p) * rows + r) * kLanes]);
+        const Eigen::Map<const Lane, Eigen::Aligned64> u(&u_[packetRow(p, r)]);
         acc += u * weights_.segment<kLanes>(p * kLanes);
       }
       sums[r] = acc.sum();

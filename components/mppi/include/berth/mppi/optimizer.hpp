@@ -66,7 +66,7 @@ class Optimizer {
   int horizon() const { return t_; }
   float nominal(int step, int thruster) const { return nominal_[std::size_t(step) * 4 + thruster]; }
   float sampleCommand(int sample, int step, int thruster) const {
-    return u_[((std::size_t(sample / kLanes) * t_ + step) * 4 + thruster) * kLanes + sample % kLanes];
+    return u_[packetRow(sample / kLanes, step * 4 + thruster) + sample % kLanes];
   }
   const Eigen::ArrayXf& costs() const { return costs_; }
   const Eigen::ArrayXf& weights() const { return weights_; }
@@ -86,6 +86,8 @@ class Optimizer {
  private:
   void rolloutPacket(int packet, std::uint32_t pass_key, const sim::VesselState& state, const sim::Thrusts& actual,
                      const sim::Thrusts& previous_command, const DockContext& dock, float noise_scale);
+  /// Index in u_ of the kLanes commands of `packet` at row `step * 4 + thruster` (the layout).
+  std::size_t packetRow(int packet, int row) const { return (std::size_t(packet) * t_ * 4 + row) * kLanes; }
   void updateWeights();
   /// Weighted sums of eq. 5 over the samples of blocks [b_begin, b_end), into block_sums_.
   void sumBlocks(int b_begin, int b_end);

@@ -167,10 +167,11 @@ struct RtRun {
     s.sim = procs.start("sim", rtSimArgs(domain.id(), sim_out.empty() ? out : sim_out, rate, sim_extra));
     return ::testing::AssertionSuccess();
   }
-  /// The ends of the three logs, for failure messages.
+  /// The ends of the three logs, for failure messages (a process not started yet has none).
   std::string logs() const {
-    return "--- sim ---\n" + tail(procs.log(s.sim)) + "\n--- mppi ---\n" + tail(procs.log(s.mppi)) +
-           "\n--- perception ---\n" + tail(procs.log(s.perception), 1500);
+    const auto log = [this](int i, std::size_t n) { return i < 0 ? std::string("(not started)") : tail(procs.log(i), n); };
+    return "--- sim ---\n" + log(s.sim, 3000) + "\n--- mppi ---\n" + log(s.mppi, 3000) + "\n--- perception ---\n" +
+           log(s.perception, 1500);
   }
 
   DomainLease domain;

@@ -17,8 +17,14 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(BERTH_BUILD_TESTS "Build the tests" ON)
 option(BERTH_BUILD_BENCHMARKS "Build the benchmark binaries" ON)
-option(BERTH_NATIVE "Compile for this machine's CPU (-march=native: AVX-512 here)" ON)
-set(BERTH_EXCLUDE "" CACHE STRING "Areas to leave out of the build (e.g. \"mppi;perception\"), for partial builds")
+# -march=native: the rollouts' 16-float SIMD lanes become one AVX-512 register on the development
+# machine. Default on for native x86-64 builds only; elsewhere (aarch64, cross builds) Eigen
+# picks the target's own vector unit (NEON on aarch64) from the compiler's defaults.
+set(berth_native_default OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$" AND NOT CMAKE_CROSSCOMPILING)
+  set(berth_native_default ON)
+endif()
+option(BERTH_NATIVE "Compile for this machine's CPU (-march=native)" ${berth_native_default})
 option(BERTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BERTH_SANITIZE_THREAD "Build with ThreadSanitizer (CI builds only the MPPI library tests with it)" OFF)
 
@@ -51,23 +57,26 @@ find_package(fastrtps 2.9 REQUIRED)
 set(BERTH_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 add_compile_definitions(BERTH_CONFIG_DIR="${BERTH_CONFIG_DIR}")
 
+# Every library and executable is declared explicitly below and in the folders' CMakeLists; a
+# missing source is a configure error. The layers (docs/architecture.md):
+#   components/core     berth_core: the DDS-free ground floor everything stands on
+#   sim/                berth_simlib + berth_sim        (library on core; the component adds DDS)
+#   components/perception  berth_perception_lib + berth_perception, berth_detect
+#   components/mppi     berth_mppi_lib + berth_mppi
+#   idl/, components/common  the generated types and berth_dds, the one DDS layer
+#   components/record   berth_record / berth_play (rosbag2)
+add_subdirectory(components/core)
 add_subdirectory(idl)
 add_subdirectory(components/common)
 add_subdirectory(sim)
-foreach(dir components/perception components/mppi components/tools components/record)
-  get_filename_component(area ${dir} NAME)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT area IN_LIST BERTH_EXCLUDE)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(components/perception)
+add_subdirectory(components/mppi)
+add_subdirectory(components/record)
 
-# Component mains of the perception and the controller (thin DDS adapters over the libraries).
-foreach(area perception mppi)
-  if(TARGET berth_${area}_lib AND EXISTS ${CMAKE_SOURCE_DIR}/components/${area}/node/CMakeLists.txt)
-    add_subdirectory(components/${area}/node)
-  endif()
-endforeach()
-
+if(BERTH_BUILD_TESTS OR BERTH_BUILD_BENCHMARKS)
+  # The test-support library (the simulator as a fixture for tests and benches).
+  add_subdirectory(tests/support)
+endif()
 if(BERTH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -39,7 +39,7 @@ berth_install_deps() {
 berth_build() {
   local extra=("$@")
   berth_log "building in $BERTH_BUILD (-j$BERTH_JOBS)"
-  cmake -S "$BERTH_ROOT" -B "$BERTH_BUILD" -DCMAKE_BUILD_TYPE=Release -DBERTH_EXCLUDE= "${extra[@]}" >/dev/null
+  cmake -S "$BERTH_ROOT" -B "$BERTH_BUILD" -DCMAKE_BUILD_TYPE=Release "${extra[@]}" >/dev/null
   cmake --build "$BERTH_BUILD" -j "$BERTH_JOBS"
 }
 

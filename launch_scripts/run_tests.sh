@@ -86,7 +86,7 @@ tsan_test() {
   # processes would report its internals, not Berth's code.
   local dir=$BERTH_ROOT/build-tsan
   berth_log "building berth_mppi_tests in $dir (ThreadSanitizer, -j$BERTH_JOBS)"
-  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DBERTH_EXCLUDE= -DBERTH_SANITIZE_THREAD=ON \
+  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DBERTH_SANITIZE_THREAD=ON \
     -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
     cmake --build "$dir" -j "$BERTH_JOBS" --target berth_mppi_tests &&
     TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 "$dir/bin/berth_mppi_tests" \

@@ -1,17 +1,20 @@
-# berth_model: geometry and the one vessel model (header templates) + thrust allocation.
-add_library(berth_model STATIC src/thrusters.cpp)
-target_include_directories(berth_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(berth_model PUBLIC Eigen3::Eigen)
-target_compile_options(berth_model PRIVATE ${BERTH_WARNINGS})
-
-# The simulator library and component are added by sim/lib.cmake (owned by the sim work).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake AND NOT sim IN_LIST BERTH_EXCLUDE)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/lib.cmake)
-endif()
+# berth_simlib: the simulator as a plain C++ library (world, LiDAR, collision, disturbances,
+# episode judging, scenarios) on the ground floor. No DDS: the component's main wraps it.
+add_library(berth_simlib STATIC
+  src/collision.cpp
+  src/disturbance.cpp
+  src/episode.cpp
+  src/lidar.cpp
+  src/scenarios.cpp
+  src/simulator.cpp
+  src/world.cpp)
+target_include_directories(berth_simlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(berth_simlib PUBLIC berth_core)
+# No fused multiply-adds in the sim: symmetric thrust must give exactly zero yaw moment (straight
+# surge is unstable, so a 1e-17 residue turns the vessel), and results must not depend on FMA.
+target_compile_options(berth_simlib PRIVATE ${BERTH_WARNINGS} -ffp-contract=off)
 
 # The component: berth_simlib wired to DDS.
-if(TARGET berth_simlib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/sim_main.cpp)
-  add_executable(berth_sim app/sim_main.cpp)
-  target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
-  target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})
-endif()
+add_executable(berth_sim app/sim_main.cpp)
+target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
+target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})

@@ -8,7 +8,7 @@ add_library(berth_mppi_lib STATIC
   src/tools/disturbance_observer.cpp
   src/tools/savitzky_golay.cpp)
 target_include_directories(berth_mppi_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(berth_mppi_lib PUBLIC berth_model berth_params Eigen3::Eigen Threads::Threads)
+target_link_libraries(berth_mppi_lib PUBLIC berth_core Eigen3::Eigen Threads::Threads)
 # GCC 12 reports false maybe-uninitialized warnings inside avx512fintrin.h for Eigen packets.
 target_compile_options(berth_mppi_lib PRIVATE ${BERTH_WARNINGS} -Wno-maybe-uninitialized -Wno-uninitialized
 )
@@ -18,3 +18,6 @@ if(BERTH_BUILD_BENCHMARKS)
   target_link_libraries(berth_bench_mppi PRIVATE berth_mppi_lib)
   target_compile_options(berth_bench_mppi PRIVATE ${BERTH_WARNINGS} -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
+
+# The component: the controller wired to DDS.
+add_subdirectory(node)

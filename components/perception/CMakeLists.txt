@@ -17,7 +17,7 @@ add_library(berth_perception_lib STATIC
 target_include_directories(berth_perception_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(berth_perception_lib SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(berth_perception_lib
-  PUBLIC berth_model berth_params Eigen3::Eigen
+  PUBLIC berth_core Eigen3::Eigen
   PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
           Ceres::ceres)
 target_compile_definitions(berth_perception_lib PRIVATE ${PCL_DEFINITIONS})
@@ -29,24 +29,34 @@ if(_ceres_inc)
 endif()
 
 add_executable(berth_detect tools/berth_detect.cpp)
-target_link_libraries(berth_detect PRIVATE berth_perception_lib berth_params)
+target_link_libraries(berth_detect PRIVATE berth_perception_lib)
 target_compile_options(berth_detect PRIVATE ${BERTH_WARNINGS})
 
-if(BERTH_BUILD_BENCHMARKS AND TARGET berth_simlib)
+if(BERTH_BUILD_BENCHMARKS)
+  # The simulator is the bench's fixture (scans of known scenes), through the test-support library.
   add_executable(berth_bench_detector bench/bench_detector.cpp)
-  target_link_libraries(berth_bench_detector PRIVATE berth_perception_lib berth_simlib)
+  target_link_libraries(berth_bench_detector PRIVATE berth_perception_lib berth_test_support)
   target_compile_options(berth_bench_detector PRIVATE ${BERTH_WARNINGS})
 endif()
 
-# PCL and Ceres are built for baseline x86-64 (Eigen aligns to 16 bytes there). Their objects hold
-# Eigen members, so the files that include them must see the same Eigen layout: -march=native
-# (AVX-512: 64-byte alignment) would make PCL free memory it did not allocate.
-set_source_files_properties(src/pcl_stages.cpp src/ceres_fits.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic")
+# The component: the detector and tracker wired to DDS.
+add_subdirectory(node)
+
+# PCL and Ceres are Debian's builds for the architecture's baseline (on x86-64: 16-byte Eigen
+# alignment). Their objects hold Eigen members, so the files that include them must see the same
+# Eigen layout: -march=native (AVX-512: 64-byte alignment) would make PCL free memory it did not
+# allocate. So with BERTH_NATIVE on x86-64 those two files are built for the baseline.
+set(berth_pcl_units src/pcl_stages.cpp src/ceres_fits.cpp)
+set(berth_pcl_flags)
+if(BERTH_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+  set(berth_pcl_flags -march=x86-64 -mtune=generic)
+endif()  # aarch64: NEON packets align to 16 bytes with or without -march=native
+set_source_files_properties(${berth_pcl_units} PROPERTIES COMPILE_OPTIONS "${berth_pcl_flags}")
 if(BERTH_SANITIZE)
   # ASan reports an 8-byte read past the 24-byte Eigen::VectorXf of line coefficients inside
   # PCL's SampleConsensusModelLine templates instantiated here (third-party code; our wrapper
   # only passes the cloud and reads coefficients 0..5). Until that is understood the PCL unit is
   # built without ASan/UBSan instrumentation; see docs/reliability.md, "Open findings".
   set_source_files_properties(src/pcl_stages.cpp PROPERTIES COMPILE_OPTIONS
-    "-march=x86-64;-mtune=generic;-fno-sanitize=address,undefined")
+    "${berth_pcl_flags};-fno-sanitize=address,undefined")
 endif()

@@ -8,7 +8,7 @@
 // time is a missed deadline: thrust goes to zero, the miss is counted, the run continues.
 // Real time (--realtime): sim time follows the wall clock (x --rate-factor); commands older
 // than watchdog_s (0.5 s) of sim time are dropped and thrust goes to zero.
-#include "berth/common/component.hpp"
+#include "berth/core/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"
@@ -129,7 +129,7 @@ class SimNode {
           // Huge finite thrusts are clamped by the thrusters' saturation in the physics; say so.
           const auto& th = sim_.config().thrusters.thrusters;
           bool out_of_range = false;
-          for (int i = 0; i < bs::kThrusterCount; ++i) {
+          for (int i = 0; i < berth::kThrusterCount; ++i) {
             const double f = c.thrust()[static_cast<std::size_t>(i)];
             out_of_range = out_of_range || f < th[static_cast<std::size_t>(i)].f_min - 1e-9 ||
                            f > th[static_cast<std::size_t>(i)].f_max + 1e-9;
@@ -232,7 +232,7 @@ class SimNode {
     rosgraph_msgs::msg::Clock c;
     c.clock(bd::toTimeMsg(t));
     clock_pub_->publish(c);
-    const bs::VesselState s = sim_.odometry();
+    const berth::VesselState s = sim_.odometry();
     nav_msgs::msg::Odometry o;
     o.header().stamp(bd::toTimeMsg(t));
     o.header().frame_id("map");
@@ -378,7 +378,7 @@ class SimNode {
 
   // Advances one control period under `cmd`, publishing odometry at its rate in between (the
   // odometry of the period's end is published by the next step).
-  void advanceControlPeriod(const bs::Thrusts& cmd) {
+  void advanceControlPeriod(const berth::Thrusts& cmd) {
     sim_.recordControlStep(cmd);
     for (int i = 1; i <= steps_per_control_ && !sim_.episode().finished(); ++i) {
       sim_.step(cmd);
@@ -386,7 +386,7 @@ class SimNode {
     }
   }
 
-  bool waitCommand(std::uint64_t step, bs::Thrusts& out) {
+  bool waitCommand(std::uint64_t step, berth::Thrusts& out) {
     std::unique_lock<std::mutex> l(inbox_.m);
     const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(cc_.lockstep_timeout_s * 1000));
     while (!(inbox_.have_cmd && inbox_.cmd.step() == step)) {
@@ -397,7 +397,7 @@ class SimNode {
         return false;
       }
     }
-    for (int i = 0; i < bs::kThrusterCount; ++i) out[i] = inbox_.cmd.thrust()[i];
+    for (int i = 0; i < berth::kThrusterCount; ++i) out[i] = inbox_.cmd.thrust()[i];
     return true;
   }
 
@@ -434,7 +434,7 @@ class SimNode {
           bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + fmt(stamp, 2) + " s");
         }
       }
-      bs::Thrusts cmd{};
+      berth::Thrusts cmd{};
       if (!waitCommand(control_step_, cmd)) {
         if (bd::ShutdownSignal::requested()) continue;
         ++missed_;
@@ -477,7 +477,7 @@ class SimNode {
       std::this_thread::sleep_until(due);
       if (k % steps_per_odom_ == 0) publishOdomAndClock();
       if (k % steps_per_scan == 0) publishScan();
-      bs::Thrusts cmd{};
+      berth::Thrusts cmd{};
       {
         std::lock_guard<std::mutex> l(inbox_.m);
         const double age_s = std::chrono::duration<double>(Clock::now() - inbox_.cmd_wall).count() * rate_factor_;
@@ -501,7 +501,7 @@ class SimNode {
                                  " s, in the future of t = " + fmt(sim_.time(), 2) + " s (realtime.max_future_s)");
         }
         if (inbox_.have_cmd && age_s <= cc_.watchdog_s) {
-          for (int i = 0; i < bs::kThrusterCount; ++i) cmd[i] = inbox_.cmd.thrust()[i];
+          for (int i = 0; i < berth::kThrusterCount; ++i) cmd[i] = inbox_.cmd.thrust()[i];
           if (inbox_.cmd.step() != last_recorded_step) {
             sim_.recordControlStep(cmd);
             last_recorded_step = inbox_.cmd.step();

@@ -1,6 +1,6 @@
 #include "berth/sim/disturbance.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <cmath>
 #include <numbers>

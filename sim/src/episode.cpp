@@ -1,6 +1,6 @@
 #include "berth/sim/episode.hpp"
 
-#include "berth/sim/json_writer.hpp"
+#include "berth/core/json_writer.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "berth/sim/lidar.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "berth/sim/scenarios.hpp"
 
 #include "berth/sim/collision.hpp"
-#include "berth/sim/rng.hpp"
+#include "berth/core/rng.hpp"
 
 #include <yaml-cpp/yaml.h>
 

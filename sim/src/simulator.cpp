@@ -1,7 +1,7 @@
 #include "berth/sim/simulator.hpp"
-#include "berth/sim/vessel_config.hpp"
+#include "berth/core/vessel_config.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,15 +9,6 @@
 #include <stdexcept>
 
 namespace berth::sim {
-
-ThrusterLayout defaultSimThrusters() {
-  ThrusterLayout l = ThrusterLayout::paperDefault();
-  for (auto& t : l.thrusters) {
-    t.time_constant = 0.05;
-    t.rate_limit = 0.0;
-  }
-  return l;
-}
 
 namespace {
 const SimulatorConfig& checked(const SimulatorConfig& c) {

@@ -1,8 +1,4 @@
-add_executable(test_common_parameters test_parameters.cpp)
-target_link_libraries(test_common_parameters PRIVATE berth_params GTest::gtest_main)
-target_compile_options(test_common_parameters PRIVATE ${BERTH_WARNINGS})
-gtest_discover_tests(test_common_parameters PROPERTIES LABELS "unit")
-
+# Tests of the DDS layer that need no second process.
 add_executable(test_common_wire_format test_wire_format.cpp)
 target_link_libraries(test_common_wire_format PRIVATE berth_dds GTest::gtest_main)
 target_compile_options(test_common_wire_format PRIVATE ${BERTH_WARNINGS})

@@ -11,17 +11,11 @@
 option(BERTH_FUZZ "Build libFuzzer targets (needs clang; see tests/fuzz/run_fuzzers.sh)" OFF)
 
 
-set(berth_fuzz_targets)
-if(TARGET berth_params AND TARGET berth_perception_lib)
-  list(APPEND berth_fuzz_targets params scan_json perception)
-  set(berth_fuzz_libs_params berth_params berth_perception_lib)
-  set(berth_fuzz_libs_scan_json berth_perception_lib)
-  set(berth_fuzz_libs_perception berth_perception_lib)
-endif()
-if(TARGET berth_dds)
-  list(APPEND berth_fuzz_targets cdr)
-  set(berth_fuzz_libs_cdr berth_dds)
-endif()
+set(berth_fuzz_targets params scan_json perception cdr)
+set(berth_fuzz_libs_params berth_core berth_perception_lib)
+set(berth_fuzz_libs_scan_json berth_perception_lib)
+set(berth_fuzz_libs_perception berth_perception_lib)
+set(berth_fuzz_libs_cdr berth_dds)
 
 foreach(t ${berth_fuzz_targets})
   if(BERTH_FUZZ)

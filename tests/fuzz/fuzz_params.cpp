@@ -2,7 +2,7 @@
 // line is also tried as a command-line override. Then the generic declares of every type and
 // the perception's real declarations (detectorConfigFromParameters) run on it, and finalize().
 // Contract: only ParameterError may come out (no crash, no other exception, no UB).
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/perception/detector.hpp"
 
 #include <cstddef>

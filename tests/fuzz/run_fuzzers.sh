@@ -42,7 +42,6 @@ if [ "$do_build" -eq 1 ]; then
   # -Wno-unknown-warning-option: the project's warning list has two g++-only flags.
   cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$CLANG" \
     -DBERTH_FUZZ=ON -DBERTH_NATIVE=OFF -DBERTH_BUILD_BENCHMARKS=OFF \
-    "-DBERTH_EXCLUDE=mppi;tools;record;common;sim;integration;ros2;security;netns;reliability" \
     "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-unknown-warning-option" \
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" >"$build/cmake.log" 2>&1 ||
     { cat "$build/cmake.log" >&2; exit 1; }

@@ -15,8 +15,5 @@ target_link_libraries(test_integration_dds PRIVATE berth_test_harness berth_dds 
 add_dependencies(test_integration_dds berth_bench_dds berth_sim)
 gtest_discover_tests(test_integration_dds PROPERTIES LABELS "integration" TIMEOUT 120)
 
-# Further multi-process tests are added by the component work (integration.cmake per area).
-file(GLOB berth_integration_parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-foreach(part ${berth_integration_parts})
-  include(${part})
-endforeach()
+include(sim.cmake)
+include(docking.cmake)

@@ -4,7 +4,7 @@
 // the thrusts from the scan, the ping checks every value and prints one JSON object.
 //   berth_bench_dds --role pong --domain D [--count N]
 //   berth_bench_dds --role ping --domain D [--count N] [--warmup W]
-#include "berth/common/cli.hpp"
+#include "berth/core/cli.hpp"
 #include "berth/common/dds.hpp"
 
 #include <algorithm>

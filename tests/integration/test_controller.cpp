@@ -1,7 +1,7 @@
 // berth_test_controller: a minimal foreign controller for multi-process tests. It answers every
 // control step seen on /odom with a constant ThrustCommand (step = round(t / period)), like
 // any third-party controller plugging into berth_sim.
-#include "berth/common/cli.hpp"
+#include "berth/core/cli.hpp"
 #include "berth/common/dds.hpp"
 
 #include <cmath>

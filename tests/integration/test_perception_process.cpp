@@ -1,7 +1,7 @@
 // berth_sim + berth_perception over DDS: the /dock/detection published for the default dock,
 // received by a subscriber in this test process, is within the accuracy targets.
 #include "berth/common/dds.hpp"
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "process_harness.hpp"
 
 #include <gtest/gtest.h>

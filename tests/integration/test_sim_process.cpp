@@ -1,6 +1,6 @@
 // berth_sim as a process, driven over DDS by a constant-thrust controller process: the
 // trajectory it writes equals the library's run of the same input, byte for byte.
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/sim/simulator.hpp"
 #include "process_harness.hpp"
 
@@ -44,7 +44,7 @@ TEST(SimProcess, ConstantThrustTrajectoryMatchesLibraryRun) {
   berth::sim::Simulator lib(berth::sim::simulatorConfigFromParameters(p));
   lib.reset({2.0, -6.0, berth::degToRad(10.0)});
   std::string expected = berth::sim::Simulator::trajectoryCsvHeader();
-  const berth::sim::Thrusts cmd{4, 3, 1, -0.5};
+  const berth::Thrusts cmd{4, 3, 1, -0.5};
   while (!lib.episode().finished()) {
     lib.appendTrajectoryCsvRow(expected);
     lib.recordControlStep(cmd);

@@ -5,7 +5,7 @@
 
 #include "berth/mppi/controller.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -69,16 +69,16 @@ inline ControllerConfig loadConfig(const std::string& file, const std::vector<st
 }
 
 /// Runs `seconds` of closed loop from `start`; the final `hold_window` seconds are checked.
-inline RunResult runClosedLoop(const ControllerConfig& cfg, sim::VesselState s, const DockEstimate& dock,
+inline RunResult runClosedLoop(const ControllerConfig& cfg, VesselState s, const DockEstimate& dock,
                                double seconds, double hold_window = 10.0, double tol_pos = 0.05,
                                double tol_head_deg = 1.0, double tol_speed = 0.01,
                                std::vector<Pose2>* path = nullptr) {
-  const sim::VesselParams vp;
-  sim::ThrusterLayout layout = sim::ThrusterLayout::paperDefault();
+  const VesselParams vp;
+  ThrusterLayout layout = ThrusterLayout::paperDefault();
   for (auto& t : layout.thrusters) t.time_constant = 0.1;  // exercise the modelled lag
   Controller ctrl(cfg, vp, layout);
   const Footprint fp;
-  sim::Thrusts actual{}, command{};
+  Thrusts actual{}, command{};
   RunResult r;
   const int steps = int(std::lround(seconds / 0.01));
   for (int i = 0; i < steps; ++i) {
@@ -89,7 +89,7 @@ inline RunResult runClosedLoop(const ControllerConfig& cfg, sim::VesselState s, 
       if (path) path->push_back({s.x, s.y, s.psi});
     }
     layout.updateActual(actual, command, 0.01);
-    sim::vesselStepRk4(vp, s, layout.toBodyForce(actual), 0.01);
+    vesselStepRk4(vp, s, layout.toBodyForce(actual), 0.01);
     if (!dock.walls.empty() && hullTouchesWalls({s.x, s.y, s.psi}, fp, dock.walls)) r.contact = true;
     const double t = (i + 1) * 0.01;
     const double pe = std::hypot(s.x - dock.dock.x, s.y - dock.dock.y);

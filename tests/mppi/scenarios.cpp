@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     else if (a == "--only") only = argv[i + 1];
   }
   const auto cfg = loop::loadConfig(defaultConfigFile(profile == "paper" ? Profile::kPaper : Profile::kBerth), overrides);
-  struct Sc { const char* name; sim::VesselState s; };
+  struct Sc { const char* name; VesselState s; };
   const Sc scs[] = {
       {"front", {5.0, -6.0, 0.3, 0, 0, 0}},       {"front2", {4.0, -3.0, -0.7, 0, 0, 0}},
       {"front3", {6.0, -7.0, 0.7, 0, 0, 0}},      {"side_north", {10.0, -0.5, -1.2, 0, 0, 0}},

@@ -26,7 +26,7 @@ C make(Profile profile) {
 }
 
 /// The critic's cost for one state (all lanes equal), derived quantities as the optimizer does.
-float costOf(const Critic& c, sim::VesselState s, bool latched, bool terminal = false) {
+float costOf(const Critic& c, VesselState s, bool latched, bool terminal = false) {
   const DockContext d = makeDockContext(loop::defaultDock(), latched);
   const Lane x = Lane::Constant(float(s.x)), y = Lane::Constant(float(s.y)), psi = Lane::Constant(float(s.psi));
   const Lane u = Lane::Constant(float(s.u)), v = Lane::Constant(float(s.v)), r = Lane::Constant(float(s.r));

@@ -1,8 +1,8 @@
 // The disturbance observer recovers a constant external force from the states the one vessel
 // model produces under it, and the optimizer's rollouts then account for it.
 #include "berth/mppi/tools/disturbance_observer.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,22 +12,22 @@ using namespace berth;
 
 namespace {
 // Integrates the plant for one 0.1 s control period at 0.01 s with a world-frame force.
-void plantPeriod(const sim::VesselParams& p, sim::VesselState& s, const sim::BodyForce& thrust, double fx, double fy,
+void plantPeriod(const VesselParams& p, VesselState& s, const BodyForce& thrust, double fx, double fy,
                  double n) {
   for (int i = 0; i < 10; ++i) {
     const double c = std::cos(s.psi), sn = std::sin(s.psi);
-    sim::vesselStepRk4(p, s, sim::BodyForce{thrust.X + c * fx + sn * fy, thrust.Y + c * fy - sn * fx, thrust.N + n},
+    vesselStepRk4(p, s, BodyForce{thrust.X + c * fx + sn * fy, thrust.Y + c * fy - sn * fx, thrust.N + n},
                        0.01);
   }
 }
 }  // namespace
 
 TEST(DisturbanceObserver, ConvergesToAConstantWorldForce) {
-  const sim::VesselParams p;
-  const auto layout = sim::ThrusterLayout::paperDefault();
+  const VesselParams p;
+  const auto layout = ThrusterLayout::paperDefault();
   mppi::DisturbanceObserver obs({true, 1.0, 5.0, 2.0, 10}, p, layout);
-  sim::VesselState s{0, 0, 0.7, 0, 0, 0};
-  const sim::Thrusts f{1.0, 0.5, 0.2, -0.2};
+  VesselState s{0, 0, 0.7, 0, 0, 0};
+  const Thrusts f{1.0, 0.5, 0.2, -0.2};
   const double fx = 0.8, fy = -0.6, n = 0.1;
   for (int k = 0; k < 150; ++k) {  // 15 s
     obs.update(s, f, f, 0.1);
@@ -39,11 +39,11 @@ TEST(DisturbanceObserver, ConvergesToAConstantWorldForce) {
 }
 
 TEST(DisturbanceObserver, StaysAtZeroWithoutDisturbanceAndClamps) {
-  const sim::VesselParams p;
-  const auto layout = sim::ThrusterLayout::paperDefault();
+  const VesselParams p;
+  const auto layout = ThrusterLayout::paperDefault();
   mppi::DisturbanceObserver obs({true, 1.0, 0.5, 2.0, 10}, p, layout);
-  sim::VesselState s{0, 0, 0.0, 0, 0, 0};
-  const sim::Thrusts f{2.0, 2.0, 1.0, -1.0};
+  VesselState s{0, 0, 0.0, 0, 0, 0};
+  const Thrusts f{2.0, 2.0, 1.0, -1.0};
   for (int k = 0; k < 50; ++k) {
     obs.update(s, f, f, 0.1);
     plantPeriod(p, s, layout.toBodyForce(f), 0.0, 0.0, 0.0);
@@ -61,9 +61,9 @@ TEST(DisturbanceObserver, StaysAtZeroWithoutDisturbanceAndClamps) {
 }
 
 TEST(DisturbanceObserver, DisabledDoesNothing) {
-  const sim::VesselParams p;
-  mppi::DisturbanceObserver obs({false, 1.0, 5.0, 2.0, 10}, p, sim::ThrusterLayout::paperDefault());
-  sim::VesselState s{0, 0, 0, 0, 0, 0};
+  const VesselParams p;
+  mppi::DisturbanceObserver obs({false, 1.0, 5.0, 2.0, 10}, p, ThrusterLayout::paperDefault());
+  VesselState s{0, 0, 0, 0, 0, 0};
   for (int k = 0; k < 20; ++k) {
     obs.update(s, {}, {}, 0.1);
     plantPeriod(p, s, {0, 0, 0}, 2.0, 0.0, 0.0);

@@ -38,10 +38,10 @@ TEST(Weights, SumToOneAndPickTheCheapestAsLambdaVanishes) {
 TEST(Optimizer, EverySampleRespectsThrustAndRateLimits) {
   auto cfg = berthConfig({"mppi.samples=512", "mppi.horizon=40", "mppi.thrust_rate_limit=20.0",
                           "mppi.noise_std=[5.0, 5.0, 5.0, 5.0]"});
-  auto layout = sim::ThrusterLayout::paperDefault();
-  Optimizer opt(cfg.optimizer, cfg.critics, sim::VesselParams{}, layout, Footprint{});
+  auto layout = ThrusterLayout::paperDefault();
+  Optimizer opt(cfg.optimizer, cfg.critics, VesselParams{}, layout, Footprint{});
   const auto dock = makeDockContext(loop::defaultDock(), false);
-  const sim::Thrusts prev{5.5, -5.5, 0.0, 3.0};
+  const Thrusts prev{5.5, -5.5, 0.0, 3.0};
   opt.reset(prev);
   opt.optimize({5, -6, 0.2, 0, 0, 0}, prev, prev, dock, 7);
   const float step = 20.0f * 0.1f;
@@ -73,8 +73,8 @@ TEST(Optimizer, EverySampleRespectsThrustAndRateLimits) {
 
 TEST(Optimizer, KeptSamplesAreTheNominalAndZero) {
   auto cfg = berthConfig({"mppi.samples=64", "mppi.horizon=10", "mppi.thrust_rate_limit=0.0", "mppi.smoothing.enabled=false"});
-  Optimizer opt(cfg.optimizer, cfg.critics, sim::VesselParams{}, sim::ThrusterLayout::paperDefault(), Footprint{});
-  const sim::Thrusts fill{1.0, 2.0, -1.0, 0.5};
+  Optimizer opt(cfg.optimizer, cfg.critics, VesselParams{}, ThrusterLayout::paperDefault(), Footprint{});
+  const Thrusts fill{1.0, 2.0, -1.0, 0.5};
   opt.reset(fill);
   opt.optimize({5, -6, 0, 0, 0, 0}, fill, fill, makeDockContext(loop::defaultDock(), false), 1);
   for (int t = 0; t < 10; ++t) {
@@ -90,8 +90,8 @@ TEST(Optimizer, NominalIsTheWeightedMeanOfTheSamples) {
   for (int threads : {1, 2}) {
     auto cfg = berthConfig({"mppi.samples=300", "mppi.horizon=24", "mppi.thrust_rate_limit=0.0",
                             "mppi.smoothing.enabled=false", "mppi.threads=" + std::to_string(threads)});
-    Optimizer opt(cfg.optimizer, cfg.critics, sim::VesselParams{}, sim::ThrusterLayout::paperDefault(), Footprint{});
-    const sim::Thrusts fill{1.0, 2.0, -1.0, 0.5};
+    Optimizer opt(cfg.optimizer, cfg.critics, VesselParams{}, ThrusterLayout::paperDefault(), Footprint{});
+    const Thrusts fill{1.0, 2.0, -1.0, 0.5};
     opt.reset(fill);
     opt.optimize({5, -6, 0.2, 0.3, 0, 0}, fill, fill, makeDockContext(loop::defaultDock(), false), 3);
     ASSERT_EQ(opt.samples(), 304);
@@ -115,12 +115,12 @@ TEST(Optimizer, OneAndTwoThreadsGiveIdenticalCommands) {
   // 2048 samples fill whole blocks of the weighted mean; 300 end in a partial one.
   for (const char* samples : {"mppi.samples=2048", "mppi.samples=300"}) {
     SCOPED_TRACE(samples);
-    std::vector<sim::Thrusts> out[2];
+    std::vector<Thrusts> out[2];
     for (int th = 1; th <= 2; ++th) {
       Controller c(berthConfig({"mppi.threads=" + std::to_string(th), "mppi.iterations=2", samples}),
-                   sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
-      sim::VesselState s{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
-      sim::Thrusts actual{};
+                   VesselParams{}, ThrusterLayout::paperDefault());
+      VesselState s{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
+      Thrusts actual{};
       for (int cyc = 0; cyc < 15; ++cyc) {
         const auto r = c.compute(s, actual, dock, std::uint64_t(cyc));
         out[th - 1].push_back(r.thrusts);
@@ -137,7 +137,7 @@ TEST(Optimizer, OneAndTwoThreadsGiveIdenticalCommands) {
 TEST(Optimizer, SameCycleSameResultOtherCycleOtherNoise) {
   const auto dock = loop::defaultDock();
   auto run = [&](std::uint64_t cycle) {
-    Controller c(berthConfig(), sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
+    Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
     return c.compute({5.0, -6.0, 0.3, 0, 0, 0}, {}, dock, cycle).thrusts;
   };
   EXPECT_EQ(run(3), run(3));
@@ -145,18 +145,18 @@ TEST(Optimizer, SameCycleSameResultOtherCycleOtherNoise) {
 }
 
 TEST(Controller, WithoutAnEstimateHoldsAndSearches) {
-  Controller c(berthConfig(), sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
+  Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
   DockEstimate none;
-  const sim::VesselParams vp;
-  auto layout = sim::ThrusterLayout::paperDefault();
-  sim::VesselState s{0, 0, 0, 0.3, 0.2, 0};
-  sim::Thrusts actual{};
+  const VesselParams vp;
+  auto layout = ThrusterLayout::paperDefault();
+  VesselState s{0, 0, 0, 0.3, 0.2, 0};
+  Thrusts actual{};
   for (int i = 0; i < 600; ++i) {  // 60 s
     const auto r = c.compute(s, actual, none, std::uint64_t(i));
     ASSERT_EQ(r.mode, ControlMode::kSearch);
     for (int k = 0; k < 10; ++k) {
       layout.updateActual(actual, r.thrusts, 0.01);
-      sim::vesselStepRk4(vp, s, layout.toBodyForce(actual), 0.01);
+      vesselStepRk4(vp, s, layout.toBodyForce(actual), 0.01);
     }
   }
   EXPECT_LT(std::hypot(s.u, s.v), 0.01);
@@ -165,13 +165,13 @@ TEST(Controller, WithoutAnEstimateHoldsAndSearches) {
 }
 
 TEST(Controller, IgnoresAStaleEstimate) {
-  Controller c(berthConfig(), sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
+  Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
   auto dock = loop::defaultDock();
   dock.age = c.config().supervisor.max_estimate_age + 1.0;  // older than the limit
   const auto r = c.compute({0, 0, 0, 0, 0, 0}, {}, dock, 0);
   EXPECT_EQ(r.mode, ControlMode::kSearch);
   // Zero velocity and a search yaw rate: translation thrusts cancel, only a yaw moment.
-  const auto tau = sim::ThrusterLayout::paperDefault().toBodyForce(r.thrusts);
+  const auto tau = ThrusterLayout::paperDefault().toBodyForce(r.thrusts);
   EXPECT_NEAR(tau.X, 0.0, 1e-9);
   EXPECT_NEAR(tau.Y, 0.0, 1e-9);
   EXPECT_GT(tau.N, 0.0);
@@ -180,7 +180,7 @@ TEST(Controller, IgnoresAStaleEstimate) {
 }
 
 TEST(Controller, ReturnsTrajectoriesForVisualisation) {
-  Controller c(berthConfig(), sim::VesselParams{}, sim::ThrusterLayout::paperDefault());
+  Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
   const auto r = c.compute({5.0, -6.0, 0.3, 0, 0, 0}, {}, loop::defaultDock(), 0);
   EXPECT_EQ(int(r.optimal_trajectory.size()), c.config().optimizer.horizon);
   EXPECT_EQ(int(r.samples.size()), c.config().optimizer.visualization_samples);

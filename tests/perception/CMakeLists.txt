@@ -1,11 +1,11 @@
 # Perception tests: each stage on synthetic points with known answers, the detector and tracker,
-# the berth_detect CLI; the simulator-based ones when berth_simlib exists.
+# the berth_detect CLI; and on the simulator's scans (through berth_test_support).
 add_executable(test_perception
   test_stages.cpp
   test_detector.cpp
   test_tracker.cpp
   test_scan_json.cpp)
-target_link_libraries(test_perception PRIVATE berth_perception_lib berth_params GTest::gtest_main)
+target_link_libraries(test_perception PRIVATE berth_perception_lib GTest::gtest_main)
 target_compile_options(test_perception PRIVATE ${BERTH_WARNINGS})
 target_compile_definitions(test_perception PRIVATE
   BERTH_DETECT_EXE="$<TARGET_FILE:berth_detect>"
@@ -13,9 +13,7 @@ target_compile_definitions(test_perception PRIVATE
 add_dependencies(test_perception berth_detect)
 gtest_discover_tests(test_perception)
 
-if(TARGET berth_simlib)
-  add_executable(test_perception_sim test_perception_sim.cpp)
-  target_link_libraries(test_perception_sim PRIVATE berth_perception_lib berth_simlib GTest::gtest_main)
-  target_compile_options(test_perception_sim PRIVATE ${BERTH_WARNINGS})
-  gtest_discover_tests(test_perception_sim)
-endif()
+add_executable(test_perception_sim test_perception_sim.cpp)
+target_link_libraries(test_perception_sim PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
+target_compile_options(test_perception_sim PRIVATE ${BERTH_WARNINGS})
+gtest_discover_tests(test_perception_sim)

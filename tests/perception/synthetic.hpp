@@ -2,7 +2,7 @@
 // faces), seeded Gaussian range noise. No simulator needed.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/perception/dock_model.hpp"
 #include "berth/perception/scan.hpp"
 

@@ -1,5 +1,5 @@
 // The detector end to end on synthetic scans: known dock poses, partial views, clutter, bad scans.
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/perception/detector.hpp"
 
 #include "synthetic.hpp"

@@ -1,7 +1,6 @@
 // The detector and tracker on the simulator's LiDAR (3600 rays, sigma 0.1 m), seeded.
 #include "berth/perception/tracker.hpp"
-#include "berth/sim/lidar.hpp"
-#include "berth/sim/world.hpp"
+#include "berth/testing/scenes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,26 +10,25 @@ namespace berth::perception {
 namespace {
 
 struct SimScan {
-  sim::LidarSpec spec;
-  sim::LidarSimulator lidar{spec};
+  testing::SceneLidar lidar;
   std::vector<float> ranges;
-  ScanView take(const sim::World& w, const Pose2& pose, sim::Rng& rng) {
+  ScanView take(const testing::Scene& w, const Pose2& pose, Rng& rng) {
     lidar.scan(w, pose, rng, ranges);
-    return {spec.angle_min, spec.angle_increment, spec.range_min, spec.range_max, ranges.data(), ranges.size()};
+    return {lidar.angleMin(), lidar.angleIncrement(), lidar.rangeMin(), lidar.rangeMax(), ranges.data(), ranges.size()};
   }
 };
 
-double centreError(const DockMeasurement& m, const sim::DockSpec& d) { return (m.dock.position() - d.pose.position()).norm(); }
-double headingErrorDeg(const DockMeasurement& m, const sim::DockSpec& d) {
+double centreError(const DockMeasurement& m, const DockSpec& d) { return (m.dock.position() - d.pose.position()).norm(); }
+double headingErrorDeg(const DockMeasurement& m, const DockSpec& d) {
   return std::abs(radToDeg(wrapAngle(m.dock.psi - d.pose.psi)));
 }
 
 TEST(PerceptionSim, FrontSideBehindAndClutter) {
   SimScan s;
-  sim::Rng rng(3, sim::rng_stream::kLidar);
+  Rng rng(3, rng_stream::kLidar);
   DockDetector det;
-  for (const sim::World& w : {sim::World::paper(), sim::World::clutter()}) {
-    const auto& dock = w.docks.front();
+  for (const testing::Scene& w : {testing::Scene::preset("paper"), testing::Scene::preset("clutter")}) {
+    const auto& dock = w.docks().front();
     for (const Pose2& p : {Pose2{5.0, -5.0, 0.0}, Pose2{7.0, -6.5, 0.5}, Pose2{-8.0, -4.0, 0.1}}) {
       const auto m = det.detect(s.take(w, p, rng), p);
       EXPECT_TRUE(m.detected) << p.x << ", " << p.y;
@@ -50,8 +48,8 @@ TEST(PerceptionSim, FrontSideBehindAndClutter) {
 
 TEST(PerceptionSim, TrackerHoldsTheDockWhenItHides) {
   SimScan s;
-  sim::Rng rng(5, sim::rng_stream::kLidar);
-  const sim::World w = sim::World::paper();
+  Rng rng(5, rng_stream::kLidar);
+  const testing::Scene w = testing::Scene::preset("paper");
   DockPerception perc;
   double t = 0.0;
   for (int i = 0; i < 5; ++i, t += 0.2) perc.process(t, s.take(w, {5.0, -5.0, 0.0}, rng), {5.0, -5.0, 0.0});
@@ -59,7 +57,7 @@ TEST(PerceptionSim, TrackerHoldsTheDockWhenItHides) {
   DockEstimate e;
   for (int i = 0; i < 5; ++i, t += 0.2) e = perc.process(t, s.take(w, {10.0, 0.5, 0.0}, rng), {10.0, 0.5, 0.0});
   EXPECT_TRUE(e.detected);
-  EXPECT_LT((e.dock.position() - w.docks.front().pose.position()).norm(), 0.03);
+  EXPECT_LT((e.dock.position() - w.docks().front().pose.position()).norm(), 0.03);
   EXPECT_GT(e.age, 0.0);
   EXPECT_GT(e.walls[0].clearance, 2.0);
 }

@@ -12,7 +12,7 @@
 
 #ifdef BERTH_HAVE_CYCLONE
 #include "berth/common/dds.hpp"
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/sim/simulator.hpp"
 #include "cyclone_probe.hpp"
 
@@ -164,7 +164,7 @@ TEST(CycloneInterop, CycloneControllerDrivesSim) {
   berth::sim::Simulator lib(berth::sim::simulatorConfigFromParameters(p));
   lib.reset({2.0, -6.0, berth::degToRad(10.0)});
   std::string expected = berth::sim::Simulator::trajectoryCsvHeader();
-  const berth::sim::Thrusts cmd{kThrust[0], kThrust[1], kThrust[2], kThrust[3]};
+  const berth::Thrusts cmd{kThrust[0], kThrust[1], kThrust[2], kThrust[3]};
   while (!lib.episode().finished()) {
     lib.appendTrajectoryCsvRow(expected);
     lib.recordControlStep(cmd);

@@ -1,7 +1,7 @@
 // berth_bench_sim: physics steps per second (one vessel step incl. thrusters, disturbance,
 // clearance and episode judging) and LiDAR scan cost (3600 rays, noise on) in the paper and the
 // clutter world. Prints one JSON object.
-#include "berth/sim/json_writer.hpp"
+#include "berth/core/json_writer.hpp"
 #include "berth/sim/simulator.hpp"
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <vector>
 
+using namespace berth;
 using namespace berth;
 using namespace berth::sim;
 using Clock = std::chrono::steady_clock;

@@ -7,6 +7,7 @@
 #include <cmath>
 
 using namespace berth;
+using namespace berth;
 using namespace berth::sim;
 
 namespace {

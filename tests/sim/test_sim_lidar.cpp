@@ -9,6 +9,7 @@
 #include <numbers>
 
 using namespace berth;
+using namespace berth;
 using namespace berth::sim;
 
 namespace {

@@ -7,6 +7,7 @@
 #include <numbers>
 
 using namespace berth;
+using namespace berth;
 using namespace berth::sim;
 
 namespace {

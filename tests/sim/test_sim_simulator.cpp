@@ -1,6 +1,6 @@
 // The assembled Simulator: physics against the analytic steady state, determinism of the CSV,
 // disturbances, episode wiring and the parameter reading.
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/sim/simulator.hpp"
 
 #include <gtest/gtest.h>
@@ -23,6 +23,7 @@ void* operator new(std::size_t n) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
+using namespace berth;
 using namespace berth;
 using namespace berth::sim;
 

@@ -5,7 +5,7 @@
 //   berth_bench_mppi --speedup [--threads N]   (1 vs N threads, interleaved in one time window)
 #include "berth/mppi/controller.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -50,8 +50,8 @@ class Bench {
     p.setOverride("mppi.horizon=" + std::to_string(t));
     p.setOverride("mppi.threads=" + std::to_string(threads));
     p.setOverride("mppi.visualization_samples=0");
-    controller_ = std::make_unique<mppi::Controller>(mppi::controllerConfigFromParameters(p), sim::VesselParams{},
-                                                     sim::ThrusterLayout::paperDefault());
+    controller_ = std::make_unique<mppi::Controller>(mppi::controllerConfigFromParameters(p), VesselParams{},
+                                                     ThrusterLayout::paperDefault());
     p.finalize();
   }
   /// Wall time of one control cycle (ms).
@@ -66,8 +66,8 @@ class Bench {
  private:
   std::unique_ptr<mppi::Controller> controller_;
   mppi::DockEstimate dock_ = defaultDock();
-  sim::VesselState state_{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
-  sim::Thrusts actual_{};
+  VesselState state_{5.0, -6.0, 0.3, 0.1, 0.0, 0.0};
+  Thrusts actual_{};
   std::uint64_t cycle_ = 0;
 };
 

@@ -6,14 +6,13 @@
 // lockstep (sync.lockstep, default) a cycle at a scan time first waits for the detection of that
 // scan, so the command never depends on which message arrived first: same seed, same bytes.
 // The controller's own rollout model of the actual thrusts (lag) is advanced from its commands.
-#include "berth/common/component.hpp"
+#include "berth/core/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"
 #include "berth/mppi/controller.hpp"
-#include "berth/sim/simulator.hpp"
-#include "berth/sim/vessel_config.hpp"
-#include "berth/sim/world.hpp"
+#include "berth/core/vessel_config.hpp"
+#include "berth/core/dock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +26,6 @@
 
 namespace bd = berth::dds;
 namespace bm = berth::mppi;
-namespace bs = berth::sim;
 using berth::Pose2;
 using Clock = std::chrono::steady_clock;
 
@@ -74,7 +72,7 @@ struct Detection {
 
 class MppiNode {
  public:
-  MppiNode(int domain, bm::ControllerConfig cc, bs::VesselModelConfig model, NodeConfig nc,
+  MppiNode(int domain, bm::ControllerConfig cc, berth::VesselModelConfig model, NodeConfig nc,
            std::optional<Pose2> true_dock)
       : controller_(cc, model.vessel, model.thrusters, model.footprint), model_(model), nc_(nc),
         true_dock_(true_dock), part_(domain, kNode) {
@@ -115,7 +113,7 @@ class MppiNode {
           bd::readerOptions());
       det_peer_->bind(*det_sub_);
     } else {
-      bs::DockSpec spec;
+      berth::DockSpec spec;
       spec.pose = *true_dock_;
       fixed_.valid = true;
       fixed_.dock = spec.pose;
@@ -252,7 +250,7 @@ class MppiNode {
     }
     last_step_ = step;
     const Pose2 pose = bd::fromPose(o.pose().pose());
-    bs::VesselState s{pose.x, pose.y, pose.psi, o.twist().twist().linear().x(), o.twist().twist().linear().y(),
+    berth::VesselState s{pose.x, pose.y, pose.psi, o.twist().twist().linear().x(), o.twist().twist().linear().y(),
                       o.twist().twist().angular().z()};
     if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.psi) || !std::isfinite(s.u) ||
         !std::isfinite(s.v) || !std::isfinite(s.r)) {
@@ -277,7 +275,7 @@ class MppiNode {
     }
   }
 
-  void publishCommand(const nav_msgs::msg::Odometry& o, std::uint64_t step, const bs::Thrusts& f, std::uint8_t mode,
+  void publishCommand(const nav_msgs::msg::Odometry& o, std::uint64_t step, const berth::Thrusts& f, std::uint8_t mode,
                       double cost, double ms) {
     berth_msgs::msg::ThrustCommand c;
     c.header().stamp(o.header().stamp());
@@ -344,7 +342,7 @@ class MppiNode {
   }
 
   bm::Controller controller_;
-  bs::VesselModelConfig model_;
+  berth::VesselModelConfig model_;
   NodeConfig nc_;
   std::optional<Pose2> true_dock_;
   bm::DockEstimate fixed_;
@@ -360,7 +358,7 @@ class MppiNode {
   Detection detection_;
   bool fresh_episode_ = false;
   std::int64_t last_step_ = -1;
-  bs::Thrusts actual_{};
+  berth::Thrusts actual_{};
   std::vector<double> times_ms_;
   double next_timing_log_ = 0.0;
   RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_;
@@ -384,9 +382,9 @@ int main(int argc, char** argv) {
       [](berth::ComponentContext& ctx) {
         auto& p = ctx.params();
         bm::ControllerConfig cc = bm::controllerConfigFromParameters(p);
-        bs::VesselModelConfig defaults;
-        defaults.thrusters = bs::defaultSimThrusters();
-        const bs::VesselModelConfig model = bs::vesselModelConfigFromParameters(p, "model.", defaults);
+        berth::VesselModelConfig defaults;
+        defaults.thrusters = berth::ThrusterLayout::vesselDefault();
+        const berth::VesselModelConfig model = berth::vesselModelConfigFromParameters(p, "model.", defaults);
         const NodeConfig nc = nodeConfig(p);
         ctx.finishParameters();
         std::optional<Pose2> true_dock;

@@ -8,7 +8,7 @@
 
 namespace berth::mppi {
 
-Controller::Controller(ControllerConfig config, const sim::VesselParams& vessel, const sim::ThrusterLayout& layout,
+Controller::Controller(ControllerConfig config, const VesselParams& vessel, const ThrusterLayout& layout,
                        const Footprint& footprint)
     : config_(std::move(config)),
       vessel_(vessel),
@@ -31,8 +31,8 @@ void Controller::reset() {
   optimizer_.reset(last_command_);
 }
 
-sim::Thrusts Controller::rateLimited(const sim::Thrusts& command) const {
-  sim::Thrusts out = layout_.saturate(command);
+Thrusts Controller::rateLimited(const Thrusts& command) const {
+  Thrusts out = layout_.saturate(command);
   const double step = config_.optimizer.thrust_rate_limit * config_.optimizer.dt;
   if (step > 0.0 && have_command_) {
     for (int j = 0; j < 4; ++j) out[j] = std::clamp(out[j], last_command_[j] - step, last_command_[j] + step);
@@ -40,7 +40,7 @@ sim::Thrusts Controller::rateLimited(const sim::Thrusts& command) const {
   return out;
 }
 
-sim::Thrusts Controller::holdCommand(const sim::VesselState& s, double yaw_rate) const {
+Thrusts Controller::holdCommand(const VesselState& s, double yaw_rate) const {
   const auto& sv = config_.supervisor;
   // Damp the translation to zero and track the yaw rate (damping feed-forward + P).
   const Eigen::Vector3d tau(-sv.hold_gain_surge * s.u, -sv.hold_gain_sway * s.v,
@@ -50,7 +50,7 @@ sim::Thrusts Controller::holdCommand(const sim::VesselState& s, double yaw_rate)
   return rateLimited({f[0], f[1], f[2], f[3]});
 }
 
-bool Controller::vantagePoint(const sim::VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
+bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
   // The longest wall seen: look around the end of it that is nearer, from the vessel's side.
   const Segment* best = nullptr;
   for (const auto& w : seen.observed_walls) {
@@ -85,7 +85,7 @@ bool Controller::vantagePoint(const sim::VesselState& s, const DockEstimate& see
   return true;
 }
 
-ControlResult Controller::compute(const sim::VesselState& state, const sim::Thrusts& actual_thrust,
+ControlResult Controller::compute(const VesselState& state, const Thrusts& actual_thrust,
                                   const DockEstimate& dock, std::uint64_t cycle) {
   const auto t0 = std::chrono::steady_clock::now();
   ControlResult res;

@@ -11,12 +11,12 @@ namespace {
 
 constexpr float kNoLimit = 1e30f;
 
-VesselParamsF toFloat(const sim::VesselParams& p) {
+VesselParamsF toFloat(const VesselParams& p) {
   return {float(p.m11), float(p.m22), float(p.m33), float(p.d11), float(p.d22), float(p.d33),
           float(p.d11q), float(p.d22q), float(p.d33q)};
 }
 
-ActuatorModelF makeActuators(const sim::ThrusterLayout& layout, const OptimizerSettings& s) {
+ActuatorModelF makeActuators(const ThrusterLayout& layout, const OptimizerSettings& s) {
   ActuatorModelF a;
   const auto b = layout.allocationMatrix();
   for (int j = 0; j < 4; ++j) {
@@ -32,7 +32,7 @@ ActuatorModelF makeActuators(const sim::ThrusterLayout& layout, const OptimizerS
 }
 
 // The actual thrust after one step towards the command: lag, then the layout's rate limit — the
-// same order as sim::ThrusterLayout::updateActual. Works on packets and on floats.
+// same order as ThrusterLayout::updateActual. Works on packets and on floats.
 template <class S>
 inline void advanceActual(const ActuatorModelF& m, int j, S& actual, const S& command) {
   S next = actual + m.lag_alpha[j] * (command - actual);
@@ -41,8 +41,8 @@ inline void advanceActual(const ActuatorModelF& m, int j, S& actual, const S& co
 }
 
 template <class S>
-inline sim::BodyForceT<S> bodyForce(const ActuatorModelF& m, const S a[4]) {
-  sim::BodyForceT<S> f;
+inline BodyForceT<S> bodyForce(const ActuatorModelF& m, const S a[4]) {
+  BodyForceT<S> f;
   f.X = m.b[0][0] * a[0] + m.b[0][1] * a[1] + m.b[0][2] * a[2] + m.b[0][3] * a[3];
   f.Y = m.b[1][0] * a[0] + m.b[1][1] * a[1] + m.b[1][2] * a[2] + m.b[1][3] * a[3];
   f.N = m.b[2][0] * a[0] + m.b[2][1] * a[1] + m.b[2][2] * a[2] + m.b[2][3] * a[3];
@@ -52,7 +52,7 @@ inline sim::BodyForceT<S> bodyForce(const ActuatorModelF& m, const S a[4]) {
 }  // namespace
 
 Optimizer::Optimizer(const OptimizerSettings& settings, std::vector<std::shared_ptr<const Critic>> critics,
-                     const sim::VesselParams& vessel, const sim::ThrusterLayout& layout, const Footprint& footprint)
+                     const VesselParams& vessel, const ThrusterLayout& layout, const Footprint& footprint)
     : s_(settings),
       vessel_(toFloat(vessel)),
       act_(makeActuators(layout, settings)),
@@ -76,7 +76,7 @@ Optimizer::Optimizer(const OptimizerSettings& settings, std::vector<std::shared_
   scratch_.assign(std::size_t(t_) + 2 * sg_.halfWindow() + 8, 0.0f);
 }
 
-void Optimizer::reset(const sim::Thrusts& fill) {
+void Optimizer::reset(const Thrusts& fill) {
   for (int t = 0; t < t_; ++t) {
     for (int j = 0; j < 4; ++j) nominal_[std::size_t(t) * 4 + j] = float(fill[j]);
   }
@@ -87,12 +87,12 @@ void Optimizer::reset(const sim::Thrusts& fill) {
   shift_next_ = false;
 }
 
-sim::Thrusts Optimizer::firstCommand() const {
+Thrusts Optimizer::firstCommand() const {
   return {nominal_[0], nominal_[1], nominal_[2], nominal_[3]};
 }
 
-void Optimizer::optimize(const sim::VesselState& state, const sim::Thrusts& actual,
-                         const sim::Thrusts& previous_command, const DockContext& dock, std::uint64_t cycle,
+void Optimizer::optimize(const VesselState& state, const Thrusts& actual,
+                         const Thrusts& previous_command, const DockContext& dock, std::uint64_t cycle,
                          float noise_scale) {
   if (shift_next_) {
     std::copy(nominal_.begin() + 4, nominal_.end(), nominal_.begin());
@@ -124,11 +124,11 @@ void Optimizer::optimize(const sim::VesselState& state, const sim::Thrusts& actu
   }
 }
 
-void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::VesselState& st,
-                              const sim::Thrusts& actual, const sim::Thrusts& previous_command,
+void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselState& st,
+                              const Thrusts& actual, const Thrusts& previous_command,
                               const DockContext& dock, float noise_scale) {
   const int k0 = packet * kLanes;
-  sim::VesselStateT<Lane> s{Lane::Constant(float(st.x)), Lane::Constant(float(st.y)), Lane::Constant(float(st.psi)),
+  VesselStateT<Lane> s{Lane::Constant(float(st.x)), Lane::Constant(float(st.y)), Lane::Constant(float(st.psi)),
                             Lane::Constant(float(st.u)), Lane::Constant(float(st.v)), Lane::Constant(float(st.r))};
   Lane a[4], prev[4];
   for (int j = 0; j < 4; ++j) {
@@ -166,13 +166,13 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const sim::Ves
       if (ctrl_w[j] > 0.0f) cost += (ctrl_w[j] * nom) * (u - nom);
       advanceActual(act_, j, a[j], u);
     }
-    sim::BodyForceT<Lane> f = bodyForce(act_, a);
+    BodyForceT<Lane> f = bodyForce(act_, a);
     if (disturbed) {
       f.X += cps * dist_fx_ + sps * dist_fy_;
       f.Y += cps * dist_fy_ - sps * dist_fx_;
       f.N += dist_n_;
     }
-    sim::vesselStepRk4(vessel_, s, f, dt);
+    vesselStepRk4(vessel_, s, f, dt);
     const Lane cp = s.psi.cos(), sp = s.psi.sin();
     cps = cp;
     sps = sp;
@@ -257,7 +257,7 @@ void Optimizer::updateNominal() {
   }
 }
 
-void Optimizer::smoothAndClamp(const sim::Thrusts& previous_command) {
+void Optimizer::smoothAndClamp(const Thrusts& previous_command) {
   if (s_.smoothing) {
     const int h = sg_.halfWindow();
     for (int j = 0; j < 4; ++j) sg_.apply(&nominal_[j], t_, 4, &history_[std::size_t(j) * h], scratch_.data());
@@ -277,34 +277,34 @@ void Optimizer::smoothAndClamp(const sim::Thrusts& previous_command) {
 namespace {
 template <class GetU>
 std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& act, int horizon, float dt,
-                                 const sim::VesselState& st, const sim::Thrusts& actual, const float dist[3],
+                                 const VesselState& st, const Thrusts& actual, const float dist[3],
                                  GetU get_u) {
-  sim::VesselStateT<float> s{float(st.x), float(st.y), float(st.psi), float(st.u), float(st.v), float(st.r)};
+  VesselStateT<float> s{float(st.x), float(st.y), float(st.psi), float(st.u), float(st.v), float(st.r)};
   float a[4];
   for (int j = 0; j < 4; ++j) a[j] = float(actual[j]);
   std::vector<Pose2> poses;
   poses.reserve(horizon);
   for (int t = 0; t < horizon; ++t) {
     for (int j = 0; j < 4; ++j) advanceActual(act, j, a[j], get_u(t, j));
-    sim::BodyForceT<float> f = bodyForce(act, a);
+    BodyForceT<float> f = bodyForce(act, a);
     const float c = std::cos(s.psi), sn = std::sin(s.psi);
     f.X += c * dist[0] + sn * dist[1];
     f.Y += c * dist[1] - sn * dist[0];
     f.N += dist[2];
-    sim::vesselStepRk4(vp, s, f, dt);
+    vesselStepRk4(vp, s, f, dt);
     poses.push_back({s.x, s.y, wrapAngle(s.psi)});
   }
   return poses;
 }
 }  // namespace
 
-std::vector<Pose2> Optimizer::rolloutNominal(const sim::VesselState& state, const sim::Thrusts& actual) const {
+std::vector<Pose2> Optimizer::rolloutNominal(const VesselState& state, const Thrusts& actual) const {
   const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
   return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
                        [&](int t, int j) { return nominal_[std::size_t(t) * 4 + j]; });
 }
 
-std::vector<Pose2> Optimizer::rolloutSample(const sim::VesselState& state, const sim::Thrusts& actual, int k) const {
+std::vector<Pose2> Optimizer::rolloutSample(const VesselState& state, const Thrusts& actual, int k) const {
   const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
   return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
                        [&](int t, int j) { return sampleCommand(k, t, j); });

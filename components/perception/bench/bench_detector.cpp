@@ -3,9 +3,8 @@
 // object. Ground truth "visible walls" comes from a noise-free scan: a wall counts when at least
 // 15 returns hit it spread over >= 0.8 m.
 #include "berth/perception/detector.hpp"
-#include "berth/sim/lidar.hpp"
-#include "berth/sim/rng.hpp"
-#include "berth/sim/world.hpp"
+#include "berth/core/rng.hpp"
+#include "berth/testing/scenes.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -42,14 +41,14 @@ double quantile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
 }
 
-double wallDistance(const sim::Wall& w, const Vec2& p) {
+double wallDistance(const Wall& w, const Vec2& p) {
   const Vec2 d(std::cos(w.yaw), std::sin(w.yaw));
   const Vec2 c(w.x, w.y);
   return Segment{c - 0.5 * w.length * d, c + 0.5 * w.length * d}.distanceTo(p) - 0.5 * w.thickness;
 }
 
-ScanView view(const sim::LidarSpec& s, const std::vector<float>& r) {
-  return {s.angle_min, s.angle_increment, s.range_min, s.range_max, r.data(), r.size()};
+ScanView view(const testing::SceneLidar& s, const std::vector<float>& r) {
+  return {s.angleMin(), s.angleIncrement(), s.rangeMin(), s.rangeMax(), r.data(), r.size()};
 }
 
 struct Row {
@@ -67,29 +66,26 @@ int main(int argc, char** argv) {
                             {"side", 8, 12, -2, 1, -90, 0},
                             {"behind", 14, 17, -8, -2, -180, 180},
                             {"far-front", -10, 4, -9, -1, -45, 45}};
-  sim::LidarSpec spec;
-  sim::LidarSpec exact = spec;
-  exact.noise_sigma = 0.0;
-  const sim::LidarSimulator lidar(spec), lidar_exact(exact);
+  const testing::SceneLidar lidar, lidar_exact(0.0);
   DetectorConfig cfg;
   DockDetector det(cfg);
   std::vector<float> ranges, truth;
   std::vector<Row> rows;
 
   for (const char* preset : {"paper", "clutter"}) {
-    const sim::World world = std::string(preset) == "paper" ? sim::World::paper() : sim::World::clutter();
-    const sim::DockSpec& dock = world.docks.front();
+    const testing::Scene world = testing::Scene::preset(preset);
+    const DockSpec& dock = world.docks().front();
     const auto dock_walls = dock.walls();
     for (const Region& reg : regions) {
       Row row;
       row.name = std::string(preset) + "/" + reg.name;
-      sim::Rng pose_rng(42, sim::rng_stream::kStartPose);
-      sim::Rng noise(7, sim::rng_stream::kLidar);
+      Rng pose_rng(42, rng_stream::kStartPose);
+      Rng noise(7, rng_stream::kLidar);
       while (row.poses < n) {
         const Pose2 pose{pose_rng.uniform(reg.x0, reg.x1), pose_rng.uniform(reg.y0, reg.y1),
                          degToRad(pose_rng.uniform(reg.psi0, reg.psi1))};
         bool clear = true;
-        for (const auto& w : world.walls) clear = clear && wallDistance(w, pose.position()) > 0.9;
+        for (const auto& w : world.walls()) clear = clear && wallDistance(w, pose.position()) > 0.9;
         if (!clear) continue;
         ++row.poses;
         lidar_exact.scan(world, pose, noise, truth);
@@ -100,7 +96,7 @@ int main(int argc, char** argv) {
           const Vec2 d(std::cos(w.yaw), std::sin(w.yaw));
           for (std::size_t i = 0; i < truth.size(); ++i) {
             if (!std::isfinite(truth[i]) || truth[i] > cfg.max_range) continue;
-            const double th = pose.psi + spec.angle_min + static_cast<double>(i) * spec.angle_increment;
+            const double th = pose.psi + lidar.angleMin() + static_cast<double>(i) * lidar.angleIncrement();
             const Vec2 p = pose.position() + truth[i] * Vec2(std::cos(th), std::sin(th));
             if (wallDistance(w, p) < 0.01) {
               ++cnt;
@@ -112,7 +108,7 @@ int main(int argc, char** argv) {
         }
         lidar.scan(world, pose, noise, ranges);
         const double c0 = cpuMs();
-        const DockMeasurement m = det.detect(view(spec, ranges), pose);
+        const DockMeasurement m = det.detect(view(lidar, ranges), pose);
         row.cpu.push_back(cpuMs() - c0);
         row.t.push_back(m.processing_time_ms);
         const double ce = (m.dock.position() - dock.pose.position()).norm();
@@ -156,13 +152,13 @@ int main(int argc, char** argv) {
   // Speed: one front view, fresh noise each time.
   std::vector<double> st, sc;
   {
-    const sim::World world = sim::World::paper();
-    sim::Rng noise(99, sim::rng_stream::kLidar);
+    const testing::Scene world = testing::Scene::preset("paper");
+    Rng noise(99, rng_stream::kLidar);
     const Pose2 pose{6.0, -5.0, 0.0};
     for (int i = 0; i < 500; ++i) {
       lidar.scan(world, pose, noise, ranges);
       const double c0 = cpuMs();
-      st.push_back(det.detect(view(spec, ranges), pose).processing_time_ms);
+      st.push_back(det.detect(view(lidar, ranges), pose).processing_time_ms);
       sc.push_back(cpuMs() - c0);
     }
   }

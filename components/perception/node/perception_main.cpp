@@ -6,7 +6,7 @@
 // two odometry samples around it; the component waits up to odom_wait_s for the odometry that
 // covers the stamp). Malformed scans (wrong length, non-finite angles) are answered with a
 // not-detected sample and a rate-limited warning, never processed.
-#include "berth/common/component.hpp"
+#include "berth/core/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"

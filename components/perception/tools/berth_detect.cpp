@@ -1,8 +1,8 @@
 // berth_detect: the perception library on one scan file; prints one JSON object.
 //   berth_detect --scan FILE.json [--pose x,y,psi] [--params-file F] [--param k=v]...
 // World frame when --pose is given, else the vessel frame. Exit 2 on bad usage or input.
-#include "berth/common/cli.hpp"
-#include "berth/common/parameters.hpp"
+#include "berth/core/cli.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/perception/detector.hpp"
 #include "berth/perception/scan_json.hpp"
 

@@ -3,7 +3,7 @@
 // be re-run on recorded data (--topics /scan,/odom,/clock,/tf,/tf_static leaves their outputs
 // out). Samples go back on the wire byte for byte; each topic's QoS is the one the bag says its
 // publishers offered.
-#include "berth/common/component.hpp"
+#include "berth/core/component.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/record/bag.hpp"
 #include "berth/record/raw_cdr.hpp"

@@ -2,7 +2,7 @@
 // metadata.yaml v5) that `ros2 bag info` / `ros2 bag play` and berth_play accept. Each sample is
 // stored as the CDR bytes that came off the wire; timestamps are reception times (ns since the
 // epoch), as ros2 bag record stores them. Stops on SIGINT/SIGTERM and then writes metadata.yaml.
-#include "berth/common/component.hpp"
+#include "berth/core/component.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/record/bag.hpp"
 #include "berth/record/raw_cdr.hpp"

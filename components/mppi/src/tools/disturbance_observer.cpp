@@ -5,8 +5,8 @@
 
 namespace berth::mppi {
 
-DisturbanceObserver::DisturbanceObserver(DisturbanceObserverSettings s, const sim::VesselParams& vessel,
-                                         const sim::ThrusterLayout& layout)
+DisturbanceObserver::DisturbanceObserver(DisturbanceObserverSettings s, const VesselParams& vessel,
+                                         const ThrusterLayout& layout)
     : s_(s), vessel_(vessel), layout_(layout) {}
 
 void DisturbanceObserver::reset() {
@@ -14,25 +14,25 @@ void DisturbanceObserver::reset() {
   fx_ = fy_ = n_ = 0.0;
 }
 
-void DisturbanceObserver::update(const sim::VesselState& now, const sim::Thrusts& thrust_before,
-                                 const sim::Thrusts& thrust_now, double dt) {
+void DisturbanceObserver::update(const VesselState& now, const Thrusts& thrust_before,
+                                 const Thrusts& thrust_now, double dt) {
   if (!s_.enabled || !(dt > 0.0)) return;
   if (!have_prev_) {
     prev_ = now;
     have_prev_ = true;
     return;
   }
-  sim::Thrusts mean{};
-  for (int i = 0; i < sim::kThrusterCount; ++i) mean[i] = 0.5 * (thrust_before[i] + thrust_now[i]);
-  const sim::BodyForce thrust = layout_.toBodyForce(mean);
+  Thrusts mean{};
+  for (int i = 0; i < kThrusterCount; ++i) mean[i] = 0.5 * (thrust_before[i] + thrust_now[i]);
+  const BodyForce thrust = layout_.toBodyForce(mean);
   // Predict with the model plus the current estimate (rotated into the body frame each substep).
-  sim::VesselState s = prev_;
+  VesselState s = prev_;
   const int n_steps = std::max(1, static_cast<int>(s_.substeps));
   const double h = dt / n_steps;
   for (int i = 0; i < n_steps; ++i) {
     const double c = std::cos(s.psi), sn = std::sin(s.psi);
-    const sim::BodyForce f{thrust.X + c * fx_ + sn * fy_, thrust.Y + c * fy_ - sn * fx_, thrust.N + n_};
-    sim::vesselStepRk4(vessel_, s, f, h);
+    const BodyForce f{thrust.X + c * fx_ + sn * fy_, thrust.Y + c * fy_ - sn * fx_, thrust.N + n_};
+    vesselStepRk4(vessel_, s, f, h);
   }
   const double rx = vessel_.m11 * (now.u - s.u) / dt;
   const double ry = vessel_.m22 * (now.v - s.v) / dt;

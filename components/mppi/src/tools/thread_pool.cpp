@@ -10,9 +10,11 @@ namespace berth::mppi {
 namespace {
 constexpr int kIdleSpin = 20000;  // ~0.1 ms of pause instructions before a worker sleeps
 constexpr int kWaitSpin = 4000;   // the caller's spin on chunks in progress before it yields
-inline void cpuRelax() {
+inline void cpuRelax() {  // a spin-wait hint to the core; nothing on other architectures
 #if defined(__x86_64__)
   _mm_pause();
+#elif defined(__aarch64__)
+  __asm__ __volatile__("yield");
 #endif
 }
 inline std::uint32_t generationOf(std::uint64_t s) { return std::uint32_t(s >> 32); }

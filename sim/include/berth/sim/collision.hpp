@@ -6,7 +6,7 @@
 // Allocation-free.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/sim/world.hpp"
 
 #include <array>

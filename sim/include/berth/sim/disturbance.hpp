@@ -13,8 +13,8 @@
 // current_wind (both, the campaign's preset).
 #pragma once
 
-#include "berth/sim/rng.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/rng.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <cstdint>
 #include <memory>

@@ -23,8 +23,8 @@
 #pragma once
 
 #include "berth/sim/collision.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 #include "berth/sim/world.hpp"
 
 #include <cstdint>

@@ -7,8 +7,8 @@
 // reads range_min. Allocation-free once `ranges` has num_rays capacity.
 #pragma once
 
-#include "berth/geometry.hpp"
-#include "berth/sim/rng.hpp"
+#include "berth/core/geometry.hpp"
+#include "berth/core/rng.hpp"
 #include "berth/sim/world.hpp"
 
 #include <numbers>

@@ -10,7 +10,7 @@
 // `min_clearance` of a wall and redraws from the same stream, deterministically.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/sim/world.hpp"
 
 #include <cstdint>

@@ -12,20 +12,17 @@
 // The per-step path, scan() (after its first call) and appendTrajectoryCsvRow() into a
 // reserved string do not allocate.
 //
-// Thruster defaults: the paper's layout and limits with a 0.05 s first-order lag and no rate
-// limit. The paper's plant has no actuator dynamics; a short lag (a small brushless thruster
-// spins up in ~0.1 s) keeps the plant honest without dominating a 0.1 s control period, and a
-// rate limit on top of it would mostly hide the controller's own thrust smoothness.
+// Thruster defaults: ThrusterLayout::vesselDefault() (berth/core/thrusters.hpp).
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/sim/collision.hpp"
 #include "berth/sim/disturbance.hpp"
 #include "berth/sim/episode.hpp"
 #include "berth/sim/lidar.hpp"
-#include "berth/sim/rng.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/rng.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 #include "berth/sim/world.hpp"
 
 #include <cstdint>
@@ -47,13 +44,10 @@ struct OdometryNoise {
   double yaw_rate = 0.0;  ///< rad/s
 };
 
-/// The simulator's default thrusters (see the file comment).
-ThrusterLayout defaultSimThrusters();
-
 struct SimulatorConfig {
   double physics_dt = 0.01;  ///< s
   VesselParams vessel;
-  ThrusterLayout thrusters = defaultSimThrusters();
+  ThrusterLayout thrusters = ThrusterLayout::vesselDefault();
   Footprint footprint;
   World world = World::paper();
   LidarSpec lidar;

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "berth/common/messages.hpp"
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <cmath>
 

@@ -11,7 +11,7 @@
 // an entity throws DdsError naming what failed.
 #pragma once
 
-#include "berth/common/log.hpp"
+#include "berth/core/log.hpp"
 #include "berth/common/messages.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>

@@ -14,14 +14,14 @@
 // from where the open face or the back wall comes into view.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/mppi/models/control_result.hpp"
 #include "berth/mppi/models/controller_config.hpp"
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/optimizer.hpp"
 #include "berth/mppi/tools/disturbance_observer.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -30,11 +30,11 @@ namespace berth::mppi {
 
 class Controller {
  public:
-  Controller(ControllerConfig config, const sim::VesselParams& vessel, const sim::ThrusterLayout& layout,
+  Controller(ControllerConfig config, const VesselParams& vessel, const ThrusterLayout& layout,
              const Footprint& footprint = {});
 
   /// One control cycle. `cycle` keys the noise (use a counter: same inputs, same cycle, same result).
-  ControlResult compute(const sim::VesselState& state, const sim::Thrusts& actual_thrust, const DockEstimate& dock,
+  ControlResult compute(const VesselState& state, const Thrusts& actual_thrust, const DockEstimate& dock,
                         std::uint64_t cycle);
 
   /// Forgets the entrance latch, the warm start and the last command.
@@ -47,24 +47,24 @@ class Controller {
 
  private:
   /// The explore goal for the walls seen without a dock estimate; false when there are none.
-  bool vantagePoint(const sim::VesselState& s, const DockEstimate& seen, DockEstimate& goal);
-  sim::Thrusts holdCommand(const sim::VesselState& state, double yaw_rate) const;
-  sim::Thrusts rateLimited(const sim::Thrusts& command) const;
+  bool vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal);
+  Thrusts holdCommand(const VesselState& state, double yaw_rate) const;
+  Thrusts rateLimited(const Thrusts& command) const;
 
   ControllerConfig config_;
-  sim::VesselParams vessel_;
-  sim::ThrusterLayout layout_;
+  VesselParams vessel_;
+  ThrusterLayout layout_;
   Footprint footprint_;
   Optimizer optimizer_;
   DisturbanceObserver observer_;
-  sim::Thrusts prev_actual_{};
+  Thrusts prev_actual_{};
   bool latched_ = false;
   bool have_command_ = false;
   bool was_docking_ = false;
   bool was_exploring_ = false;
   int explore_end_ = -1;  ///< which end of the observed wall is being looked around (-1: none)
   Vec2 explore_wall_mid_ = Vec2::Zero();
-  sim::Thrusts last_command_{};
+  Thrusts last_command_{};
 };
 
 }  // namespace berth::mppi

@@ -12,7 +12,7 @@
 // depend on the number of threads.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/mppi/critics/critic.hpp"
 #include "berth/mppi/models/control_result.hpp"
 #include "berth/mppi/models/controller_config.hpp"
@@ -20,8 +20,8 @@
 #include "berth/mppi/models/lanes.hpp"
 #include "berth/mppi/tools/savitzky_golay.hpp"
 #include "berth/mppi/tools/thread_pool.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <array>
 #include <cstdint>
@@ -42,12 +42,12 @@ struct ActuatorModelF {
 class Optimizer {
  public:
   Optimizer(const OptimizerSettings& settings, std::vector<std::shared_ptr<const Critic>> critics,
-            const sim::VesselParams& vessel, const sim::ThrusterLayout& layout, const Footprint& footprint);
+            const VesselParams& vessel, const ThrusterLayout& layout, const Footprint& footprint);
 
   /// One cycle: shift the nominal by one step, then `iterations` MPPI updates.
   /// `previous_command` is the command applied in the last cycle (start of the rate limit),
   /// `noise_scale` multiplies the configured noise.
-  void optimize(const sim::VesselState& state, const sim::Thrusts& actual, const sim::Thrusts& previous_command,
+  void optimize(const VesselState& state, const Thrusts& actual, const Thrusts& previous_command,
                 const DockContext& dock, std::uint64_t cycle, float noise_scale = 1.0f);
 
   /// An estimated external force held over the horizon: world-frame force (N) and yaw moment
@@ -59,9 +59,9 @@ class Optimizer {
   }
 
   /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
-  void reset(const sim::Thrusts& fill);
+  void reset(const Thrusts& fill);
 
-  sim::Thrusts firstCommand() const;
+  Thrusts firstCommand() const;
   int samples() const { return k_; }
   int horizon() const { return t_; }
   float nominal(int step, int thruster) const { return nominal_[std::size_t(step) * 4 + thruster]; }
@@ -76,16 +76,16 @@ class Optimizer {
   const OptimizerSettings& settings() const { return s_; }
 
   /// Poses along the nominal sequence from `state` (for the optimal trajectory).
-  std::vector<Pose2> rolloutNominal(const sim::VesselState& state, const sim::Thrusts& actual) const;
+  std::vector<Pose2> rolloutNominal(const VesselState& state, const Thrusts& actual) const;
   /// Poses of stored sample k from the last iteration.
-  std::vector<Pose2> rolloutSample(const sim::VesselState& state, const sim::Thrusts& actual, int k) const;
+  std::vector<Pose2> rolloutSample(const VesselState& state, const Thrusts& actual, int k) const;
 
   /// Weights of eq. 4 for given costs and lambda (min-cost shift); returns the ESS fraction.
   static double computeWeights(const Eigen::ArrayXf& costs, double lambda, Eigen::ArrayXf& weights);
 
  private:
-  void rolloutPacket(int packet, std::uint32_t pass_key, const sim::VesselState& state, const sim::Thrusts& actual,
-                     const sim::Thrusts& previous_command, const DockContext& dock, float noise_scale);
+  void rolloutPacket(int packet, std::uint32_t pass_key, const VesselState& state, const Thrusts& actual,
+                     const Thrusts& previous_command, const DockContext& dock, float noise_scale);
   /// Index in u_ of the kLanes commands of `packet` at row `step * 4 + thruster` (the layout).
   std::size_t packetRow(int packet, int row) const { return (std::size_t(packet) * t_ * 4 + row) * kLanes; }
   void updateWeights();
@@ -93,7 +93,7 @@ class Optimizer {
   void sumBlocks(int b_begin, int b_end);
   /// Nominal = the block sums added in block order (independent of the thread count).
   void updateNominal();
-  void smoothAndClamp(const sim::Thrusts& previous_command);
+  void smoothAndClamp(const Thrusts& previous_command);
 
   OptimizerSettings s_;
   std::vector<std::shared_ptr<const Critic>> critics_;

@@ -9,7 +9,7 @@
 // Labels are 0..num_clusters-1 numbered in order of each cluster's first point, or kNoise.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <vector>
 

@@ -14,7 +14,7 @@
 // buffers); use one detector per thread.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 #include "berth/perception/clustering.hpp"
 #include "berth/perception/dock_model.hpp"
 #include "berth/perception/scan.hpp"

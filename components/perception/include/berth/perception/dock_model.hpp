@@ -10,7 +10,7 @@
 // the points' frame; covariance from ceres::Covariance scaled by the residual variance.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <Eigen/Core>
 

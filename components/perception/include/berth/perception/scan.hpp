@@ -5,7 +5,7 @@
 // stages can reason about free space along the rays. No allocation once `out` has grown.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -9,7 +9,7 @@
 // - refineLine: robust least squares (Ceres, Huber loss) of the point-to-line distance.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <Eigen/Core>
 

@@ -8,7 +8,7 @@
 // once so that states stay in registers; a score() call sees those kLanes samples at one step.
 #pragma once
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 #include "berth/mppi/models/controller_config.hpp"
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/models/lanes.hpp"

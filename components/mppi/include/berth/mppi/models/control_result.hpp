@@ -1,8 +1,8 @@
 // What one control cycle returns.
 #pragma once
 
-#include "berth/geometry.hpp"
-#include "berth/sim/thrusters.hpp"
+#include "berth/core/geometry.hpp"
+#include "berth/core/thrusters.hpp"
 
 #include <vector>
 
@@ -22,7 +22,7 @@ struct SampledTrajectory {
 };
 
 struct ControlResult {
-  sim::Thrusts thrusts{};  ///< command for the four thrusters (N), limits and rate limit respected
+  Thrusts thrusts{};  ///< command for the four thrusters (N), limits and rate limit respected
   ControlMode mode = ControlMode::kSearch;
   double best_cost = 0.0;      ///< lowest sample cost of the last iteration
   double lambda = 0.0;         ///< temperature used

@@ -4,7 +4,7 @@
 // overridden per key.
 #pragma once
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <array>
 #include <memory>

@@ -2,7 +2,7 @@
 // frame) and its float form prepared once per cycle for the cost terms.
 #pragma once
 
-#include "berth/geometry.hpp"
+#include "berth/core/geometry.hpp"
 
 #include <array>
 #include <vector>

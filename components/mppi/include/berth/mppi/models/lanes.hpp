@@ -14,8 +14,8 @@ namespace berth::mppi {
 inline constexpr int kLanes = 16;  // one AVX-512 register of floats
 using Lane = Eigen::Array<float, kLanes, 1>;
 
-/// The vessel parameters in float for the rollouts (same field names as sim::VesselParams, so
-/// the one model template `sim::vesselStepRk4` reads either).
+/// The vessel parameters in float for the rollouts (same field names as VesselParams, so
+/// the one model template `vesselStepRk4` reads either).
 struct VesselParamsF {
   float m11 = 12.0f, m22 = 24.0f, m33 = 1.5f;
   float d11 = 6.0f, d22 = 8.0f, d33 = 1.35f;

@@ -7,12 +7,12 @@
 //   tau_residual = M (nu_measured - nu_predicted) / dt          (body frame)
 //   estimate    += (dt / time_constant) * R(psi) tau_residual    (world frame, clamped)
 //
-// The prediction integrates the one vessel model (berth::sim::vesselStepRk4) with the thrust
+// The prediction integrates the one vessel model (berth::vesselStepRk4) with the thrust
 // the controller believes was applied plus the current estimate.
 #pragma once
 
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 namespace berth::mppi {
 
@@ -26,11 +26,11 @@ struct DisturbanceObserverSettings {
 
 class DisturbanceObserver {
  public:
-  DisturbanceObserver(DisturbanceObserverSettings s, const sim::VesselParams& vessel, const sim::ThrusterLayout& layout);
+  DisturbanceObserver(DisturbanceObserverSettings s, const VesselParams& vessel, const ThrusterLayout& layout);
 
   /// A new odometry state `now`, `dt` after the previous one; `thrust_before` / `thrust_now` are
   /// the actual thrusts believed at the start and the end of the period (their mean is used).
-  void update(const sim::VesselState& now, const sim::Thrusts& thrust_before, const sim::Thrusts& thrust_now,
+  void update(const VesselState& now, const Thrusts& thrust_before, const Thrusts& thrust_now,
               double dt);
   void reset();
 
@@ -40,10 +40,10 @@ class DisturbanceObserver {
 
  private:
   DisturbanceObserverSettings s_;
-  sim::VesselParams vessel_;
-  sim::ThrusterLayout layout_;
+  VesselParams vessel_;
+  ThrusterLayout layout_;
   bool have_prev_ = false;
-  sim::VesselState prev_{};
+  VesselState prev_{};
   double fx_ = 0.0, fy_ = 0.0, n_ = 0.0;
 };
 

@@ -3,9 +3,9 @@
 // reads its own copy under `model.` — one model, two parameter sets, one declaration.
 #pragma once
 
-#include "berth/geometry.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/geometry.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <string>
 
@@ -13,7 +13,7 @@ namespace berth::params {
 class Parameters;
 }
 
-namespace berth::sim {
+namespace berth {
 
 struct VesselModelConfig {
   VesselParams vessel;
@@ -27,4 +27,4 @@ struct VesselModelConfig {
 VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const std::string& prefix,
                                                   const VesselModelConfig& defaults);
 
-}  // namespace berth::sim
+}  // namespace berth

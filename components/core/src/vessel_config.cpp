@@ -1,8 +1,8 @@
-#include "berth/sim/vessel_config.hpp"
+#include "berth/core/vessel_config.hpp"
 
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
-namespace berth::sim {
+namespace berth {
 
 VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const std::string& prefix,
                                                   const VesselModelConfig& defaults) {
@@ -37,4 +37,4 @@ VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const s
   return c;
 }
 
-}  // namespace berth::sim
+}  // namespace berth

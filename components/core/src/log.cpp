@@ -1,4 +1,4 @@
-#include "berth/common/log.hpp"
+#include "berth/core/log.hpp"
 
 #include <iostream>
 #include <mutex>

@@ -1,4 +1,4 @@
-#include "berth/common/cli.hpp"
+#include "berth/core/cli.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,14 +7,14 @@
 // B = [[1, 1, 0, 0], [0, 0, 1, 1], [a/2, -a/2, b/2, -b/2]], a = 0.45, b = 0.90.
 #pragma once
 
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <Eigen/Core>
 
 #include <array>
 #include <string>
 
-namespace berth::sim {
+namespace berth {
 
 inline constexpr int kThrusterCount = 4;
 using Thrusts = std::array<double, kThrusterCount>;
@@ -33,6 +33,13 @@ struct ThrusterLayout {
 
   /// The paper code's layout (see the file comment).
   static ThrusterLayout paperDefault();
+  /// Berth's default vessel (the simulator's `thrusters.*` and the controller's
+  /// `model.thrusters.*` defaults): the paper's layout and limits with a 0.05 s first-order lag
+  /// and no rate limit. The paper's plant has no actuator dynamics; a short lag (a small
+  /// brushless thruster spins up in ~0.1 s) keeps the plant honest without dominating a 0.1 s
+  /// control period, and a rate limit on top of it would mostly hide the controller's own
+  /// thrust smoothness.
+  static ThrusterLayout vesselDefault();
 
   /// The 3x4 allocation matrix B.
   Eigen::Matrix<double, 3, kThrusterCount> allocationMatrix() const;
@@ -46,4 +53,4 @@ struct ThrusterLayout {
   void updateActual(Thrusts& actual, const Thrusts& command, double dt) const;
 };
 
-}  // namespace berth::sim
+}  // namespace berth

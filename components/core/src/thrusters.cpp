@@ -1,9 +1,9 @@
-#include "berth/sim/thrusters.hpp"
+#include "berth/core/thrusters.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace berth::sim {
+namespace berth {
 
 ThrusterLayout ThrusterLayout::paperDefault() {
   ThrusterLayout l;
@@ -12,6 +12,15 @@ ThrusterLayout ThrusterLayout::paperDefault() {
   l.thrusters[1] = {"surge_port", 0.0, 0.225, 0.0, -6.0, 6.0, 0.0, 0.0};
   l.thrusters[2] = {"sway_bow", 0.45, 0.0, M_PI / 2, -6.0, 6.0, 0.0, 0.0};
   l.thrusters[3] = {"sway_stern", -0.45, 0.0, M_PI / 2, -6.0, 6.0, 0.0, 0.0};
+  return l;
+}
+
+ThrusterLayout ThrusterLayout::vesselDefault() {
+  ThrusterLayout l = paperDefault();
+  for (auto& t : l.thrusters) {
+    t.time_constant = 0.05;
+    t.rate_limit = 0.0;
+  }
   return l;
 }
 
@@ -58,4 +67,4 @@ void ThrusterLayout::updateActual(Thrusts& actual, const Thrusts& command, doubl
   }
 }
 
-}  // namespace berth::sim
+}  // namespace berth

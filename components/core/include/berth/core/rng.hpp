@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <numbers>
 
-namespace berth::sim {
+namespace berth {
 
 class Rng {
  public:
@@ -80,4 +80,4 @@ inline constexpr std::uint64_t kDisturbance = 3;
 inline constexpr std::uint64_t kStartPose = 4;
 }  // namespace rng_stream
 
-}  // namespace berth::sim
+}  // namespace berth

@@ -6,8 +6,8 @@
 // No DDS in here: the body creates its participant itself.
 #pragma once
 
-#include "berth/common/cli.hpp"
-#include "berth/common/parameters.hpp"
+#include "berth/core/cli.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <functional>
 #include <string>

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-namespace berth::sim {
+namespace berth {
 
 class JsonObjectWriter {
  public:
@@ -72,4 +72,4 @@ class JsonObjectWriter {
   bool first_ = true;
 };
 
-}  // namespace berth::sim
+}  // namespace berth

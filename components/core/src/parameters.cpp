@@ -1,4 +1,4 @@
-#include "berth/common/parameters.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <yaml-cpp/yaml.h>
 

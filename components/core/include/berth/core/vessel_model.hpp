@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-namespace berth::sim {
+namespace berth {
 
 /// Physical parameters. M is diagonal with added mass lumped in; damping is linear plus an
 /// optional quadratic |nu| nu term. Defaults: the paper code's quarter-scale Roboat.
@@ -81,4 +81,4 @@ inline double kineticEnergy(const VesselParams& p, const VesselState& s) {
   return 0.5 * (p.m11 * s.u * s.u + p.m22 * s.v * s.v + p.m33 * s.r * s.r);
 }
 
-}  // namespace berth::sim
+}  // namespace berth

@@ -1,15 +1,15 @@
-// The shared vessel model and thrusters as the simulator integrates them: analytic steady states
+// The one vessel model and thrusters (ground floor) as the simulator integrates them: analytic steady states
 // and decays, energy conservation of C(nu), the paper's allocation matrix, lag and rate limit.
-#include "berth/geometry.hpp"
-#include "berth/sim/thrusters.hpp"
-#include "berth/sim/vessel_model.hpp"
+#include "berth/core/geometry.hpp"
+#include "berth/core/thrusters.hpp"
+#include "berth/core/vessel_model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-using namespace berth::sim;
+using namespace berth;
 
 namespace {
 VesselState integrate(const VesselParams& p, VesselState s, BodyForce f, double duration, double dt = 0.01) {

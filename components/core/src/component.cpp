@@ -1,5 +1,5 @@
-#include "berth/common/component.hpp"
-#include "berth/common/log.hpp"
+#include "berth/core/component.hpp"
+#include "berth/core/log.hpp"
 
 #include <cstdlib>
 #include <filesystem>

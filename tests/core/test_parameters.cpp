@@ -1,5 +1,5 @@
-#include "berth/common/cli.hpp"
-#include "berth/common/parameters.hpp"
+#include "berth/core/cli.hpp"
+#include "berth/core/parameters.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,57 @@
+// The simulator as a test fixture: LiDAR scans of the simulator's worlds for the perception tests
+// and benches. They include this header, never the simulator's own, so the perception library's
+// code stays free of the simulator (docs/architecture.md); only this library links berth_simlib.
+#pragma once
+
+#include "berth/core/dock.hpp"
+#include "berth/core/geometry.hpp"
+#include "berth/core/rng.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace berth::sim {
+struct World;
+}
+
+namespace berth::testing {
+
+/// One of the simulator's worlds: its docks and every wall (the docks' and any other obstacle).
+class Scene {
+ public:
+  /// The simulator's presets: "paper" (the paper's one dock) or "clutter" (a quay wall and a
+  /// moored boat added); throws std::invalid_argument for any other name.
+  static Scene preset(const std::string& name);
+
+  const std::vector<DockSpec>& docks() const;
+  const std::vector<Wall>& walls() const;
+  const sim::World& world() const { return *world_; }
+
+ private:
+  std::shared_ptr<const sim::World> world_;
+};
+
+/// The simulator's 2D LiDAR with berth_sim's defaults (3600 rays over 360 deg, 0.1-50 m) and
+/// Gaussian range noise of `noise_sigma` (0: exact ranges).
+class SceneLidar {
+ public:
+  explicit SceneLidar(double noise_sigma = 0.1);
+  ~SceneLidar();
+  SceneLidar(SceneLidar&&) noexcept;
+
+  /// One scan of `scene` from `vessel` into `ranges` (resized to rayCount()), noise from `rng`.
+  void scan(const Scene& scene, const Pose2& vessel, Rng& rng, std::vector<float>& ranges) const;
+
+  int rayCount() const;
+  double angleMin() const;
+  double angleIncrement() const;
+  double rangeMin() const;
+  double rangeMax() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace berth::testing

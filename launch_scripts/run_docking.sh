@@ -7,18 +7,20 @@
 #   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
-#       [--no-plot] [--quiet] [--secure]
+#       [--no-plot] [--quiet] [--secure] [--check]
 #   --secure: DDS-Security (authentication, encryption, access control) with the material of
 #   launch_scripts/make_security.sh in $BERTH_SECURITY_DIR (default build/security, made once)
+#   --check: hand each component the command line this run would give it with --check-config
+#   (every key declared, every value in range), print the verdicts, exit 0 only if all are valid
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance=none world=paper realtime=0 domain="" record=0
-out="" build=1 plot=1 quiet=0 secure=0
+out="" build=1 plot=1 quiet=0 secure=0 check=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -35,6 +37,7 @@ while [ $# -gt 0 ]; do
     --no-plot) plot=0; shift ;;
     --quiet) quiet=1; shift ;;
     --secure) secure=1; shift ;;
+    --check) check=1; shift ;;
     -h|--help) usage ;;
     *) echo "run_docking.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -83,15 +86,29 @@ if [ -z "$domain" ]; then
   [ -n "$domain" ] || { echo "run_docking.sh: no free DDS domain in 1..99" >&2; exit 1; }
 fi
 
-rm -rf "$out"
-mkdir -p "$out"
 mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
 [ "$profile" = paper ] && mppi_params=$BERTH_ROOT/config/berth_mppi_paper.yaml
-sim_args=(--domain "$domain" --seed "$seed" --out "$out" --param "disturbance.preset=$disturbance"
-          --param "world.preset=$world")
-if [ -n "$start" ]; then sim_args+=(--start "$start"); else sim_args+=(--scenario "$scenario"); fi
-common=(--domain "$domain")
-if [ "$realtime" -eq 1 ]; then sim_args+=(--realtime); common+=(--param sync.lockstep=false); fi
+# Each component's command line. Real time: the simulator free-runs (--realtime) and the
+# controller stops waiting for each scan's detection (sync.lockstep, a key only it declares).
+sim_cmd=("$BIN/berth_sim" --domain "$domain" --seed "$seed" --out "$out" --param "disturbance.preset=$disturbance"
+         --param "world.preset=$world")
+if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario "$scenario"); fi
+perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
+mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
+record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
+if [ "$realtime" -eq 1 ]; then sim_cmd+=(--realtime); mppi_cmd+=(--param sync.lockstep=false); fi
+
+if [ "$check" -eq 1 ]; then
+  bad=0
+  for name in sim perception mppi; do  # berth_record reads no parameter file
+    declare -n cmd="${name}_cmd"
+    if "${cmd[@]}" --check-config; then :; else bad=1; echo "run_docking.sh: $name refuses its command line: ${cmd[*]}" >&2; fi
+  done
+  exit "$bad"
+fi
+
+rm -rf "$out"
+mkdir -p "$out"
 
 pids=()
 cleanup() {
@@ -121,16 +138,10 @@ launch() {
 }
 
 berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world -> $out"
-launch perception "$BIN/berth_perception" "${common[@]}" --out "$out"
-launch mppi "$BIN/berth_mppi" "${common[@]}" --params-file "$mppi_params"
-if [ "$record" -eq 1 ]; then
-  if [ -x "$BIN/berth_record" ]; then
-    launch record "$BIN/berth_record" --domain "$domain" --out "$out/bag"
-  else
-    berth_log "--record: berth_record is not built in this version; recording skipped"
-  fi
-fi
-"$BIN/berth_sim" "${sim_args[@]}" > >(tee "$out/sim.log" | { if [ "$quiet" -eq 1 ]; then cat >/dev/null; else sed -u "s/^/[sim] /"; fi; }) 2>&1 &
+launch perception "${perception_cmd[@]}"
+launch mppi "${mppi_cmd[@]}"
+if [ "$record" -eq 1 ]; then launch record "${record_cmd[@]}"; fi
+"${sim_cmd[@]}" > >(tee "$out/sim.log" | { if [ "$quiet" -eq 1 ]; then cat >/dev/null; else sed -u "s/^/[sim] /"; fi; }) 2>&1 &
 sim_pid=$!
 pids+=($sim_pid)
 set +e

@@ -20,7 +20,7 @@ target_link_libraries(test_ros2_cyclone PRIVATE berth_test_harness GTest::gtest_
 target_compile_options(test_ros2_cyclone PRIVATE ${BERTH_WARNINGS})
 if(CycloneDDS_FOUND AND BERTH_IDLC)
   enable_language(C)
-  file(GLOB_RECURSE cyclone_idls CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/idl/*/msg/*.idl)
+  set(cyclone_idls ${BERTH_IDL_FILES})
   set(cyclone_gen ${CMAKE_BINARY_DIR}/gen_cyclone)
   set(cyclone_sources)
   set(cyclone_outputs)

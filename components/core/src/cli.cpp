@@ -26,6 +26,9 @@ void CommandLine::addComponentFlags(const std::string& default_params) {
   addOption("--param", "KEY=VALUE", "override one parameter (repeatable)", true);
   addOption("--domain", "N", "DDS domain id (default: $ROS_DOMAIN_ID, else 0)");
   addSwitch("--help", "print this help and the parameters, then exit");
+  addSwitch("--check-config",
+            "check the command line, the parameter file and the overrides (unknown keys, types, ranges), "
+            "then exit: 0 when valid, 2 with the reason otherwise; starts nothing");
 }
 
 void CommandLine::parse(int argc, char** argv) {

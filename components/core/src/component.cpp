@@ -8,6 +8,7 @@
 namespace berth {
 namespace {
 struct HelpPrinted {};
+struct ConfigChecked {};
 }  // namespace
 
 void ComponentContext::finishParameters() {
@@ -16,6 +17,10 @@ void ComponentContext::finishParameters() {
     throw HelpPrinted{};
   }
   params_.finalize();
+  if (check_only_) {
+    std::cout << cl_.program() << ": configuration ok\n";
+    throw ConfigChecked{};
+  }
 }
 
 std::string defaultParamsFile(const std::string& node_name) {
@@ -49,13 +54,15 @@ int runComponent(int argc, char** argv, const ComponentInfo& info,
       for (const auto& o : cl.values("--param")) p.setOverride(o);
       domain = cli::resolveDomainId(cl);
     }
-    ComponentContext ctx(cl, p, domain, cl.has("--help"));
+    ComponentContext ctx(cl, p, domain, cl.has("--help"), info.takes_params && cl.has("--check-config"));
     if (!info.takes_params && cl.has("--help")) {
       std::cout << cl.usage();
       return 0;
     }
     return body(ctx);
   } catch (const HelpPrinted&) {
+    return 0;
+  } catch (const ConfigChecked&) {
     return 0;
   } catch (const cli::UsageError& e) {
     std::cerr << info.node_name << ": " << e.what() << "\n\n" << cl.usage();

@@ -26,7 +26,8 @@ class CommandLine {
                  bool repeatable = false);
   /// A flag without a value.
   void addSwitch(const std::string& name, const std::string& help);
-  /// --params-file, --param, --domain, --help. `default_params` is shown in the usage text.
+  /// --params-file, --param, --domain, --help, --check-config. `default_params` is shown in the
+  /// usage text.
   void addComponentFlags(const std::string& default_params);
 
   void parse(int argc, char** argv);
@@ -41,6 +42,7 @@ class CommandLine {
   std::optional<std::vector<double>> numbers(const std::string& name, std::size_t n) const;
 
   std::string usage() const;
+  const std::string& program() const { return program_; }
 
  private:
   struct Flag {

@@ -16,13 +16,14 @@ namespace berth {
 
 class ComponentContext {
  public:
-  ComponentContext(cli::CommandLine& cl, params::Parameters& p, int domain, bool help)
-      : cl_(cl), params_(p), domain_(domain), help_(help) {}
+  ComponentContext(cli::CommandLine& cl, params::Parameters& p, int domain, bool help, bool check_only = false)
+      : cl_(cl), params_(p), domain_(domain), help_(help), check_only_(check_only) {}
   cli::CommandLine& commandLine() { return cl_; }
   params::Parameters& params() { return params_; }
   int domainId() const { return domain_; }
   /// Call after every parameter is declared: prints the help and exits 0 under --help,
-  /// otherwise rejects unknown keys (ParameterError).
+  /// otherwise rejects unknown keys (ParameterError); under --check-config, a valid
+  /// configuration then exits 0 before the component starts anything.
   void finishParameters();
 
  private:
@@ -30,6 +31,7 @@ class ComponentContext {
   params::Parameters& params_;
   int domain_;
   bool help_;
+  bool check_only_;
 };
 
 struct ComponentInfo {

@@ -1,0 +1,23 @@
+# Documentation tests (label `docs`): every command in the README's ```bash blocks is run by one
+# test here and its outcome checked (tests/docs/readme_commands.py says how); a README command
+# that no test covers fails Readme.EveryCommandIsTested.
+find_program(BERTH_DOCS_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set(readme_tool ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.py)
+set(readme ${PROJECT_SOURCE_DIR}/README.md)
+add_test(NAME Readme.EveryCommandIsTested COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} check ${readme})
+add_test(NAME Readme.CheckerRefusesUncoveredCommands COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} self-test)
+set_tests_properties(Readme.EveryCommandIsTested Readme.CheckerRefusesUncoveredCommands PROPERTIES LABELS "docs" TIMEOUT 30)
+
+execute_process(COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} names OUTPUT_VARIABLE readme_examples
+                COMMAND_ERROR_IS_FATAL ANY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${readme_tool})
+string(REPLACE "\n" ";" readme_examples "${readme_examples}")
+foreach(example ${readme_examples})
+  if(example STREQUAL "")
+    continue()
+  endif()
+  add_test(NAME Readme.${example}
+           COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} run ${example} ${readme} ${CMAKE_BINARY_DIR}/test-output/readme)
+  # Real-time runs take their simulated time in wall time; the rest are lockstep runs of seconds.
+  set_tests_properties(Readme.${example} PROPERTIES LABELS "docs" TIMEOUT 400)
+endforeach()

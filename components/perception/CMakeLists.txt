@@ -10,6 +10,10 @@ add_library(berth_perception_lib STATIC
   src/wall_fit.cpp
   src/ceres_fits.cpp
   src/dock_model.cpp
+  src/candidate_walls.cpp
+  src/pose_hypotheses.cpp
+  src/hypothesis_score.cpp
+  src/dock_estimate.cpp
   src/detector.cpp
   src/tracker.cpp
   src/config.cpp

@@ -2,6 +2,7 @@
 # the berth_detect CLI; and on the simulator's scans (through berth_test_support).
 add_executable(test_perception
   test_stages.cpp
+  test_detector_stages.cpp
   test_detector.cpp
   test_tracker.cpp
   test_scan_json.cpp)

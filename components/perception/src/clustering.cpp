@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 namespace berth::perception {
 namespace {
@@ -29,41 +30,18 @@ struct UnionFind {
   }
 };
 
-Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
-  const int n = static_cast<int>(pts.size());
-  Clustering out;
-  out.labels.assign(pts.size(), kNoise);
-  if (n == 0) return out;
-  const double eps2 = cfg.eps * cfg.eps;
-  const double cell = cfg.eps / std::sqrt(2.0);
-  Vec2 lo = pts[0], hi = pts[0];
-  for (const Vec2& p : pts) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const long nx = static_cast<long>((hi.x() - lo.x()) / cell) + 1;
-  const long ny = static_cast<long>((hi.y() - lo.y()) / cell) + 1;
-  if (nx * ny > (1L << 22)) {  // points spread too far for a dense grid: fall back
-    DbscanConfig k = cfg;
-    k.search = NeighbourSearch::KdTree;
-    return kdTreeDbscan(pts, k);
-  }
-  const int ncells = static_cast<int>(nx * ny);
-  std::vector<int> cell_of(pts.size());
-  std::vector<int> start(static_cast<std::size_t>(ncells) + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    const long cx = static_cast<long>((pts[i].x() - lo.x()) / cell);
-    const long cy = static_cast<long>((pts[i].y() - lo.y()) / cell);
-    cell_of[i] = static_cast<int>(cx * ny + cy);
-    ++start[static_cast<std::size_t>(cell_of[i]) + 1];
-  }
-  for (int c = 0; c < ncells; ++c) start[c + 1] += start[c];
-  std::vector<int> order(pts.size());
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < n; ++i) order[fill[cell_of[i]]++] = i;
-  }
-  auto forNeighbourCells = [&](int c, auto&& fn) {
+/// Points binned into cells of side eps/sqrt(2), stored cell by cell (a counting sort).
+struct CellGrid {
+  long nx = 0, ny = 0;
+  int ncells = 0;
+  std::vector<int> cell_of;  ///< per point
+  std::vector<int> start;    ///< per cell: its first entry in `order` (ncells + 1 entries)
+  std::vector<int> order;    ///< point indices, cell by cell
+
+  /// Calls fn(cell) for the cells of the 5x5 block around `c` that can hold eps-neighbours (the
+  /// corners are > eps away) until it returns true.
+  template <class Fn>
+  void forNeighbourCells(int c, Fn&& fn) const {
     const long cx = c / ny, cy = c % ny;
     for (long dx = -2; dx <= 2; ++dx) {
       const long x = cx + dx;
@@ -75,11 +53,44 @@ Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
         if (fn(static_cast<int>(x * ny + y))) return;
       }
     }
-  };
+  }
+};
 
-  // Core points.
+/// The grid of `pts` (not empty); nullopt when the points spread too far for a dense grid.
+std::optional<CellGrid> binPoints(const std::vector<Vec2>& pts, double cell) {
+  const int n = static_cast<int>(pts.size());
+  Vec2 lo = pts[0], hi = pts[0];
+  for (const Vec2& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  CellGrid g;
+  g.nx = static_cast<long>((hi.x() - lo.x()) / cell) + 1;
+  g.ny = static_cast<long>((hi.y() - lo.y()) / cell) + 1;
+  if (g.nx * g.ny > (1L << 22)) return std::nullopt;
+  g.ncells = static_cast<int>(g.nx * g.ny);
+  g.cell_of.resize(pts.size());
+  g.start.assign(static_cast<std::size_t>(g.ncells) + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const long cx = static_cast<long>((pts[i].x() - lo.x()) / cell);
+    const long cy = static_cast<long>((pts[i].y() - lo.y()) / cell);
+    g.cell_of[i] = static_cast<int>(cx * g.ny + cy);
+    ++g.start[static_cast<std::size_t>(g.cell_of[i]) + 1];
+  }
+  for (int c = 0; c < g.ncells; ++c) g.start[c + 1] += g.start[c];
+  g.order.resize(pts.size());
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (int i = 0; i < n; ++i) g.order[fill[g.cell_of[i]]++] = i;
+  return g;
+}
+
+/// Per point: a core point? A cell with min_points points is all core.
+std::vector<char> corePoints(const std::vector<Vec2>& pts, const CellGrid& g, const DbscanConfig& cfg) {
+  const double eps2 = cfg.eps * cfg.eps;
+  const auto& start = g.start;
+  const auto& order = g.order;
   std::vector<char> core(pts.size(), 0);
-  for (int c = 0; c < ncells; ++c) {
+  for (int c = 0; c < g.ncells; ++c) {
     const int cnt = start[c + 1] - start[c];
     if (cnt == 0) continue;
     if (cnt >= cfg.min_points) {
@@ -89,7 +100,7 @@ Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
     for (int k = start[c]; k < start[c + 1]; ++k) {
       const int i = order[k];
       int count = 0;
-      forNeighbourCells(c, [&](int nc) {
+      g.forNeighbourCells(c, [&](int nc) {
         for (int m = start[nc]; m < start[nc + 1]; ++m) {
           if ((pts[order[m]] - pts[i]).squaredNorm() <= eps2 && ++count >= cfg.min_points) return true;
         }
@@ -98,13 +109,16 @@ Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
       core[i] = count >= cfg.min_points;
     }
   }
+  return core;
+}
 
-  // Link cells holding core points: union-find on cells.
-  UnionFind uf(ncells);
-  std::vector<char> core_cell(static_cast<std::size_t>(ncells), 0);
-  for (int i = 0; i < n; ++i) {
-    if (core[i]) core_cell[cell_of[i]] = 1;
-  }
+/// Cells holding core points, united where two of their core points are within eps.
+UnionFind linkCoreCells(const std::vector<Vec2>& pts, const CellGrid& g, const std::vector<char>& core,
+                        const std::vector<char>& core_cell, double eps2) {
+  const auto& start = g.start;
+  const auto& order = g.order;
+  const long ny = g.ny;
+  UnionFind uf(g.ncells);
   auto linked = [&](int a, int b) {
     for (int k = start[a]; k < start[a + 1]; ++k) {
       const int i = order[k];
@@ -117,9 +131,9 @@ Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
     return false;
   };
   for (int pass = 0; pass < 2; ++pass) {  // adjacent cells first: most later checks are then skipped
-    for (int c = 0; c < ncells; ++c) {
+    for (int c = 0; c < g.ncells; ++c) {
       if (!core_cell[c]) continue;
-      forNeighbourCells(c, [&](int nc) {
+      g.forNeighbourCells(c, [&](int nc) {
         if (nc <= c || !core_cell[nc]) return false;
         const long ddx = std::abs(nc / ny - c / ny), ddy = std::abs(nc % ny - c % ny);
         const bool adjacent = ddx <= 1 && ddy <= 1;
@@ -129,29 +143,58 @@ Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
       });
     }
   }
+  return uf;
+}
 
-  // Labels: clusters numbered by their first point; border points join the first core cell found.
-  std::vector<int> root_label(static_cast<std::size_t>(ncells), -1);
+/// The nearest core point within eps of border point i, or -1.
+int nearestCorePoint(const std::vector<Vec2>& pts, const CellGrid& g, const std::vector<char>& core,
+                     const std::vector<char>& core_cell, double eps2, int i) {
+  int best = -1;
+  double best_d = eps2;
+  g.forNeighbourCells(g.cell_of[i], [&](int nc) {
+    if (!core_cell[nc]) return false;
+    for (int m = g.start[nc]; m < g.start[nc + 1]; ++m) {
+      const int j = g.order[m];
+      const double d2 = (pts[i] - pts[j]).squaredNorm();
+      if (core[j] && d2 <= best_d) {
+        best_d = d2;
+        best = j;
+      }
+    }
+    return false;
+  });
+  return best;
+}
+
+Clustering gridDbscan(const std::vector<Vec2>& pts, const DbscanConfig& cfg) {
+  const int n = static_cast<int>(pts.size());
+  Clustering out;
+  out.labels.assign(pts.size(), kNoise);
+  if (n == 0) return out;
+  const double eps2 = cfg.eps * cfg.eps;
+  const std::optional<CellGrid> grid = binPoints(pts, cfg.eps / std::sqrt(2.0));
+  if (!grid) {  // points spread too far for a dense grid: fall back
+    DbscanConfig k = cfg;
+    k.search = NeighbourSearch::KdTree;
+    return kdTreeDbscan(pts, k);
+  }
+  const CellGrid& g = *grid;
+  const std::vector<char> core = corePoints(pts, g, cfg);
+  std::vector<char> core_cell(static_cast<std::size_t>(g.ncells), 0);
+  for (int i = 0; i < n; ++i) {
+    if (core[i]) core_cell[g.cell_of[i]] = 1;
+  }
+  UnionFind uf = linkCoreCells(pts, g, core, core_cell, eps2);
+
+  // Labels: clusters numbered by their first point; border points join the nearest core point's.
+  std::vector<int> root_label(static_cast<std::size_t>(g.ncells), -1);
   for (int i = 0; i < n; ++i) {
     int root = -1;
     if (core[i]) {
-      root = uf.find(cell_of[i]);
+      root = uf.find(g.cell_of[i]);
     } else {
-      int best = -1;
-      double best_d = eps2;
-      forNeighbourCells(cell_of[i], [&](int nc) {
-        if (!core_cell[nc]) return false;
-        for (int m = start[nc]; m < start[nc + 1]; ++m) {
-          const int j = order[m];
-          const double d2 = (pts[i] - pts[j]).squaredNorm();
-          if (core[j] && d2 <= best_d) {
-            best_d = d2;
-            best = j;
-          }
-        }
-        return false;
-      });
-      if (best >= 0) root = uf.find(cell_of[best]);
+      const int best = nearestCorePoint(pts, g, core, core_cell, eps2, i);
+      if (best >= 0) root = uf.find(g.cell_of[best]);
     }
     if (root < 0) continue;
     int& lab = root_label[static_cast<std::size_t>(root)];

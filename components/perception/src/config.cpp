@@ -2,10 +2,12 @@
 #include "berth/perception/detector.hpp"
 
 namespace berth::perception {
+namespace {
 
-DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
-  DetectorConfig c;
-  // detector.*
+// Each fills its part of the config, declaring the keys in the order --help lists them.
+
+/// detector.*: the scan, the clustering and the candidate clusters.
+void declareScanAndClusters(params::Parameters& p, DetectorConfig& c) {
   c.max_range = p.declareDouble("detector.max_range", c.max_range, 0.1, 1000.0, "returns beyond are dropped (m)");
   const auto mount = p.declareDoubleList("detector.mount", {0.0, 0.0, 0.0}, 3, -100.0, 100.0,
                                          "LiDAR pose in the vessel frame [x m, y m, yaw RAD]");
@@ -23,6 +25,10 @@ DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
                                       "clusters with a longer bounding-box diagonal are not the dock (m)");
   c.merge_gap = p.declareDouble("detector.merge_gap", c.merge_gap, 0.0, 20.0,
                                 "clusters closer than this are also tried as one dock (m)");
+}
+
+/// detector.*: the GMM, RANSAC and line fits of the walls and their pairing.
+void declareWallFits(params::Parameters& p, DetectorConfig& c) {
   c.gmm.max_iterations = static_cast<int>(p.declareInt("detector.gmm.max_iterations", c.gmm.max_iterations, 1, 10000,
                                                        "EM iterations at most"));
   c.gmm.tolerance = p.declareDouble("detector.gmm.tolerance", c.gmm.tolerance, 0.0, 1.0,
@@ -41,6 +47,10 @@ DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
                                                   0.1, 45.0, "angle tolerance of parallel/perpendicular walls (deg)"));
   c.width_tolerance = p.declareDouble("detector.width_tolerance", c.width_tolerance, 0.0, 10.0,
                                       "allowed |side-wall separation - 2 half_width| (m)");
+}
+
+/// detector.*: the template fit, the decision and the seed.
+void declareTemplateFitAndDecision(params::Parameters& p, DetectorConfig& c) {
   c.fit_gate = p.declareDouble("detector.fit_gate", c.fit_gate, 0.01, 5.0,
                                "points this close to the template take part in the pose fit (m)");
   c.inlier_threshold = p.declareDouble("detector.inlier_threshold", c.inlier_threshold, 0.01, 5.0,
@@ -59,7 +69,10 @@ DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
   c.seed = static_cast<std::uint64_t>(p.declareInt("detector.seed", 1, 0, (1LL << 62), "seed of GMM and RANSAC sampling"));
   c.gmm.seed = c.seed;
   c.ransac.seed = c.seed;
-  // template.*
+}
+
+/// template.*: the berth template and its fit.
+void declareTemplate(params::Parameters& p, DetectorConfig& c) {
   c.dock.side_length = p.declareDouble("template.side_length", c.dock.side_length, 0.1, 100.0, "side wall length L (m)");
   c.dock.half_width = p.declareDouble("template.half_width", c.dock.half_width, 0.1, 50.0,
                                       "berth axis to side-wall centre line w (m)");
@@ -75,7 +88,10 @@ DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
                                        "floor added to the position standard deviation (m)");
   c.fit.min_sigma_theta = degToRad(p.declareDouble("template.min_sigma_theta_deg", radToDeg(c.fit.min_sigma_theta), 0.0,
                                                    90.0, "floor added to the orientation standard deviation (deg)"));
-  // tracker.*
+}
+
+/// tracker.*
+void declareTracker(params::Parameters& p, DetectorConfig& c) {
   c.tracker.process_noise_xy = p.declareDouble("tracker.process_noise_xy", c.tracker.process_noise_xy, 0.0, 10.0,
                                                "random walk of the dock position (m/sqrt(s))");
   c.tracker.process_noise_theta = degToRad(p.declareDouble("tracker.process_noise_theta_deg",
@@ -88,6 +104,17 @@ DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
       "consistent rejected measurements in a row that restart the track"));
   c.tracker.min_quality = p.declareDouble("tracker.min_quality", c.tracker.min_quality, 0.0, 1.0,
                                           "measurements of lower quality are ignored");
+}
+
+}  // namespace
+
+DetectorConfig detectorConfigFromParameters(params::Parameters& p) {
+  DetectorConfig c;
+  declareScanAndClusters(p, c);
+  declareWallFits(p, c);
+  declareTemplateFitAndDecision(p, c);
+  declareTemplate(p, c);
+  declareTracker(p, c);
   return c;
 }
 

@@ -80,56 +80,8 @@ class Parser {
     if (i_ >= s_.size()) fail("unexpected end of input, expected a value");
     Value v;
     const char c = s_[i_];
-    if (c == '{') {
-      v.kind = Value::Kind::Object;
-      ++i_;
-      ws();
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        ws();
-        if (i_ >= s_.size() || s_[i_] != '"') fail("expected a string key");
-        std::string key = str();
-        ws();
-        if (i_ >= s_.size() || s_[i_] != ':') fail("expected ':' after key \"" + key + "\"");
-        ++i_;
-        v.object.emplace_back(std::move(key), value(depth + 1));
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == '}') {
-          ++i_;
-          return v;
-        }
-        fail("expected ',' or '}' in an object");
-      }
-    }
-    if (c == '[') {
-      v.kind = Value::Kind::Array;
-      ++i_;
-      ws();
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        v.array.push_back(value(depth + 1));
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == ']') {
-          ++i_;
-          return v;
-        }
-        fail("expected ',' or ']' in an array");
-      }
-    }
+    if (c == '{') return object(depth);
+    if (c == '[') return array(depth);
     if (c == '"') {
       v.kind = Value::Kind::String;
       v.string = str();
@@ -145,27 +97,84 @@ class Parser {
       v.kind = Value::Kind::Bool;
       return v;
     }
-    if (c == '-' || (c >= '0' && c <= '9')) {
-      const std::size_t start = i_;
-      if (s_[i_] == '-') ++i_;
-      while (i_ < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[i_])) || s_[i_] == '.' || s_[i_] == 'e' ||
-                                s_[i_] == 'E' || s_[i_] == '+' || s_[i_] == '-')) {
-        ++i_;
-      }
-      const std::string tok = s_.substr(start, i_ - start);
-      std::istringstream is(tok);
-      is.imbue(std::locale::classic());
-      double d = 0.0;
-      is >> d;
-      if (is.fail() || !is.eof()) {
-        i_ = start;
-        fail("bad number '" + tok + "'");
-      }
-      v.kind = Value::Kind::Number;
-      v.number = d;
+    if (c == '-' || (c >= '0' && c <= '9')) return number();
+    fail(std::string("unexpected character '") + c + "'");
+  }
+  /// At '{': the members, each value one level deeper.
+  Value object(int depth) {
+    Value v;
+    v.kind = Value::Kind::Object;
+    ++i_;
+    ws();
+    if (i_ < s_.size() && s_[i_] == '}') {
+      ++i_;
       return v;
     }
-    fail(std::string("unexpected character '") + c + "'");
+    for (;;) {
+      ws();
+      if (i_ >= s_.size() || s_[i_] != '"') fail("expected a string key");
+      std::string key = str();
+      ws();
+      if (i_ >= s_.size() || s_[i_] != ':') fail("expected ':' after key \"" + key + "\"");
+      ++i_;
+      v.object.emplace_back(std::move(key), value(depth + 1));
+      ws();
+      if (i_ < s_.size() && s_[i_] == ',') {
+        ++i_;
+        continue;
+      }
+      if (i_ < s_.size() && s_[i_] == '}') {
+        ++i_;
+        return v;
+      }
+      fail("expected ',' or '}' in an object");
+    }
+  }
+  /// At '[': the elements, one level deeper.
+  Value array(int depth) {
+    Value v;
+    v.kind = Value::Kind::Array;
+    ++i_;
+    ws();
+    if (i_ < s_.size() && s_[i_] == ']') {
+      ++i_;
+      return v;
+    }
+    for (;;) {
+      v.array.push_back(value(depth + 1));
+      ws();
+      if (i_ < s_.size() && s_[i_] == ',') {
+        ++i_;
+        continue;
+      }
+      if (i_ < s_.size() && s_[i_] == ']') {
+        ++i_;
+        return v;
+      }
+      fail("expected ',' or ']' in an array");
+    }
+  }
+  /// At '-' or a digit: the number, read in the classic locale.
+  Value number() {
+    Value v;
+    const std::size_t start = i_;
+    if (s_[i_] == '-') ++i_;
+    while (i_ < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[i_])) || s_[i_] == '.' || s_[i_] == 'e' ||
+                              s_[i_] == 'E' || s_[i_] == '+' || s_[i_] == '-')) {
+      ++i_;
+    }
+    const std::string tok = s_.substr(start, i_ - start);
+    std::istringstream is(tok);
+    is.imbue(std::locale::classic());
+    double d = 0.0;
+    is >> d;
+    if (is.fail() || !is.eof()) {
+      i_ = start;
+      fail("bad number '" + tok + "'");
+    }
+    v.kind = Value::Kind::Number;
+    v.number = d;
+    return v;
   }
   std::string str() {
     ++i_;  // opening quote

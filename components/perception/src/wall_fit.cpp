@@ -104,6 +104,83 @@ std::vector<Vec2> kMeansPlusPlus(const std::vector<Vec2>& pts, int k, std::uint6
   return centres;
 }
 
+/// Covariances and weights of `g` (means set) from the hard k-means assignment of `pts`.
+void initialCovariances(const std::vector<Vec2>& pts, int k, const GmmConfig& cfg, GaussianMixture& g) {
+  const int n = static_cast<int>(pts.size());
+  std::vector<Eigen::Matrix2d> S(static_cast<std::size_t>(k), Eigen::Matrix2d::Zero());
+  std::vector<int> cnt(static_cast<std::size_t>(k), 0);
+  for (const Vec2& p : pts) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < k; ++c) {
+      const double d = (p - g.means[static_cast<std::size_t>(c)]).squaredNorm();
+      if (d < bd) {
+        bd = d;
+        best = c;
+      }
+    }
+    const Vec2 d = p - g.means[static_cast<std::size_t>(best)];
+    S[static_cast<std::size_t>(best)] += d * d.transpose();
+    ++cnt[static_cast<std::size_t>(best)];
+  }
+  for (int c = 0; c < k; ++c) {
+    const auto ci = static_cast<std::size_t>(c);
+    g.covariances.push_back(S[ci] / std::max(1, cnt[ci]) + cfg.reg_covar * Eigen::Matrix2d::Identity());
+    g.weights[ci] = std::max(1, cnt[ci]) / static_cast<double>(n);
+  }
+}
+
+/// E step (log-sum-exp per point): responsibilities into `resp`; returns the log-likelihood.
+double expectation(const std::vector<Vec2>& pts, const GaussianMixture& g, Eigen::MatrixXd& resp) {
+  const int n = static_cast<int>(pts.size()), k = g.size();
+  const double log2pi = std::log(2.0 * std::numbers::pi);
+  std::vector<Eigen::Matrix2d> inv(static_cast<std::size_t>(k));
+  std::vector<double> lognorm(static_cast<std::size_t>(k));
+  for (int c = 0; c < k; ++c) {
+    const auto ci = static_cast<std::size_t>(c);
+    inv[ci] = g.covariances[ci].inverse();
+    lognorm[ci] = std::log(g.weights[ci]) - log2pi - 0.5 * std::log(g.covariances[ci].determinant());
+  }
+  double ll = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double mx = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < k; ++c) {
+      const auto ci = static_cast<std::size_t>(c);
+      const Vec2 d = pts[static_cast<std::size_t>(i)] - g.means[ci];
+      resp(i, c) = lognorm[ci] - 0.5 * d.dot(inv[ci] * d);
+      mx = std::max(mx, resp(i, c));
+    }
+    double s = 0.0;
+    for (int c = 0; c < k; ++c) s += std::exp(resp(i, c) - mx);
+    const double lse = mx + std::log(s);
+    ll += lse;
+    for (int c = 0; c < k; ++c) resp(i, c) = std::exp(resp(i, c) - lse);
+  }
+  return ll;
+}
+
+/// M step: weights, means and covariances of `g` from the responsibilities.
+void maximisation(const std::vector<Vec2>& pts, const Eigen::MatrixXd& resp, const GmmConfig& cfg,
+                  GaussianMixture& g) {
+  const int n = static_cast<int>(pts.size());
+  for (int c = 0; c < g.size(); ++c) {
+    const auto ci = static_cast<std::size_t>(c);
+    double nk = 1e-12;
+    for (int i = 0; i < n; ++i) nk += resp(i, c);
+    Vec2 mean = Vec2::Zero();
+    for (int i = 0; i < n; ++i) mean += resp(i, c) * pts[static_cast<std::size_t>(i)];
+    mean /= nk;
+    Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Vec2 d = pts[static_cast<std::size_t>(i)] - mean;
+      S += resp(i, c) * d * d.transpose();
+    }
+    g.means[ci] = mean;
+    g.covariances[ci] = S / nk + cfg.reg_covar * Eigen::Matrix2d::Identity();
+    g.weights[ci] = std::max(nk / n, 1e-9);
+  }
+}
+
 }  // namespace
 
 GaussianMixture fitGmm(const std::vector<Vec2>& pts, int k, const GmmConfig& cfg) {
@@ -113,78 +190,16 @@ GaussianMixture fitGmm(const std::vector<Vec2>& pts, int k, const GmmConfig& cfg
   GaussianMixture g;
   g.means = kMeansPlusPlus(pts, k, cfg.seed);
   g.weights.assign(static_cast<std::size_t>(k), 1.0 / k);
-  // Initial covariances from the hard k-means assignment.
-  {
-    std::vector<Eigen::Matrix2d> S(static_cast<std::size_t>(k), Eigen::Matrix2d::Zero());
-    std::vector<int> cnt(static_cast<std::size_t>(k), 0);
-    for (const Vec2& p : pts) {
-      int best = 0;
-      double bd = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < k; ++c) {
-        const double d = (p - g.means[static_cast<std::size_t>(c)]).squaredNorm();
-        if (d < bd) {
-          bd = d;
-          best = c;
-        }
-      }
-      const Vec2 d = p - g.means[static_cast<std::size_t>(best)];
-      S[static_cast<std::size_t>(best)] += d * d.transpose();
-      ++cnt[static_cast<std::size_t>(best)];
-    }
-    for (int c = 0; c < k; ++c) {
-      const auto ci = static_cast<std::size_t>(c);
-      g.covariances.push_back(S[ci] / std::max(1, cnt[ci]) + cfg.reg_covar * Eigen::Matrix2d::Identity());
-      g.weights[ci] = std::max(1, cnt[ci]) / static_cast<double>(n);
-    }
-  }
+  initialCovariances(pts, k, cfg, g);
   Eigen::MatrixXd resp(n, k);
   double prev = -std::numeric_limits<double>::infinity();
-  const double log2pi = std::log(2.0 * std::numbers::pi);
   for (int it = 0; it < cfg.max_iterations; ++it) {
-    // E step (log-sum-exp per point).
-    std::vector<Eigen::Matrix2d> inv(static_cast<std::size_t>(k));
-    std::vector<double> lognorm(static_cast<std::size_t>(k));
-    for (int c = 0; c < k; ++c) {
-      const auto ci = static_cast<std::size_t>(c);
-      inv[ci] = g.covariances[ci].inverse();
-      lognorm[ci] = std::log(g.weights[ci]) - log2pi - 0.5 * std::log(g.covariances[ci].determinant());
-    }
-    double ll = 0.0;
-    for (int i = 0; i < n; ++i) {
-      double mx = -std::numeric_limits<double>::infinity();
-      for (int c = 0; c < k; ++c) {
-        const auto ci = static_cast<std::size_t>(c);
-        const Vec2 d = pts[static_cast<std::size_t>(i)] - g.means[ci];
-        resp(i, c) = lognorm[ci] - 0.5 * d.dot(inv[ci] * d);
-        mx = std::max(mx, resp(i, c));
-      }
-      double s = 0.0;
-      for (int c = 0; c < k; ++c) s += std::exp(resp(i, c) - mx);
-      const double lse = mx + std::log(s);
-      ll += lse;
-      for (int c = 0; c < k; ++c) resp(i, c) = std::exp(resp(i, c) - lse);
-    }
+    const double ll = expectation(pts, g, resp);
     g.log_likelihood = ll;
     g.iterations = it + 1;
     if (ll - prev < cfg.tolerance * n) break;
     prev = ll;
-    // M step.
-    for (int c = 0; c < k; ++c) {
-      const auto ci = static_cast<std::size_t>(c);
-      double nk = 1e-12;
-      for (int i = 0; i < n; ++i) nk += resp(i, c);
-      Vec2 mean = Vec2::Zero();
-      for (int i = 0; i < n; ++i) mean += resp(i, c) * pts[static_cast<std::size_t>(i)];
-      mean /= nk;
-      Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
-      for (int i = 0; i < n; ++i) {
-        const Vec2 d = pts[static_cast<std::size_t>(i)] - mean;
-        S += resp(i, c) * d * d.transpose();
-      }
-      g.means[ci] = mean;
-      g.covariances[ci] = S / nk + cfg.reg_covar * Eigen::Matrix2d::Identity();
-      g.weights[ci] = std::max(nk / n, 1e-9);
-    }
+    maximisation(pts, resp, cfg, g);
   }
   const int params = 6 * k - 1;  // 2 mean + 3 covariance per component, k - 1 weights
   g.bic = -2.0 * g.log_likelihood + params * std::log(static_cast<double>(n));

@@ -5,10 +5,11 @@
 #   launch_scripts/run_tests.sh [--sanitize] [ctest args]
 #
 # In CI (env CI=true) or with --sanitize, three more stages follow the normal build + ctest:
-#   asan  the same suite built with -DBERTH_SANITIZE=ON (AddressSanitizer + UBSan, g++) in
-#         build-asan/ and its ctest, with ASAN_OPTIONS/UBSAN_OPTIONS that stop at the first
-#         report (tests/fuzz/sanitizers/*.supp suppress third-party code only, see
-#         docs/reliability.md); extra ctest args apply to it too;
+#   asan  -DBERTH_SANITIZE=ON (AddressSanitizer + UBSan, g++) in build-asan/: every unit test,
+#         the fuzz corpora, and the multi-process tests that drive each component's code paths
+#         (BERTH_ASAN_TESTS below; docs/reliability.md says which and why), with
+#         ASAN_OPTIONS/UBSAN_OPTIONS that stop at the first report (tests/fuzz/sanitizers/*.supp
+#         suppress third-party code only); extra ctest args apply to it too;
 #   tsan  the MPPI library tests (thread pool, optimizer, controller) built with
 #         -DBERTH_SANITIZE_THREAD=ON (ThreadSanitizer) in build-tsan/, stopping at the first
 #         report: the one piece of lock-free code in Berth is the rollouts' thread pool;
@@ -40,13 +41,12 @@ stage() {  # stage NAME COMMAND...: runs, times and records it
   [ "$rc" -eq 0 ] || failed+=("$name")
   return 0
 }
-# Multi-process DDS tests can, rarely, lose a discovery race on a loaded machine: a failing test
-# is run once more (`--repeat until-pass:2`); ctest's output still shows the first failure.
+# No retries: a test that passes only on a second try is a bug to fix, not to hide.
 run_ctest() {  # run_ctest BUILD_DIR [more ctest args]
   local dir=$1
   shift
   (cd "$dir" && ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout "${BERTH_TEST_TIMEOUT:-600}" \
-    --repeat until-pass:2 "$@" "${ctest_args[@]}")
+    "$@" "${ctest_args[@]}")
 }
 
 if [ "$sanitize" -eq 0 ]; then
@@ -54,16 +54,31 @@ if [ "$sanitize" -eq 0 ]; then
   berth_build
   cd "$BERTH_BUILD"
   berth_log "running ctest"
-  exec ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 --repeat until-pass:2 \
-    "${ctest_args[@]}"
+  exec ctest --output-on-failure -j "${BERTH_TEST_JOBS:-$BERTH_JOBS}" --timeout 600 "${ctest_args[@]}"
 fi
 
 stage build berth_build
 stage test run_ctest "$BERTH_BUILD"
 
 SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
+# The multi-process tests of the ASan stage: together they run every component's code (the
+# whole pipeline docking, hostile DDS samples, bad parameter files and command lines, the DDS
+# layer's exchange and restart, the recorder and player, each component on its own). The others
+# (the remaining docking scenarios, real-time faults, security, Cyclone interop, several hosts)
+# run the same Berth code with other timing or scenes, and run in the normal build.
+BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|MppiProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
+# What those tests and the unit tests need: nothing else is built with ASan.
+BERTH_ASAN_TARGETS=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
+  berth_bench_dds berth_core_tests test_common_wire_format test_common_shm_ports test_sim_lidar test_sim_collision
+  test_sim_episode test_sim_simulator test_sim_scenarios test_perception test_perception_sim berth_mppi_tests
+  fuzz_replay_params fuzz_replay_scan_json fuzz_replay_perception fuzz_replay_cdr test_integration_docking
+  test_integration_dds test_integration_perception test_integration_sim test_reliability_bad_input
+  test_reliability_bad_samples test_ros2_bag)
 asan_build() {
-  BERTH_BUILD=$BERTH_ROOT/build-asan berth_build -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF
+  local dir=$BERTH_ROOT/build-asan
+  berth_log "building the ASan suite in $dir (-j$BERTH_JOBS)"
+  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
+    cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_TARGETS[@]}"
 }
 asan_test() {
   # halt_on_error/abort_on_error: the first report fails the process, hence the test (child
@@ -71,13 +86,16 @@ asan_test() {
   # new_delete_type_mismatch=0: Fast DDS 2.9's own RTPSReader destructor deletes with a
   # mismatched size (third-party, reported on every reader teardown); nothing else is relaxed.
   # The real-time fault tests check wall-clock behaviour (watchdog within 0.5 s, 2-4x real
-  # time); the ASan build runs the pipeline about 4x slower than real time, so they run in the
-  # normal build only. Their code paths run under ASan in the lockstep tests.
-  ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1:new_delete_type_mismatch=0 \
-  LSAN_OPTIONS=suppressions=$SUPP/lsan.supp:print_suppressions=0 \
-  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$SUPP/ubsan.supp \
-  BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200} run_ctest "$BERTH_ROOT/build-asan" \
-    -E '^Faults\.(Killed|Restarted|RealTime|LateCommands|DiagnosticsReportSilentPeers)|^SimProcess\.RealTime'
+  # time) and the ASan build runs the pipeline about 4x slower than real time: they are not in
+  # BERTH_ASAN_TESTS. Their code paths run under ASan in the lockstep tests.
+  local -x ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1:new_delete_type_mismatch=0
+  local -x LSAN_OPTIONS=suppressions=$SUPP/lsan.supp:print_suppressions=0
+  local -x UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$SUPP/ubsan.supp
+  local -x BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200}
+  local rc=0
+  run_ctest "$BERTH_ROOT/build-asan" -L '^(unit|fuzz)$' || rc=1
+  run_ctest "$BERTH_ROOT/build-asan" -R "$BERTH_ASAN_TESTS" || rc=1
+  return $rc
 }
 stage asan-build asan_build
 stage asan-test asan_test

@@ -6,7 +6,21 @@ set(readme_tool ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.py)
 set(readme ${PROJECT_SOURCE_DIR}/README.md)
 add_test(NAME Readme.EveryCommandIsTested COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} check ${readme})
 add_test(NAME Readme.CheckerRefusesUncoveredCommands COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} self-test)
-set_tests_properties(Readme.EveryCommandIsTested Readme.CheckerRefusesUncoveredCommands PROPERTIES LABELS "docs" TIMEOUT 30)
+add_test(NAME Launcher.EveryOptionGivesEachComponentACommandLineItAccepts
+         COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} launcher ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(Readme.EveryCommandIsTested Readme.CheckerRefusesUncoveredCommands
+                     Launcher.EveryOptionGivesEachComponentACommandLineItAccepts PROPERTIES LABELS "docs" TIMEOUT 60)
+
+# The layer rules of docs/architecture.md: on the includes of every folder, on the built binaries.
+set(layers_tool ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py)
+add_test(NAME Architecture.EachFolderIncludesOnlyTheLayersItMayUse
+         COMMAND ${BERTH_DOCS_PYTHON3} ${layers_tool} includes ${PROJECT_SOURCE_DIR})
+add_test(NAME Architecture.NoComponentBinaryHoldsAnotherComponentsLibrary
+         COMMAND ${BERTH_DOCS_PYTHON3} ${layers_tool} binaries ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+add_test(NAME Architecture.LayerCheckerCatchesViolations COMMAND ${BERTH_DOCS_PYTHON3} ${layers_tool} self-test)
+set_tests_properties(Architecture.EachFolderIncludesOnlyTheLayersItMayUse
+                     Architecture.NoComponentBinaryHoldsAnotherComponentsLibrary
+                     Architecture.LayerCheckerCatchesViolations PROPERTIES LABELS "docs" TIMEOUT 60)
 
 execute_process(COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} names OUTPUT_VARIABLE readme_examples
                 COMMAND_ERROR_IS_FATAL ANY)

@@ -11,6 +11,9 @@ docks) fails its `run`.
   readme_commands.py check README.md       every README command is covered by one entry
   readme_commands.py run NAME README.md OUT   run that entry's README command(s), check the outcome
   readme_commands.py self-test             the checker refuses an uncovered and an ambiguous command
+  readme_commands.py launcher BIN_DIR      every option set of run_docking.sh gives each component a
+                                           command line it accepts (--check), and a component refuses
+                                           a key it does not declare
 
 How a command is run: as the README shows it, from the source root, with `--no-build` appended
 to the launch scripts (the test runs inside ctest, after the build: two builds of one tree at once
@@ -201,6 +204,31 @@ def self_test():
     print("readme_commands.py: self-test ok")
 
 
+# Every option of run_docking.sh that changes a component's command line, alone and combined.
+LAUNCHER_OPTION_SETS = [
+    [], ["--realtime"], ["--profile", "paper"], ["--profile", "paper", "--realtime"], ["--record"],
+    ["--disturbance", "waves", "--world", "clutter"], ["--start", "4,-6,20", "--seed", "9"],
+    ["--scenario", "behind", "--realtime", "--disturbance", "current_wind"],
+]
+
+
+def launcher(bin_dir):
+    script = os.path.join(ROOT, "launch_scripts", "run_docking.sh")
+    env = {k: v for k, v in os.environ.items() if k not in ("CI", "BERTH_SECURITY_DIR")}
+    for opts in LAUNCHER_OPTION_SETS:
+        p = subprocess.run([script, "--no-build", "--check"] + opts, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True)
+        check_config("", p.returncode, p.stdout)
+        print(f"readme_commands.py: run_docking.sh {' '.join(opts) or '(defaults)'}: all components accept it")
+    # The check itself must be able to fail: the key the real-time launcher used to hand every
+    # component, which berth_perception does not declare.
+    p = subprocess.run([os.path.join(bin_dir, "berth_perception"), "--param", "sync.lockstep=false", "--check-config"],
+                       env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    expect(p.returncode == 2 and "unknown parameter(s)" in p.stdout and "sync.lockstep" in p.stdout,
+           f"berth_perception accepted an undeclared key (exit {p.returncode})", p.stdout)
+    print("readme_commands.py: an undeclared key is refused by name (exit 2)")
+
+
 def main(argv):
     if len(argv) >= 2 and argv[1] == "names":
         print("\n".join(e[0] for e in EXAMPLES if e[2] is not None))
@@ -215,6 +243,8 @@ def main(argv):
         run(argv[2], argv[3], argv[4])
     elif len(argv) == 2 and argv[1] == "self-test":
         self_test()
+    elif len(argv) == 3 and argv[1] == "launcher":
+        launcher(argv[2])
     else:
         print(__doc__, file=sys.stderr)
         return 2

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <stdexcept>
+#include <string>
 
 namespace bdds = berth::dds;
 
@@ -15,6 +17,9 @@ int main(int argc, char** argv) {
   cl.addOption("--thrust", "F0,F1,F2,F3", "constant thrusts (N)");
   cl.addOption("--period", "S", "control period (default 0.1 s)");
   cl.addSwitch("--mute", "match the topics but never answer (every step becomes a missed deadline)");
+  cl.addOption("--wait-readers", "N",
+               "answer nothing until the /cmd_thrust writer has matched N readers (e.g. the simulator and a "
+               "recorder: a volatile reader matched late misses what was written before); at most 20 s");
   cl.addSwitch("--help", "print this help");
   try {
     cl.parse(argc, argv);
@@ -26,9 +31,15 @@ int main(int argc, char** argv) {
     const auto f = cl.numbers("--thrust", 4).value_or(std::vector<double>{0, 0, 0, 0});
     const double period = cl.number("--period").value_or(0.1);
     const bool mute = cl.has("--mute");
+    const long wait_readers = cl.integer("--wait-readers", 0, 100).value_or(0);
     bdds::ShutdownSignal::install();
     bdds::Participant part(domain, "berth_test_controller");
     auto pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bdds::QosProfile::kDefault);
+    for (int i = 0; pub->matched() < wait_readers; ++i) {
+      if (i == 200) throw std::runtime_error("--wait-readers " + std::to_string(wait_readers) + ": only " +
+                                             std::to_string(pub->matched()) + " reader(s) matched in 20 s");
+      if (bdds::ShutdownSignal::waitFor(std::chrono::milliseconds(100))) return 0;
+    }
     std::int64_t last = -1;
     auto sub = part.subscribe<nav_msgs::msg::Odometry>(
         "/odom", bdds::QosProfile::kDefault, [&](const nav_msgs::msg::Odometry& o, const auto&) {

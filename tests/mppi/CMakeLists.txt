@@ -3,7 +3,7 @@ add_executable(berth_mppi_tests test_noise.cpp test_optimizer.cpp test_critics.c
   test_disturbance_observer.cpp test_thread_pool.cpp)
 target_link_libraries(berth_mppi_tests PRIVATE berth_mppi_lib GTest::gtest_main)
 target_compile_options(berth_mppi_tests PRIVATE ${BERTH_WARNINGS} -Wno-maybe-uninitialized -Wno-uninitialized)
-gtest_discover_tests(berth_mppi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(berth_mppi_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" TIMEOUT 600)
 
 # Closed-loop scenario runner for tuning (front / side / behind); not run by ctest.
 add_executable(mppi_scenarios scenarios.cpp)

@@ -12,9 +12,9 @@ target_compile_definitions(test_perception PRIVATE
   BERTH_DETECT_EXE="$<TARGET_FILE:berth_detect>"
   BERTH_PERCEPTION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_perception berth_detect)
-gtest_discover_tests(test_perception)
+gtest_discover_tests(test_perception PROPERTIES LABELS "unit")
 
 add_executable(test_perception_sim test_perception_sim.cpp)
 target_link_libraries(test_perception_sim PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
 target_compile_options(test_perception_sim PRIVATE ${BERTH_WARNINGS})
-gtest_discover_tests(test_perception_sim)
+gtest_discover_tests(test_perception_sim PROPERTIES LABELS "unit")

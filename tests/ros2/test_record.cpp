@@ -39,8 +39,13 @@ void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const std::str
     ASSERT_TRUE(procs.waitForLog(rec, std::string("recording ") + topic + ": publisher matched", 15s))
         << topic << "\n" << procs.log(rec) << procs.log(sim);
   }
+  // --wait-readers: the controller answers only once its writer has matched every /cmd_thrust
+  // reader — the simulator, the recorder and the test's own capture. The readers matching first is
+  // not enough: commands written before the writer saw a reader never reach it (under ASan that
+  // lost every /cmd_thrust of the run).
+  const std::string readers = capture ? "3" : "2";
   const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
-                                             "--thrust", "4,3,1,-0.5"});
+                                             "--thrust", "4,3,1,-0.5", "--wait-readers", readers});
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
   ASSERT_TRUE(procs.waitForLog(rec, "recording /cmd_thrust: publisher matched", 15s)) << procs.log(rec);
   const auto code = procs.waitExit(sim, 60s);

@@ -4,7 +4,7 @@ foreach(name lidar collision episode simulator scenarios)
   target_link_libraries(test_sim_${name} PRIVATE berth_simlib GTest::gtest_main)
   target_compile_options(test_sim_${name} PRIVATE ${BERTH_WARNINGS})
   target_compile_definitions(test_sim_${name} PRIVATE BERTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(test_sim_${name} TEST_PREFIX "sim.")
+  gtest_discover_tests(test_sim_${name} TEST_PREFIX "sim." PROPERTIES LABELS "unit")
 endforeach()
 
 if(BERTH_BUILD_BENCHMARKS)

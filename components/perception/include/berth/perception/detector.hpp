@@ -12,6 +12,7 @@
 // ambiguity unresolved) or a poor fit gives low quality and detected = false.
 // Deterministic: every random choice is seeded from DetectorConfig::seed. Not thread-safe (reuses
 // buffers); use one detector per thread.
+// Each step is a function of detector_stages.hpp, tested alone; detect() calls them in order.
 #pragma once
 
 #include "berth/core/geometry.hpp"

@@ -27,6 +27,10 @@ endif()
 option(BERTH_NATIVE "Compile for this machine's CPU (-march=native)" ${berth_native_default})
 option(BERTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BERTH_SANITIZE_THREAD "Build with ThreadSanitizer (CI builds only the MPPI library tests with it)" OFF)
+# The aarch64 cross build (tests/cross/, docs/portability.md) builds the libraries without DDS:
+# no Fast DDS, PCL, Ceres or Cyclone DDS is looked for, no component, no multi-process test.
+option(BERTH_LIBRARIES_ONLY
+  "Build only the DDS-free libraries berth_core, berth_simlib, berth_mppi_lib and their unit tests" OFF)
 
 set(BERTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter -Wno-restrict)
 if(BERTH_NATIVE)
@@ -50,8 +54,10 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-find_package(fastcdr REQUIRED)
-find_package(fastrtps 2.9 REQUIRED)
+if(NOT BERTH_LIBRARIES_ONLY)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+endif()
 
 # Config files are found relative to the executable's build tree by default.
 set(BERTH_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
@@ -66,12 +72,18 @@ add_compile_definitions(BERTH_CONFIG_DIR="${BERTH_CONFIG_DIR}")
 #   idl/, components/common  the generated types and berth_dds, the one DDS layer
 #   components/record   berth_record / berth_play (rosbag2)
 add_subdirectory(components/core)
-add_subdirectory(idl)
-add_subdirectory(components/common)
+if(NOT BERTH_LIBRARIES_ONLY)
+  add_subdirectory(idl)
+  add_subdirectory(components/common)
+endif()
 add_subdirectory(sim)
-add_subdirectory(components/perception)
+if(NOT BERTH_LIBRARIES_ONLY)
+  add_subdirectory(components/perception)
+endif()
 add_subdirectory(components/mppi)
-add_subdirectory(components/record)
+if(NOT BERTH_LIBRARIES_ONLY)
+  add_subdirectory(components/record)
+endif()
 
 if(BERTH_BUILD_TESTS OR BERTH_BUILD_BENCHMARKS)
   # The test-support library (the simulator as a fixture for tests and benches).

@@ -15,6 +15,8 @@ target_link_libraries(berth_simlib PUBLIC berth_core)
 target_compile_options(berth_simlib PRIVATE ${BERTH_WARNINGS} -ffp-contract=off)
 
 # The component: berth_simlib wired to DDS.
-add_executable(berth_sim app/sim_main.cpp)
-target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
-target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})
+if(NOT BERTH_LIBRARIES_ONLY)
+  add_executable(berth_sim app/sim_main.cpp)
+  target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
+  target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})
+endif()

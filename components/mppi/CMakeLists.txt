@@ -20,4 +20,6 @@ if(BERTH_BUILD_BENCHMARKS)
 endif()
 
 # The component: the controller wired to DDS.
-add_subdirectory(node)
+if(NOT BERTH_LIBRARIES_ONLY)
+  add_subdirectory(node)
+endif()

@@ -111,6 +111,7 @@ tsan_test() {
       --gtest_filter='ThreadPool.*:Optimizer.*:Controller.*' --gtest_brief=1
 }
 stage tsan tsan_test
+stage aarch64 bash "$BERTH_ROOT/tests/cross/run_aarch64.sh"
 stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-60}"
 
 {

@@ -16,7 +16,8 @@ target_compile_options(berth_simlib PRIVATE ${BERTH_WARNINGS} -ffp-contract=off)
 
 # The component: berth_simlib wired to DDS.
 if(NOT BERTH_LIBRARIES_ONLY)
-  add_executable(berth_sim app/sim_main.cpp)
+  add_executable(berth_sim app/sim_main.cpp app/command_inbox.cpp app/episode_files.cpp app/sim_config.cpp
+    app/sim_node.cpp app/sim_topics.cpp)
   target_link_libraries(berth_sim PRIVATE berth_simlib berth_dds)
   target_compile_options(berth_sim PRIVATE ${BERTH_WARNINGS})
 endif()

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 namespace bd = berth::dds;
 namespace br = berth::record;
@@ -39,19 +40,12 @@ std::set<std::string> topicList(const std::string& s) {
   return out;
 }
 
-int run(berth::ComponentContext& ctx) {
-  auto& cl = ctx.commandLine();
-  const auto dir = cl.value("--bag");
-  if (!dir) throw berth::cli::UsageError("--bag DIR is required");
-  const int domain = berth::cli::resolveDomainId(cl);
-  const bool fast = cl.has("--fast");
-  const double wait_s = cl.number("--wait-s").value_or(2.0);
-  const std::set<std::string> only = cl.value("--topics") ? topicList(*cl.value("--topics")) : std::set<std::string>{};
-  bd::ShutdownSignal::install();
+using Writers = std::map<std::int64_t, fdds::DataWriter*>;
 
-  br::BagReader bag(*dir);
-  bd::Participant part(domain, kNode);
-  std::map<std::int64_t, fdds::DataWriter*> writers;
+// One raw writer per cdr topic of the bag (of `only`, when given), with the QoS its publishers
+// offered; warns about each topic of `only` that the bag lacks.
+Writers createWriters(bd::Participant& part, const br::BagReader& bag, const std::set<std::string>& only) {
+  Writers writers;
   for (const auto& t : bag.topics()) {
     if (!only.empty() && !only.count(t.name)) continue;
     if (t.serialization_format != "cdr") {
@@ -72,11 +66,11 @@ int run(berth::ComponentContext& ctx) {
     for (const auto& t : bag.topics()) found = found || t.name == name;
     if (!found) bd::logLine(kNode, "WARN", "--topics: " + name + " is not in the bag");
   }
-  const auto messages = bag.messages();
-  bd::logLine(kNode, "INFO", "ready: " + std::to_string(messages.size()) + " messages on " +
-                                 std::to_string(writers.size()) + " topics from " + *dir);
+  return writers;
+}
 
-  // Give subscribers a moment to match, so the first samples are not sent into the void.
+// Gives subscribers up to wait_s to match, so the first samples are not sent into the void.
+void waitForSubscribers(const Writers& writers, double wait_s) {
   const auto wait_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
   while (Clock::now() < wait_end && !bd::ShutdownSignal::requested()) {
     bool all = true;
@@ -88,7 +82,11 @@ int run(berth::ComponentContext& ctx) {
     if (all) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
 
+// Writes every message of a played topic, with the recorded timing unless `fast`; returns how
+// many were written (a shutdown signal stops early).
+std::uint64_t playMessages(const std::vector<br::BagMessage>& messages, const Writers& writers, bool fast) {
   std::uint64_t played = 0;
   const auto start = Clock::now();
   const std::int64_t t0 = messages.empty() ? 0 : messages.front().timestamp_ns;
@@ -108,8 +106,12 @@ int run(berth::ComponentContext& ctx) {
     if (!it->second->write(&s)) bd::logLine(kNode, "WARN", "write failed on " + it->second->get_topic()->get_name());
     ++played;
   }
-  // Every reliable sample reaches the matched subscribers before the writers go (with --fast a
-  // burst can overflow a UDP receive buffer; the repairs take a few heartbeats).
+  return played;
+}
+
+// Every reliable sample reaches the matched subscribers before the writers go (with --fast a
+// burst can overflow a UDP receive buffer; the repairs take a few heartbeats).
+void waitForAcknowledgments(const Writers& writers, double wait_s) {
   const eprosima::fastrtps::Duration_t ack_wait(static_cast<std::int32_t>(std::clamp(wait_s, 2.0, 3600.0)), 0);
   for (const auto& [id, w] : writers) {
     if (w->wait_for_acknowledgments(ack_wait) != ReturnCode_t::RETCODE_OK) {
@@ -117,6 +119,27 @@ int run(berth::ComponentContext& ctx) {
                                      std::to_string(ack_wait.seconds) + " s");
     }
   }
+}
+
+int run(berth::ComponentContext& ctx) {
+  auto& cl = ctx.commandLine();
+  const auto dir = cl.value("--bag");
+  if (!dir) throw berth::cli::UsageError("--bag DIR is required");
+  const int domain = berth::cli::resolveDomainId(cl);
+  const bool fast = cl.has("--fast");
+  const double wait_s = cl.number("--wait-s").value_or(2.0);
+  const std::set<std::string> only = cl.value("--topics") ? topicList(*cl.value("--topics")) : std::set<std::string>{};
+  bd::ShutdownSignal::install();
+
+  br::BagReader bag(*dir);
+  bd::Participant part(domain, kNode);
+  const Writers writers = createWriters(part, bag, only);
+  const auto messages = bag.messages();
+  bd::logLine(kNode, "INFO", "ready: " + std::to_string(messages.size()) + " messages on " +
+                                 std::to_string(writers.size()) + " topics from " + *dir);
+  waitForSubscribers(writers, wait_s);
+  const std::uint64_t played = playMessages(messages, writers, fast);
+  waitForAcknowledgments(writers, wait_s);
   bd::logLine(kNode, "INFO", "played " + std::to_string(played) + " messages");
   for (const auto& [id, w] : writers) part.deleteWriter(w);
   return 0;

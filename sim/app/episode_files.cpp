@@ -1,0 +1,78 @@
+// EpisodeFiles (episode_files.hpp): the episode's output files and their formats.
+#include "episode_files.hpp"
+
+#include "berth/core/log.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace berth::sim_app {
+
+namespace {
+
+std::string fmt(double v, int prec = 4) { return formatFixed(v, prec); }
+
+std::string worldJson(const sim::Simulator& sim, const Pose2& start) {
+  std::string j = "{\"walls\": [";
+  const auto& walls = sim.world().walls;
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    const auto& w = walls[i];
+    j += std::string(i ? ", " : "") + "{\"x\": " + fmt(w.x) + ", \"y\": " + fmt(w.y) + ", \"yaw\": " + fmt(w.yaw, 6) +
+         ", \"length\": " + fmt(w.length) + ", \"thickness\": " + fmt(w.thickness) + "}";
+  }
+  j += "], \"docks\": [";
+  const auto& docks = sim.world().docks;
+  for (std::size_t i = 0; i < docks.size(); ++i) {
+    const auto& d = docks[i];
+    const Vec2 e = d.entryPoint();
+    j += std::string(i ? ", " : "") + "{\"x\": " + fmt(d.pose.x) + ", \"y\": " + fmt(d.pose.y) + ", \"theta\": " +
+         fmt(d.pose.psi, 6) + ", \"entry\": [" + fmt(e.x()) + ", " + fmt(e.y()) + "]}";
+  }
+  const auto& fp = sim.config().footprint;
+  j += "], \"footprint\": {\"length\": " + fmt(fp.length) + ", \"beam\": " + fmt(fp.beam) + "}, \"start\": [" +
+       fmt(start.x) + ", " + fmt(start.y) + ", " + fmt(start.psi, 6) + "]}";
+  return j;
+}
+
+std::string timingJson(double sim_time, const RunTiming& t) {
+  const FaultCounts& f = t.faults;
+  return "{\"wall_time_s\": " + fmt(t.wall_s, 3) + ", \"sim_time_s\": " + fmt(sim_time, 3) +
+         ", \"sim_per_wall\": " + fmt(t.wall_s > 0 ? sim_time / t.wall_s : 0.0, 2) + ", \"mode\": \"" +
+         (t.realtime ? "realtime" : "lockstep") + "\", \"rejected_commands\": " + std::to_string(f.rejected_commands) +
+         ", \"clamped_commands\": " + std::to_string(f.clamped_commands) +
+         ", \"dropped_scans\": " + std::to_string(f.dropped_scans) +
+         ", \"late_commands\": " + std::to_string(f.late_commands) +
+         ", \"missed_deadlines\": " + std::to_string(f.missed_deadlines) + "}\n";
+}
+
+}  // namespace
+
+void EpisodeFiles::startTrajectory() { trajectory_csv_ = sim::Simulator::trajectoryCsvHeader(); }
+
+void EpisodeFiles::addScanPointsIfDue(const sim::Simulator& sim, const std::vector<float>& ranges) {
+  const double t = sim.time();
+  if (t + 1e-9 < next_scan_points_t_) return;
+  next_scan_points_t_ += 5.0;
+  const auto& ls = sim.config().lidar;
+  const Pose2 lidar_pose = sim.pose().compose(ls.mount);
+  // Every second ray is enough for the plot.
+  for (std::size_t i = 0; i < ranges.size(); i += 2) {
+    if (!std::isfinite(ranges[i])) continue;
+    const double a = ls.angle_min + static_cast<double>(i) * ls.angle_increment;
+    const Vec2 w = lidar_pose.toParent({ranges[i] * std::cos(a), ranges[i] * std::sin(a)});
+    scan_points_csv_ += fmt(t, 2) + "," + fmt(w.x(), 3) + "," + fmt(w.y(), 3) + "\n";
+  }
+}
+
+void EpisodeFiles::write(const std::string& dir, const sim::Simulator& sim, const Pose2& start,
+                         const RunTiming& timing) const {
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/trajectory.csv") << trajectory_csv_;
+  std::ofstream(dir + "/result.json") << sim.episode().metrics().toJson() << "\n";
+  std::ofstream(dir + "/world.json") << worldJson(sim, start) << "\n";
+  std::ofstream(dir + "/scan_points.csv") << "time,x,y\n" << scan_points_csv_;
+  std::ofstream(dir + "/timing.json") << timingJson(sim.time(), timing);
+}
+
+}  // namespace berth::sim_app

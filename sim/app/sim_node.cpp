@@ -1,0 +1,226 @@
+// SimNode (sim_node.hpp): start-up, the lockstep and real-time loops, and the episode's end.
+#include "sim_node.hpp"
+
+#include <thread>
+
+namespace berth::sim_app {
+
+namespace bd = berth::dds;
+
+namespace {
+std::string fmt(double v, int prec) { return formatFixed(v, prec); }
+}  // namespace
+
+SimNode::SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch)
+    : sim_(std::move(sc)), cc_(cc), launch_(std::move(launch)),
+      inbox_(sim_.config().thrusters, cc_.max_future_s, sim_time_),
+      topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, inbox_),
+      schedule_(stepSchedule(cc_, sim_.config())), drop_rng_(sim_.config().seed ^ 0x5ca9d509ULL) {
+  updateDiagnostics();
+  topics_.startDiagnostics();
+  sim_.reset(launch_.start);
+}
+
+int SimNode::run() {
+  topics_.publishLidarMount(sim_.config().lidar.mount);
+  const Pose2& start = launch_.start;
+  bd::logLine(kNode, "INFO",
+              "ready: start (" + fmt(start.x, 2) + ", " + fmt(start.y, 2) + ", " + fmt(radToDeg(start.psi), 1) +
+                  " deg), " + (launch_.realtime ? "real-time x" + fmt(launch_.rate_factor, 2) : std::string("lockstep")) +
+                  ", domain " + std::to_string(topics_.domainId()));
+  if (!launch_.realtime && !waitForPeers()) return finish(1);
+  files_.startTrajectory();
+  wall_start_ = Clock::now();
+  const int rc = launch_.realtime ? runRealtime() : runLockstep();
+  return finish(rc);
+}
+
+bool SimNode::waitForPeers() {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(cc_.startup_timeout_s * 1000));
+  while (!topics_.peersMatched(cc_.require_perception)) {
+    if (bd::ShutdownSignal::waitFor(std::chrono::milliseconds(20))) return false;
+    if (Clock::now() > deadline) {
+      bd::logLine(kNode, "ERROR",
+                  "no " + std::string(cc_.require_perception ? "controller + perception" : "controller") +
+                      " appeared within " + fmt(cc_.startup_timeout_s, 1) + " s (lockstep.startup_timeout_s)");
+      sim_.episode().abort("peers missing at start-up");
+      return false;
+    }
+  }
+  // Reliable readers that just matched may still be completing discovery the other way.
+  bd::ShutdownSignal::waitFor(std::chrono::milliseconds(300));
+  return true;
+}
+
+bool SimNode::episodeGoesOn() {
+  if (sim_.episode().finished()) return false;
+  sim_time_.store(sim_.time());
+  if (bd::ShutdownSignal::requested()) {
+    sim_.episode().abort("signal");
+    return false;
+  }
+  return true;
+}
+
+int SimNode::runLockstep() {
+  double next_progress_t = 10.0;
+  while (episodeGoesOn()) {
+    // Odometry first: the perception pairs each scan with the odometry at its stamp.
+    publishOdomAndClock();
+    if (control_step_ % schedule_.controls_per_scan == 0) {
+      const double stamp = publishScan();
+      // A scan that was not published gets no detection: no wait, no missed deadline.
+      if (cc_.require_perception && !last_scan_dropped_ && !inbox_.waitDetection(stamp, cc_.lockstep_timeout_s)) {
+        if (bd::ShutdownSignal::requested()) continue;
+        ++missed_;
+        bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + fmt(stamp, 2) + " s");
+      }
+    }
+    Thrusts cmd{};
+    if (!inbox_.waitCommand(control_step_, cc_.lockstep_timeout_s, cmd)) {
+      if (bd::ShutdownSignal::requested()) continue;
+      ++missed_;
+      cmd = {};
+      bd::logLine(kNode, "WARN",
+                  "missed deadline: no ThrustCommand for step " + std::to_string(control_step_) + " (t = " +
+                      fmt(sim_.time(), 2) + " s); thrust zero");
+    }
+    sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
+    files_.addTrajectoryRow(sim_);
+    advanceControlPeriod(cmd);
+    ++control_step_;
+    publishEpisode();
+    logProgress(next_progress_t);
+  }
+  files_.addTrajectoryRow(sim_);
+  return 0;
+}
+
+// The odometry of the period's end is published by the next step.
+void SimNode::advanceControlPeriod(const Thrusts& cmd) {
+  sim_.recordControlStep(cmd);
+  for (int i = 1; i <= schedule_.steps_per_control && !sim_.episode().finished(); ++i) {
+    sim_.step(cmd);
+    if (i % schedule_.steps_per_odom == 0 && i != schedule_.steps_per_control) publishOdomAndClock();
+  }
+}
+
+int SimNode::runRealtime() {
+  const double dt = sim_.config().physics_dt;
+  const auto t0 = Clock::now();
+  const int steps_per_scan = schedule_.steps_per_control * schedule_.controls_per_scan;
+  std::int64_t k = 0;
+  double next_progress_t = 10.0;
+  std::uint64_t last_recorded_step = UINT64_MAX;
+  while (episodeGoesOn()) {
+    const auto due = t0 + std::chrono::nanoseconds(static_cast<long>(k * dt / launch_.rate_factor * 1e9));
+    std::this_thread::sleep_until(due);
+    if (k % schedule_.steps_per_odom == 0) publishOdomAndClock();
+    if (k % steps_per_scan == 0) publishScan();
+    const Thrusts cmd = realtimeThrust(last_recorded_step);
+    if (k % schedule_.steps_per_control == 0) {
+      sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
+      files_.addTrajectoryRow(sim_);
+      ++control_step_;
+      publishEpisode();
+    }
+    sim_.step(cmd);
+    ++k;
+    logProgress(next_progress_t);
+  }
+  files_.addTrajectoryRow(sim_);
+  return 0;
+}
+
+Thrusts SimNode::realtimeThrust(std::uint64_t& last_recorded_step) {
+  using Verdict = RealtimeCommand::Verdict;
+  const RealtimeCommand c = inbox_.takeRealtime(sim_.time(), cc_.watchdog_s, launch_.rate_factor);
+  switch (c.verdict) {
+    case Verdict::kCurrent:
+      if (c.step != last_recorded_step) {
+        sim_.recordControlStep(c.thrust);
+        last_recorded_step = c.step;
+      }
+      return c.thrust;
+    case Verdict::kLate:
+      ++missed_;
+      ++late_commands_;
+      late_cmd_warning_.warn("late ThrustCommand: answers t = " + fmt(c.stamp, 2) + " s at t = " +
+                             fmt(sim_.time(), 2) + " s (more than realtime.watchdog_s); dropped, thrust zero");
+      break;
+    case Verdict::kFromFuture:
+      future_cmd_warning_.warn("rejected a ThrustCommand stamped t = " + fmt(c.stamp, 2) + " s, in the future of t = " +
+                               fmt(sim_.time(), 2) + " s (realtime.max_future_s)");
+      break;
+    case Verdict::kStale:
+      ++missed_;
+      bd::logLine(kNode, "WARN", "watchdog: last ThrustCommand older than " + fmt(cc_.watchdog_s, 2) + " s at t = " +
+                                     fmt(sim_.time(), 2) + " s; thrust zero");
+      break;
+    case Verdict::kNone: break;
+  }
+  return Thrusts{};
+}
+
+void SimNode::logProgress(double& next_progress_t) const {
+  if (sim_.time() < next_progress_t) return;
+  const auto m = sim_.episode().metrics();
+  const std::string heading =
+      launch_.realtime ? std::string() : ", heading error " + fmt(m.angle_error_deg, 2) + " deg";
+  bd::logLine(kNode, "INFO",
+              "t = " + fmt(sim_.time(), 1) + " s, position error " + fmt(m.position_error, 3) + " m" + heading +
+                  ", speed " + fmt(m.final_speed, 3) + " m/s");
+  next_progress_t += 10.0;
+}
+
+int SimNode::finish(int rc) {
+  topics_.stopDiagnostics();
+  sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
+  publishEpisode();
+  const auto m = sim_.episode().metrics();
+  const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  if (!launch_.out_dir.empty()) {
+    files_.write(launch_.out_dir, sim_, launch_.start, {wall, launch_.realtime, faultCounts()});
+  }
+  bd::logLine(kNode, "INFO",
+              std::string("episode ") + sim::toString(m.outcome) + " at t = " + fmt(sim_.time(), 2) +
+                  " s: position error " + fmt(m.position_error, 3) + " m, heading error " + fmt(m.angle_error_deg, 2) +
+                  " deg, speed " + fmt(m.final_speed, 4) + " m/s, min clearance " + fmt(m.min_clearance, 3) +
+                  " m, missed deadlines " + std::to_string(missed_.load()) + " (late commands " +
+                  std::to_string(late_commands_.load()) + "), dropped scans " + std::to_string(dropped_scans_.load()) +
+                  ", wall " + fmt(wall, 2) + " s");
+  bd::ShutdownSignal::waitFor(std::chrono::milliseconds(static_cast<long>(cc_.linger_s * 1000)));
+  return rc;
+}
+
+void SimNode::publishOdomAndClock() {
+  topics_.publishOdomAndClock(sim_.time(), sim_.odometry(), sim_.config().odometry_noise);
+}
+
+double SimNode::publishScan() {
+  sim_.scan(ranges_);
+  files_.addScanPointsIfDue(sim_, ranges_);
+  const double t = sim_.time();
+  // The scan is computed (the noise stream stays the same) even when it is not published.
+  last_scan_dropped_ = cc_.scan_drop_rate > 0.0 && drop_dist_(drop_rng_) < cc_.scan_drop_rate;
+  if (last_scan_dropped_) {
+    ++dropped_scans_;
+  } else {
+    topics_.publishScan(t, ranges_);
+  }
+  // The stamp as the message carries it (nanoseconds).
+  return bd::fromTimeMsg(bd::toTimeMsg(t));
+}
+
+void SimNode::publishEpisode() {
+  topics_.publishEpisode(sim_.episode(), sim_.time(), control_step_, missed_.load());
+  if (control_step_ % 10 == 0) updateDiagnostics();
+}
+
+FaultCounts SimNode::faultCounts() const {
+  return {missed_.load(), late_commands_.load(), dropped_scans_.load(), inbox_.rejected(), inbox_.clamped()};
+}
+
+void SimNode::updateDiagnostics() { topics_.setEpisodeDiagnostics(faultCounts(), sim_time_.load(), launch_.realtime); }
+
+}  // namespace berth::sim_app

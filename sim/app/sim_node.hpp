@@ -1,0 +1,73 @@
+// SimNode: the simulator component's stepping loop. Lockstep: sim time advances a control step
+// once the controller (and, at scan steps, the perception) answered; real time: sim time follows
+// the wall clock and stale, late or future commands give zero thrust. Publishes through
+// SimTopics, gathers the EpisodeFiles, and at the end writes them and logs the outcome.
+#pragma once
+
+#include "berth/core/log.hpp"
+#include "berth/sim/simulator.hpp"
+#include "command_inbox.hpp"
+#include "episode_files.hpp"
+#include "sim_config.hpp"
+#include "sim_topics.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace berth::sim_app {
+
+class SimNode {
+ public:
+  /// Sets up every topic; throws params::ParameterError when control.period is not a multiple
+  /// of physics.dt.
+  SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch);
+
+  /// Runs the episode to its end (or a shutdown signal); returns the exit code.
+  int run();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  bool waitForPeers();
+  /// True while the episode runs; a shutdown request aborts it.
+  bool episodeGoesOn();
+  int runLockstep();
+  int runRealtime();
+  /// Advances one control period under `cmd`, publishing odometry at its rate in between.
+  void advanceControlPeriod(const Thrusts& cmd);
+  /// Real time: the thrust to apply now; zero (with the miss counted) without a current command.
+  Thrusts realtimeThrust(std::uint64_t& last_recorded_step);
+  /// Every 10 s of sim time a progress line (lockstep adds the heading error).
+  void logProgress(double& next_progress_t) const;
+  int finish(int rc);
+
+  void publishOdomAndClock();
+  /// Scans, publishes unless the fault injection drops it; returns the scan's stamp.
+  double publishScan();
+  void publishEpisode();
+  FaultCounts faultCounts() const;
+  void updateDiagnostics();
+
+  sim::Simulator sim_;
+  SimComponentConfig cc_;
+  SimLaunch launch_;
+  std::atomic<double> sim_time_{0.0};  ///< the loop's sim time, for the listener threads
+  CommandInbox inbox_;
+  SimTopics topics_;
+  StepSchedule schedule_;  ///< declared after topics_: checked once the DDS side is set up, as at start-up
+  EpisodeFiles files_;
+  std::vector<float> ranges_;
+  // Fault injection (lidar.publish_drop_rate), seeded: the same seed drops the same scans.
+  std::mt19937_64 drop_rng_;
+  std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
+  bool last_scan_dropped_ = false;
+  RateLimitedWarning late_cmd_warning_, future_cmd_warning_;
+  std::atomic<std::uint64_t> missed_{0}, late_commands_{0}, dropped_scans_{0};
+  std::uint64_t control_step_ = 0;
+  Clock::time_point wall_start_ = Clock::now();
+};
+
+}  // namespace berth::sim_app

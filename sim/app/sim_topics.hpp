@@ -1,0 +1,55 @@
+// SimTopics: the simulator component's DDS side. Owns the participant, the writers of /clock,
+// /scan, /odom, /tf, /tf_static and the latched /episode, the readers of /cmd_thrust and
+// /dock/detection (feeding a CommandInbox) and /diagnostics; turns the simulator's state into
+// the ROS 2 messages it publishes.
+#pragma once
+
+#include "berth/common/dds.hpp"
+#include "berth/common/diagnostics.hpp"
+#include "berth/sim/simulator.hpp"
+#include "command_inbox.hpp"
+#include "fault_counts.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace berth::sim_app {
+
+class SimTopics {
+ public:
+  /// Real time offers deadlines on /odom and /scan; lockstep none (sim time may stall there).
+  /// Diagnostics are set up but not started (startDiagnostics()).
+  SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, CommandInbox& inbox);
+
+  int domainId() const { return part_.domainId(); }
+  /// The controller (/cmd_thrust, /odom) and, when required, the perception (/scan,
+  /// /dock/detection) are matched.
+  bool peersMatched(bool require_perception) const;
+
+  void publishOdomAndClock(double t, const VesselState& odometry, const sim::OdometryNoise& noise);
+  void publishLidarMount(const Pose2& mount);
+  void publishScan(double t, const std::vector<float>& ranges);
+  void publishEpisode(const sim::EpisodeMonitor& episode, double t, std::uint64_t step,
+                      std::uint64_t missed_deadlines);
+
+  void setEpisodeDiagnostics(const FaultCounts& faults, double sim_time, bool realtime);
+  void startDiagnostics() { diag_->start(); }
+  void stopDiagnostics() { diag_->stop(); }
+
+ private:
+  dds::Participant part_;
+  std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> clock_pub_;
+  std::unique_ptr<dds::Publisher<sensor_msgs::msg::LaserScan>> scan_pub_;
+  std::unique_ptr<dds::Publisher<nav_msgs::msg::Odometry>> odom_pub_;
+  std::unique_ptr<dds::Publisher<tf2_msgs::msg::TFMessage>> tf_pub_, tf_static_pub_;
+  std::unique_ptr<dds::Publisher<berth_msgs::msg::EpisodeStatus>> episode_pub_;
+  std::unique_ptr<dds::Subscription<berth_msgs::msg::ThrustCommand>> cmd_sub_;
+  std::unique_ptr<dds::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
+  dds::PeerTopic* cmd_peer_ = nullptr;
+  dds::PeerTopic* det_peer_ = nullptr;
+  sensor_msgs::msg::LaserScan scan_msg_;  ///< the LiDAR's fixed fields, filled once
+  std::unique_ptr<dds::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
+};
+
+}  // namespace berth::sim_app

@@ -5,7 +5,8 @@
 
 The simulator ("sim") must be bit-identical: berth_simlib is built with -ffp-contract=off and uses
 only scalar double arithmetic and glibc's libm, which give the same bits on both architectures.
-The MPPI records are deterministic per architecture but not across: Eigen's float packet maths
+berth_core's thrust allocation is compiled with GCC's default FMA contraction, which fuses
+different products on the two architectures: last-bit differences. The MPPI records are deterministic per architecture but not across: Eigen's float packet maths
 differs between AVX-512 and NEON (with EIGEN_FAST_MATH, Eigen's default, AVX-512 takes sqrt from
 rsqrt14 plus one Newton step, NEON exactly; log/sin/cos differ in the last bits too), so the
 noise, and everything after it, agree to the tolerances below. Exit status 1 on any violation.
@@ -15,6 +16,7 @@ import sys
 # kind: (absolute tolerance, what it bounds). None: bit-identical (the printed text).
 TOLERANCES = {
     "sim": (None, "simulator state, odometry, clearance, scan sum and scan hash"),
+    "alloc": (1e-12, "berth_core thrust allocation (N, N m; FMA contraction differs, see the .cpp)"),
     "noise": (1e-5, "standard normals (values of order 1; float, a few ulp)"),
     "mppi1": (1e-4, "first-cycle thrusts (N) and best cost"),
     "loop": (1e-4, "closed-loop pose every 0.1 s over 5 s (m, rad)"),

@@ -6,6 +6,7 @@
 //   noise   the rollouts' counter-based standard normals (the first lanes of a few counters)
 //   sim     a simulator episode with LiDAR noise, odometry noise, current and wind (state, the
 //           sum and an FNV-1a hash of every scan's float bits)
+//   alloc   berth_core's thrust allocation (forces and yaw moment of a few thrust vectors)
 //   mppi1   one controller cycle: the four commanded thrusts and the best sample cost
 //   loop    a short MPPI closed loop (true dock pose): the pose at every control step
 #include "closed_loop.hpp"
@@ -69,6 +70,19 @@ void printSimulator() {
   }
 }
 
+// berth_core's thrust allocation is compiled with GCC's default -ffp-contract=fast (unlike
+// berth_simlib): x86-64 (-march=native) and aarch64 fuse different products, so the yaw moment of
+// equal thrusts is +-1.6e-17 instead of 0. The simulator has its own product (no FMA) and does
+// not use it; the controller's disturbance observer does.
+void printAllocation() {
+  const ThrusterLayout layout = ThrusterLayout::paperDefault();
+  const Thrusts cases[] = {{0.3, 0.3, 0.3, 0.3}, {1.7, 1.7, 1.7, 1.7}, {2.0, -1.0, 0.5, 0.25}};
+  for (std::size_t i = 0; i < std::size(cases); ++i) {
+    const BodyForce f = layout.toBodyForce(cases[i]);
+    std::printf("alloc %zu %.17g %.17g %.17g\n", i, f.X, f.Y, f.N);
+  }
+}
+
 void printController() {
   // Fewer samples than shipped (2048) so that qemu runs it in seconds; the arithmetic is the same.
   const auto cfg = mppi::loop::loadConfig(mppi::defaultConfigFile(mppi::Profile::kBerth),
@@ -91,6 +105,7 @@ void printController() {
 int main() {
   printNoise();
   printSimulator();
+  printAllocation();
   printController();
   return 0;
 }

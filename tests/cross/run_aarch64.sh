@@ -27,13 +27,16 @@ tests=(berth_core_tests test_sim_lidar test_sim_collision test_sim_episode test_
 skip_under_qemu='^ClosedLoop\.(PointToPointInOpenWaterConvergesAndStops|DocksFromTheFront|DocksFromBehindGoingAroundTheDock)$'
 
 fail() { berth_log "aarch64: $*"; exit 1; }
+t0=$SECONDS
+elapsed() { echo "$((SECONDS - t0)) s"; }
 
 # 1. Host packages: the cross compiler, the target's libc, qemu-user; GoogleTest's sources
 # (libgtest-dev) and Eigen come with the normal dependencies.
 missing=()
-for p in g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libgtest-dev libeigen3-dev libyaml-cpp-dev; do
+for p in g++-aarch64-linux-gnu libc6-dev-arm64-cross libgtest-dev libeigen3-dev libyaml-cpp-dev; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+command -v qemu-aarch64 >/dev/null || command -v qemu-aarch64-static >/dev/null || missing+=(qemu-user)
 # arm64 package lists for `apt-get download`. Debian's deb822 sources (debian.sources) name no
 # Architectures:, so apt fetches every configured architecture from the same mirrors.
 need_arch=0
@@ -77,6 +80,7 @@ cmake -S "$BERTH_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=Release \
   { cat "$build/configure.log" >&2; fail "cmake configure failed"; }
 berth_log "aarch64: building ${tests[*]} (-j$jobs)"
 cmake --build "$build" -j "$jobs" --target "${tests[@]}" berth_cross_trajectory || fail "build failed"
+berth_log "aarch64: built ($(elapsed) since the start)"
 
 # Every binary must really be aarch64 (a host library or compiler slipping in shows here).
 for t in "${tests[@]}" berth_cross_trajectory; do
@@ -89,6 +93,7 @@ rc=0
 berth_log "aarch64: running the unit tests under qemu-aarch64 (not: $skip_under_qemu)"
 (cd "$build" && ctest --output-on-failure -j "$jobs" --timeout "${BERTH_TEST_TIMEOUT:-600}" -E "$skip_under_qemu" "$@") ||
   { berth_log "aarch64: unit tests FAILED under qemu-aarch64"; rc=1; }
+berth_log "aarch64: unit tests done ($(elapsed) since the start)"
 
 # 5. The same numbers on both architectures: berth_cross_trajectory built natively (the normal
 # flags, -march=native) and for aarch64; the simulator must be bit-identical, the MPPI within the
@@ -111,4 +116,4 @@ else
 fi
 
 [ "$rc" -eq 0 ] || fail "FAILED (see above)"
-berth_log "aarch64: all unit tests passed under qemu-aarch64; results match x86-64"
+berth_log "aarch64: all unit tests passed under qemu-aarch64; results match x86-64 ($(elapsed))"

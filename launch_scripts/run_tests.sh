@@ -77,7 +77,10 @@ BERTH_ASAN_TARGETS=(berth_sim berth_perception berth_mppi berth_record berth_pla
 asan_build() {
   local dir=$BERTH_ROOT/build-asan
   berth_log "building the ASan suite in $dir (-j$BERTH_JOBS)"
-  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
+  # -O1, as the sanitizers' authors advise: 2-3x faster to compile than -O3 for the Eigen-heavy
+  # units (optimizer.cpp: 23 s instead of 65 s with ASan), and it still finds what -O3 finds.
+  cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
+    -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
     cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_TARGETS[@]}"
 }
 asan_test() {
@@ -93,7 +96,10 @@ asan_test() {
   local -x UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$SUPP/ubsan.supp
   local -x BERTH_TEST_TIMEOUT=${BERTH_TEST_TIMEOUT:-1200}
   local rc=0
-  run_ctest "$BERTH_ROOT/build-asan" -L '^(unit|fuzz)$' || rc=1
+  # The closed-loop runs (ClosedLoop.*: 1-3 s natively, 7 min each under ASan) repeat the
+  # controller cycles that the Optimizer/Controller unit tests and Docking.FrontScenario already
+  # run under ASan: they run in the normal build only.
+  run_ctest "$BERTH_ROOT/build-asan" -L '^(unit|fuzz)$' -E '^ClosedLoop\.' || rc=1
   run_ctest "$BERTH_ROOT/build-asan" -R "$BERTH_ASAN_TESTS" || rc=1
   return $rc
 }

@@ -102,6 +102,16 @@ SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::
   det_peer_->bind(*det_sub_);
 }
 
+SimTopics::~SimTopics() {
+  // The readers' callbacks run on DDS threads and use other members (the diagnostics' peer
+  // entries, queues): they go first, after the diagnostics' thread, which reads their match
+  // state. Declaration order alone destroyed the diagnostics before the readers (ASan: a
+  // heap-use-after-free when a sample arrived during shutdown).
+  if (diag_) diag_->stop();
+  cmd_sub_.reset();
+  det_sub_.reset();
+}
+
 bool SimTopics::peersMatched(bool require_perception) const {
   bool ok = cmd_sub_->matched() > 0 && odom_pub_->matched() > 0;
   if (require_perception) ok = ok && scan_pub_->matched() > 0 && det_sub_->matched() > 0;

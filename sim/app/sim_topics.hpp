@@ -21,6 +21,9 @@ class SimTopics {
   /// Real time offers deadlines on /odom and /scan; lockstep none (sim time may stall there).
   /// Diagnostics are set up but not started (startDiagnostics()).
   SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, CommandInbox& inbox);
+  ~SimTopics();
+  SimTopics(const SimTopics&) = delete;
+  SimTopics& operator=(const SimTopics&) = delete;
 
   int domainId() const { return part_.domainId(); }
   /// The controller (/cmd_thrust, /odom) and, when required, the perception (/scan,

@@ -40,7 +40,9 @@ if [ "$do_build" -eq 1 ]; then
   # Instrument every library of ours for coverage and the sanitizers; only the fuzzer mains
   # link libFuzzer's main. PCL/Ceres are Debian's baseline x86-64 builds: BERTH_NATIVE=OFF.
   # -Wno-unknown-warning-option: the project's warning list has two g++-only flags.
-  cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$CLANG" \
+  # -O1 -g: libFuzzer's advice, and half the compile time of -O2 for the Eigen/PCL units.
+  cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG" \
+    -DCMAKE_CXX_COMPILER="$CLANG" \
     -DBERTH_FUZZ=ON -DBERTH_NATIVE=OFF -DBERTH_BUILD_BENCHMARKS=OFF \
     "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-unknown-warning-option" \
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" >"$build/cmake.log" 2>&1 ||

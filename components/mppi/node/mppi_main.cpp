@@ -150,6 +150,16 @@ class MppiNode {
     return 0;
   }
 
+  ~MppiNode() {
+    // The readers' callbacks run on DDS threads and use other members (the diagnostics' peer
+    // entries, queues): they go first, after the diagnostics' thread, which reads their match
+    // state. Declaration order alone destroyed the diagnostics before the readers (ASan: a
+    // heap-use-after-free when a sample arrived during shutdown).
+    if (diag_) diag_->stop();
+    odom_sub_.reset();
+    det_sub_.reset();
+  }
+
  private:
   void onDetection(const berth_msgs::msg::DockDetection& d) {
     Detection det;

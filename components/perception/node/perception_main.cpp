@@ -125,6 +125,16 @@ class PerceptionNode {
     return 0;
   }
 
+  ~PerceptionNode() {
+    // The readers' callbacks run on DDS threads and use other members (the diagnostics' peer
+    // entries, queues): they go first, after the diagnostics' thread, which reads their match
+    // state. Declaration order alone destroyed the diagnostics before the readers (ASan: a
+    // heap-use-after-free when a sample arrived during shutdown).
+    if (diag_) diag_->stop();
+    odom_sub_.reset();
+    scan_sub_.reset();
+  }
+
  private:
   // Odometry pose at stamp t: interpolated, waiting briefly for a sample at or after t.
   std::optional<Pose2> poseAt(double t) {

@@ -63,10 +63,11 @@ stage test run_ctest "$BERTH_BUILD"
 SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
 # The multi-process tests of the ASan stage: together they run every component's code (the
 # whole pipeline docking, hostile DDS samples, bad parameter files and command lines, the DDS
-# layer's exchange and restart, the recorder and player, each component on its own). The others
+# layer's exchange and restart, the recorder and player, the perception and simulator on their
+# own; the controller alone, MppiProcess.*, repeats Docking.FrontScenario's berth_mppi). The others
 # (the remaining docking scenarios, real-time faults, security, Cyclone interop, several hosts)
 # run the same Berth code with other timing or scenes, and run in the normal build.
-BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|MppiProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
+BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
 # What those tests and the unit tests need: nothing else is built with ASan.
 BERTH_ASAN_TARGETS=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
   berth_bench_dds berth_core_tests test_common_wire_format test_common_shm_ports test_sim_lidar test_sim_collision

@@ -22,9 +22,10 @@ if(NOT BERTH_LIBRARIES_ONLY)
   add_subdirectory(perception)
 endif()
 add_subdirectory(mppi)
-if(BERTH_LIBRARIES_ONLY)
-  add_subdirectory(cross)  # the x86-64 / aarch64 comparison (tests/cross/run_aarch64.sh)
-else()  # the multi-process tests and the fuzzers
+# The x86-64 / aarch64 comparison tool (tests/cross/run_aarch64.sh), in both builds: the normal
+# build's copy is the x86-64 reference.
+add_subdirectory(cross)
+if(NOT BERTH_LIBRARIES_ONLY)  # the multi-process tests and the fuzzers
   add_subdirectory(integration)
   add_subdirectory(ros2)
   add_subdirectory(security)

@@ -99,11 +99,18 @@ berth_log "aarch64: unit tests done ($(elapsed) since the start)"
 # flags, -march=native) and for aarch64; the simulator must be bit-identical, the MPPI within the
 # tolerances in compare_trajectories.py.
 if [ "$(uname -m)" = x86_64 ]; then
+  # The normal build's copy when it is up to date (CI builds it first), else a libraries-only one.
   ref=$build/x86-64-reference
-  berth_log "aarch64: building the x86-64 reference berth_cross_trajectory in $ref"
-  { cmake -S "$BERTH_ROOT" -B "$ref" -DCMAKE_BUILD_TYPE=Release -DBERTH_LIBRARIES_ONLY=ON \
-      -DBERTH_BUILD_BENCHMARKS=OFF >"$build/configure-x86-64-reference.log" 2>&1 &&
-    cmake --build "$ref" -j "$jobs" --target berth_cross_trajectory; } || fail "x86-64 reference build failed"
+  if [ -x "$BERTH_BUILD/bin/berth_cross_trajectory" ] && cmake --build "$BERTH_BUILD" -j "$jobs" \
+       --target berth_cross_trajectory >/dev/null 2>&1; then
+    ref=$BERTH_BUILD
+  else
+    berth_log "aarch64: building the x86-64 reference berth_cross_trajectory in $ref"
+    { cmake -S "$BERTH_ROOT" -B "$ref" -DCMAKE_BUILD_TYPE=Release -DBERTH_LIBRARIES_ONLY=ON \
+        -DBERTH_BUILD_BENCHMARKS=OFF >"$build/configure-x86-64-reference.log" 2>&1 &&
+      cmake --build "$ref" -j "$jobs" --target berth_cross_trajectory; } || fail "x86-64 reference build failed"
+  fi
+  berth_log "aarch64: x86-64 reference: $ref/bin/berth_cross_trajectory"
   "$ref/bin/berth_cross_trajectory" >"$build/trajectory-x86_64.txt" || fail "x86-64 berth_cross_trajectory failed"
   qemu=$(sed -n 's/^BERTH_QEMU_AARCH64:FILEPATH=//p' "$build/CMakeCache.txt")  # as the toolchain file runs it
   "$qemu" -L /usr/aarch64-linux-gnu "$build/bin/berth_cross_trajectory" >"$build/trajectory-aarch64.txt" ||

@@ -53,12 +53,12 @@ fi
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
-failed=()
-for t in "${targets[@]}"; do
-  exe=$build/bin/fuzz_$t
-  [ -x "$exe" ] || { log "$exe missing: build first"; exit 1; }
+# One target per core at a time (libFuzzer runs one single-threaded process): the same
+# -max_total_time for each, half the wall time on two cores.
+fuzz_one() {  # fuzz_one TARGET: runs it, prints its verdict, exits with its status
+  local t=$1 exe=$build/bin/fuzz_$1 t0=$SECONDS rc stats
+  [ -x "$exe" ] || { log "$exe missing: build first"; return 1; }
   mkdir -p "$build/corpus/$t" "$build/artifacts/$t"
-  t0=$SECONDS
   set +e
   # -rss_limit_mb / -malloc_limit_mb: an input that makes a parser allocate gigabytes is a bug too.
   "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=16384 \
@@ -72,8 +72,20 @@ for t in "${targets[@]}"; do
   else
     log "$t: FAILED (exit $rc) after $((SECONDS - t0)) s; log $build/fuzz_$t.log:"
     grep -a -E "ERROR|SUMMARY|runtime error|Test unit written|deadly signal" "$build/fuzz_$t.log" | head -20 >&2
-    failed+=("$t")
+  fi
+  return "$rc"
+}
+parallel=${BERTH_JOBS:-$(nproc)}
+failed=()
+pids=() names=()
+for t in "${targets[@]}"; do
+  fuzz_one "$t" &
+  pids+=($!) names+=("$t")
+  if [ ${#pids[@]} -ge "$parallel" ]; then
+    wait "${pids[0]}" || failed+=("${names[0]}")
+    pids=("${pids[@]:1}") names=("${names[@]:1}")
   fi
 done
+for i in "${!pids[@]}"; do wait "${pids[$i]}" || failed+=("${names[$i]}"); done
 if [ ${#failed[@]} -gt 0 ]; then log "failed: ${failed[*]}"; exit 1; fi
 log "all ${#targets[@]} fuzz targets clean (${seconds} s each)"

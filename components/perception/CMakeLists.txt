@@ -17,7 +17,8 @@ add_library(berth_perception_lib STATIC
   src/detector.cpp
   src/tracker.cpp
   src/config.cpp
-  src/scan_json.cpp)
+  src/scan_json.cpp
+  src/scan_cdr.cpp)
 target_include_directories(berth_perception_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(berth_perception_lib SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(berth_perception_lib
@@ -32,8 +33,10 @@ if(_ceres_inc)
   target_include_directories(berth_perception_lib SYSTEM PRIVATE ${_ceres_inc})
 endif()
 
-add_executable(berth_detect tools/berth_detect.cpp)
-target_link_libraries(berth_detect PRIVATE berth_perception_lib)
+# berth_detect reads bags through berth_bag, the DDS-free bag format of components/record
+# (docs/architecture.md: the tool's one edge beyond its library and core).
+add_executable(berth_detect tools/berth_detect.cpp tools/scan_sources.cpp)
+target_link_libraries(berth_detect PRIVATE berth_perception_lib berth_bag)
 target_compile_options(berth_detect PRIVATE ${BERTH_WARNINGS})
 
 if(BERTH_BUILD_BENCHMARKS)

@@ -23,7 +23,9 @@ LAYERS = {
     "sim/src": {"core", "sim"},
     "components/perception/include": {"core", "perception"},
     "components/perception/src": {"core", "perception"},
-    "components/perception/tools": {"core", "perception"},
+    # berth_detect reads bags through berth_bag (components/record, DDS-free); that it links no
+    # DDS is checked on its binary (BINARIES: no berth::dds::, no eprosima::).
+    "components/perception/tools": {"core", "perception", "record"},
     "components/perception/bench": {"core", "perception", "testing"},
     "components/mppi/include": {"core", "mppi"},
     "components/mppi/src": {"core", "mppi"},
@@ -39,7 +41,7 @@ BINARIES = {
     "berth_sim": ("berth::perception::", "berth::mppi::"),
     "berth_perception": ("berth::sim::", "berth::mppi::"),
     "berth_mppi": ("berth::sim::", "berth::perception::"),
-    "berth_detect": ("berth::sim::", "berth::mppi::", "berth::dds::"),
+    "berth_detect": ("berth::sim::", "berth::mppi::", "berth::dds::", "eprosima::"),
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 MSG_PACKAGES = re.compile(r"^[a-z0-9_]+_msgs/msg/|^(builtin_interfaces|rmw_dds_common)/msg/")

@@ -1,12 +1,15 @@
 # Perception tests: each stage on synthetic points with known answers, the detector and tracker,
-# the berth_detect CLI; and on the simulator's scans (through berth_test_support).
+# the berth_detect CLI (one scan; batches of files, folders and bags); and on the simulator's
+# scans (through berth_test_support).
 add_executable(test_perception
   test_stages.cpp
   test_detector_stages.cpp
   test_detector.cpp
   test_tracker.cpp
-  test_scan_json.cpp)
-target_link_libraries(test_perception PRIVATE berth_perception_lib GTest::gtest_main)
+  test_scan_json.cpp
+  test_detect_batch.cpp)
+# berth_bag (DDS-free) writes the bags berth_detect --bag reads.
+target_link_libraries(test_perception PRIVATE berth_perception_lib berth_bag GTest::gtest_main)
 target_compile_options(test_perception PRIVATE ${BERTH_WARNINGS})
 target_compile_definitions(test_perception PRIVATE
   BERTH_DETECT_EXE="$<TARGET_FILE:berth_detect>"

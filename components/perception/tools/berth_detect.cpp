@@ -89,6 +89,12 @@ std::vector<ScanInput> inputsOf(const cli::CommandLine& cl) {
   return in;
 }
 
+std::string ms3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
@@ -109,7 +115,7 @@ void detectAll(const DetectorConfig& cfg, const std::vector<ScanInput>& inputs, 
   std::cout.flush();
   if (inputs.size() > 1) {
     std::cerr << "berth_detect: " << inputs.size() << " scans, " << detected << " detected; warm time per scan (ms): median "
-              << num(quantile(ms, 0.5)) << ", p95 " << num(quantile(ms, 0.95)) << ", max " << num(quantile(ms, 1.0))
+              << ms3(quantile(ms, 0.5)) << ", p95 " << ms3(quantile(ms, 0.95)) << ", max " << ms3(quantile(ms, 1.0))
               << " (after " << warmup << " untimed warm-up detection(s) of the first scan)\n";
   }
 }

@@ -80,6 +80,21 @@ def check_record(run_dir, rc, log):
         expect(f"name: {topic}\n" in text, f"the bag has no {topic}", log + text)
 
 
+def check_detect_bag(run_dir, rc, log):
+    """berth_detect --bag on a --record run's bag: one JSON line per recorded /scan, all in the
+    world frame (the bag's /odom), the dock found in most of them."""
+    expect(rc == 0, f"the recorded run or berth_detect exited {rc}", log)
+    text = open(os.path.join(run_dir, "run", "bag", "metadata.yaml")).read()
+    m = re.search(r"name: /scan\n(?:\s+\w+: .*\n)*?\s+message_count: (\d+)", text)
+    expect(m is not None, "metadata.yaml has no /scan message count", text)
+    lines = [json.loads(l) for l in log.splitlines() if l.startswith('{"source"')]
+    expect(len(lines) == int(m.group(1)), f"{len(lines)} JSON lines for {m.group(1)} recorded scans", log)
+    expect(all(l["frame"] == "world" for l in lines), "a scan not in the world frame", log)
+    detected = sum(l["detected"] for l in lines)
+    expect(detected >= 0.8 * len(lines), f"the dock found in only {detected} of {len(lines)} scans", log)
+    expect(f"{len(lines)} scans, {detected} detected" in log, "no summary line on stderr", log)
+
+
 def check_secure(run_dir, rc, log):
     docked(run_dir, rc, log)
     expect("DDS-Security on" in log, "the run did not say DDS-Security was on", log)
@@ -126,6 +141,14 @@ def as_shown(cmd, run_dir):
     return cmd
 
 
+def after_recorded_run(cmd, run_dir):
+    """The README's --record run first (into run_dir/run, instead of the default runs/...), then
+    the command on its bag, with the built tools of $BERTH_BUILD (default build/)."""
+    bin_dir = os.path.join(os.environ.get("BERTH_BUILD", os.path.join(ROOT, "build")), "bin")
+    cmd = cmd.replace("build/bin/", bin_dir + "/", 1).replace("runs/front-berth-seed1", os.path.join(run_dir, "run"))
+    return f"launch_scripts/run_docking.sh --record --no-build --no-plot --quiet --out {run_dir}/run && {cmd}"
+
+
 # name, pattern (the whole command), check, how the test runs it. Entries without a check are
 # the commands `.ci/run` itself runs (the test suite): not run again from inside ctest.
 EXAMPLES = [
@@ -134,6 +157,7 @@ EXAMPLES = [
     ("run_paper", r"launch_scripts/run_docking\.sh --start 4,-6,20 --profile paper", check_paper, docking_run),
     ("run_realtime", r"launch_scripts/run_docking\.sh --scenario \w+( --disturbance \w+)? --realtime", check_realtime, docking_run),
     ("run_record", r"launch_scripts/run_docking\.sh --record", check_record, docking_run),
+    ("detect_bag", r"build/bin/berth_detect --bag runs/front-berth-seed1/bag", check_detect_bag, after_recorded_run),
     ("run_secure", r"launch_scripts/run_docking\.sh --secure", check_secure, docking_run),
     ("run_udp", r"BERTH_DDS_TRANSPORT=udp launch_scripts/run_docking\.sh", docked, docking_run),
     ("run_check", r"launch_scripts/run_docking\.sh --check .*", check_config, no_build),

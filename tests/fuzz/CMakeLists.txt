@@ -3,6 +3,7 @@
 #   fuzz_scan_json   perception::parseScanJson
 #   fuzz_perception  perception::DockPerception::process on fuzzed ranges/angles/pose
 #   fuzz_cdr         PubSubType::deserialize of every berth_msgs type (+ the layer's checked one)
+#   fuzz_scan_cdr    perception::decodeLaserScanCdr / decodeOdometryPoseCdr (berth_detect --bag)
 # Two ways to build the same sources:
 #   -DBERTH_FUZZ=ON with clang (tests/fuzz/run_fuzzers.sh, build-fuzz/): libFuzzer executables,
 #     -fsanitize=fuzzer,address,undefined;
@@ -11,11 +12,12 @@
 option(BERTH_FUZZ "Build libFuzzer targets (needs clang; see tests/fuzz/run_fuzzers.sh)" OFF)
 
 
-set(berth_fuzz_targets params scan_json perception cdr)
+set(berth_fuzz_targets params scan_json perception cdr scan_cdr)
 set(berth_fuzz_libs_params berth_core berth_perception_lib)
 set(berth_fuzz_libs_scan_json berth_perception_lib)
 set(berth_fuzz_libs_perception berth_perception_lib)
 set(berth_fuzz_libs_cdr berth_dds)
+set(berth_fuzz_libs_scan_cdr berth_perception_lib)
 
 foreach(t ${berth_fuzz_targets})
   if(BERTH_FUZZ)

@@ -127,7 +127,7 @@ def main():
         for f in files:
             if not f.startswith("found-"):
                 os.remove(os.path.join(root, f))
-    seeds = {t: {} for t in ("params", "scan_json", "perception", "cdr")}
+    seeds = {t: {} for t in ("params", "scan_json", "perception", "cdr", "scan_cdr")}
 
     # params: the real parameter files and a few small ones.
     for f in sorted(os.listdir(os.path.join(ROOT, "config"))):
@@ -171,6 +171,25 @@ def main():
     seeds["cdr"]["detection_none.cdr"] = detection([], detected=False)
     seeds["cdr"]["episode.cdr"] = episode(2)
     seeds["cdr"]["wall.cdr"] = wall_only()
+
+    # scan_cdr: a type byte (0 LaserScan, 1 Odometry), then the sample as a bag stores it
+    def laser_scan(ranges):
+        c = Cdr()
+        c.header(12, 500000000, "lidar")
+        c.put("7f", -math.pi, math.pi, 2 * math.pi / len(ranges), 0.0, 0.1, 0.1, 50.0)
+        c.put("I", len(ranges))
+        for v in ranges:
+            c.put("f", v)
+        c.put("I", 0)
+        return c.payload()
+    seeds["scan_cdr"]["scan.cdr"] = b"\0" + laser_scan(u_dock_ranges(360))
+    seeds["scan_cdr"]["scan_small.cdr"] = b"\0" + laser_scan([1.0, float("inf"), 2.5])
+    odom = Cdr()
+    odom.header(12, 0, "map")
+    odom.string("base_link")
+    odom.put("7d", 6.0, -5.0, 0.0, 0.0, 0.0, math.sin(0.1), math.cos(0.1))
+    odom.put("78d", *([0.0] * 78))
+    seeds["scan_cdr"]["odom.cdr"] = b"\1" + odom.payload()
 
     for t, files in seeds.items():
         d = os.path.join(corpus, t)

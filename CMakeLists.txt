@@ -32,6 +32,14 @@ option(BERTH_SANITIZE_THREAD "Build with ThreadSanitizer (CI builds only the MPP
 option(BERTH_LIBRARIES_ONLY
   "Build only the DDS-free libraries berth_core, berth_simlib, berth_mppi_lib and their unit tests" OFF)
 
+# Unity builds: each target's sources compiled in batches, so the heavy headers (Fast DDS, Eigen,
+# GoogleTest) are parsed once a batch instead of once a file: the build and the CI's sanitizer
+# builds take about a third less time (docs/benchmarks.md, "CI"). Files that must be built on
+# their own (PCL/Ceres with their own flags) set SKIP_UNITY_BUILD_INCLUSION.
+option(BERTH_UNITY "Build each target's sources in unity batches (faster full builds)" ON)
+set(CMAKE_UNITY_BUILD ${BERTH_UNITY})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+
 set(BERTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter -Wno-restrict)
 if(BERTH_NATIVE)
   add_compile_options(-march=native)

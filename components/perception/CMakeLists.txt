@@ -58,7 +58,8 @@ set(berth_pcl_flags)
 if(BERTH_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
   set(berth_pcl_flags -march=x86-64 -mtune=generic)
 endif()  # aarch64: NEON packets align to 16 bytes with or without -march=native
-set_source_files_properties(${berth_pcl_units} PROPERTIES COMPILE_OPTIONS "${berth_pcl_flags}")
+set_source_files_properties(${berth_pcl_units} PROPERTIES COMPILE_OPTIONS "${berth_pcl_flags}"
+  SKIP_UNITY_BUILD_INCLUSION ON)
 if(BERTH_SANITIZE)
   # ASan reports an 8-byte read past the 24-byte Eigen::VectorXf of line coefficients inside
   # PCL's SampleConsensusModelLine templates instantiated here (third-party code; our wrapper

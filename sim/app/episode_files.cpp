@@ -11,34 +11,35 @@ namespace berth::sim_app {
 
 namespace {
 
-std::string fmt(double v, int prec = 4) { return formatFixed(v, prec); }
+// Episode files use 4 decimals unless a field says otherwise.
+std::string episodeFixed(double v, int prec = 4) { return formatFixed(v, prec); }
 
 std::string worldJson(const sim::Simulator& sim, const Pose2& start) {
   std::string j = "{\"walls\": [";
   const auto& walls = sim.world().walls;
   for (std::size_t i = 0; i < walls.size(); ++i) {
     const auto& w = walls[i];
-    j += std::string(i ? ", " : "") + "{\"x\": " + fmt(w.x) + ", \"y\": " + fmt(w.y) + ", \"yaw\": " + fmt(w.yaw, 6) +
-         ", \"length\": " + fmt(w.length) + ", \"thickness\": " + fmt(w.thickness) + "}";
+    j += std::string(i ? ", " : "") + "{\"x\": " + episodeFixed(w.x) + ", \"y\": " + episodeFixed(w.y) + ", \"yaw\": " + episodeFixed(w.yaw, 6) +
+         ", \"length\": " + episodeFixed(w.length) + ", \"thickness\": " + episodeFixed(w.thickness) + "}";
   }
   j += "], \"docks\": [";
   const auto& docks = sim.world().docks;
   for (std::size_t i = 0; i < docks.size(); ++i) {
     const auto& d = docks[i];
     const Vec2 e = d.entryPoint();
-    j += std::string(i ? ", " : "") + "{\"x\": " + fmt(d.pose.x) + ", \"y\": " + fmt(d.pose.y) + ", \"theta\": " +
-         fmt(d.pose.psi, 6) + ", \"entry\": [" + fmt(e.x()) + ", " + fmt(e.y()) + "]}";
+    j += std::string(i ? ", " : "") + "{\"x\": " + episodeFixed(d.pose.x) + ", \"y\": " + episodeFixed(d.pose.y) + ", \"theta\": " +
+         episodeFixed(d.pose.psi, 6) + ", \"entry\": [" + episodeFixed(e.x()) + ", " + episodeFixed(e.y()) + "]}";
   }
   const auto& fp = sim.config().footprint;
-  j += "], \"footprint\": {\"length\": " + fmt(fp.length) + ", \"beam\": " + fmt(fp.beam) + "}, \"start\": [" +
-       fmt(start.x) + ", " + fmt(start.y) + ", " + fmt(start.psi, 6) + "]}";
+  j += "], \"footprint\": {\"length\": " + episodeFixed(fp.length) + ", \"beam\": " + episodeFixed(fp.beam) + "}, \"start\": [" +
+       episodeFixed(start.x) + ", " + episodeFixed(start.y) + ", " + episodeFixed(start.psi, 6) + "]}";
   return j;
 }
 
 std::string timingJson(double sim_time, const RunTiming& t) {
   const FaultCounts& f = t.faults;
-  return "{\"wall_time_s\": " + fmt(t.wall_s, 3) + ", \"sim_time_s\": " + fmt(sim_time, 3) +
-         ", \"sim_per_wall\": " + fmt(t.wall_s > 0 ? sim_time / t.wall_s : 0.0, 2) + ", \"mode\": \"" +
+  return "{\"wall_time_s\": " + episodeFixed(t.wall_s, 3) + ", \"sim_time_s\": " + episodeFixed(sim_time, 3) +
+         ", \"sim_per_wall\": " + episodeFixed(t.wall_s > 0 ? sim_time / t.wall_s : 0.0, 2) + ", \"mode\": \"" +
          (t.realtime ? "realtime" : "lockstep") + "\", \"rejected_commands\": " + std::to_string(f.rejected_commands) +
          ", \"clamped_commands\": " + std::to_string(f.clamped_commands) +
          ", \"dropped_scans\": " + std::to_string(f.dropped_scans) +
@@ -61,7 +62,7 @@ void EpisodeFiles::addScanPointsIfDue(const sim::Simulator& sim, const std::vect
     if (!std::isfinite(ranges[i])) continue;
     const double a = ls.angle_min + static_cast<double>(i) * ls.angle_increment;
     const Vec2 w = lidar_pose.toParent({ranges[i] * std::cos(a), ranges[i] * std::sin(a)});
-    scan_points_csv_ += fmt(t, 2) + "," + fmt(w.x(), 3) + "," + fmt(w.y(), 3) + "\n";
+    scan_points_csv_ += episodeFixed(t, 2) + "," + episodeFixed(w.x(), 3) + "," + episodeFixed(w.y(), 3) + "\n";
   }
 }
 

@@ -7,10 +7,6 @@ namespace berth::sim_app {
 
 namespace bd = berth::dds;
 
-namespace {
-std::string fmt(double v, int prec) { return formatFixed(v, prec); }
-}  // namespace
-
 SimNode::SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch)
     : sim_(std::move(sc)), cc_(cc), launch_(std::move(launch)),
       inbox_(sim_.config().thrusters, cc_.max_future_s, sim_time_),
@@ -25,8 +21,8 @@ int SimNode::run() {
   topics_.publishLidarMount(sim_.config().lidar.mount);
   const Pose2& start = launch_.start;
   bd::logLine(kNode, "INFO",
-              "ready: start (" + fmt(start.x, 2) + ", " + fmt(start.y, 2) + ", " + fmt(radToDeg(start.psi), 1) +
-                  " deg), " + (launch_.realtime ? "real-time x" + fmt(launch_.rate_factor, 2) : std::string("lockstep")) +
+              "ready: start (" + formatFixed(start.x, 2) + ", " + formatFixed(start.y, 2) + ", " + formatFixed(radToDeg(start.psi), 1) +
+                  " deg), " + (launch_.realtime ? "real-time x" + formatFixed(launch_.rate_factor, 2) : std::string("lockstep")) +
                   ", domain " + std::to_string(topics_.domainId()));
   if (!launch_.realtime && !waitForPeers()) return finish(1);
   files_.startTrajectory();
@@ -42,7 +38,7 @@ bool SimNode::waitForPeers() {
     if (Clock::now() > deadline) {
       bd::logLine(kNode, "ERROR",
                   "no " + std::string(cc_.require_perception ? "controller + perception" : "controller") +
-                      " appeared within " + fmt(cc_.startup_timeout_s, 1) + " s (lockstep.startup_timeout_s)");
+                      " appeared within " + formatFixed(cc_.startup_timeout_s, 1) + " s (lockstep.startup_timeout_s)");
       sim_.episode().abort("peers missing at start-up");
       return false;
     }
@@ -73,7 +69,7 @@ int SimNode::runLockstep() {
       if (cc_.require_perception && !last_scan_dropped_ && !inbox_.waitDetection(stamp, cc_.lockstep_timeout_s)) {
         if (bd::ShutdownSignal::requested()) continue;
         ++missed_;
-        bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + fmt(stamp, 2) + " s");
+        bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + formatFixed(stamp, 2) + " s");
       }
     }
     Thrusts cmd{};
@@ -83,7 +79,7 @@ int SimNode::runLockstep() {
       cmd = {};
       bd::logLine(kNode, "WARN",
                   "missed deadline: no ThrustCommand for step " + std::to_string(control_step_) + " (t = " +
-                      fmt(sim_.time(), 2) + " s); thrust zero");
+                      formatFixed(sim_.time(), 2) + " s); thrust zero");
     }
     sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
     files_.addTrajectoryRow(sim_);
@@ -145,17 +141,17 @@ Thrusts SimNode::realtimeThrust(std::uint64_t& last_recorded_step) {
     case Verdict::kLate:
       ++missed_;
       ++late_commands_;
-      late_cmd_warning_.warn("late ThrustCommand: answers t = " + fmt(c.stamp, 2) + " s at t = " +
-                             fmt(sim_.time(), 2) + " s (more than realtime.watchdog_s); dropped, thrust zero");
+      late_cmd_warning_.warn("late ThrustCommand: answers t = " + formatFixed(c.stamp, 2) + " s at t = " +
+                             formatFixed(sim_.time(), 2) + " s (more than realtime.watchdog_s); dropped, thrust zero");
       break;
     case Verdict::kFromFuture:
-      future_cmd_warning_.warn("rejected a ThrustCommand stamped t = " + fmt(c.stamp, 2) + " s, in the future of t = " +
-                               fmt(sim_.time(), 2) + " s (realtime.max_future_s)");
+      future_cmd_warning_.warn("rejected a ThrustCommand stamped t = " + formatFixed(c.stamp, 2) + " s, in the future of t = " +
+                               formatFixed(sim_.time(), 2) + " s (realtime.max_future_s)");
       break;
     case Verdict::kStale:
       ++missed_;
-      bd::logLine(kNode, "WARN", "watchdog: last ThrustCommand older than " + fmt(cc_.watchdog_s, 2) + " s at t = " +
-                                     fmt(sim_.time(), 2) + " s; thrust zero");
+      bd::logLine(kNode, "WARN", "watchdog: last ThrustCommand older than " + formatFixed(cc_.watchdog_s, 2) + " s at t = " +
+                                     formatFixed(sim_.time(), 2) + " s; thrust zero");
       break;
     case Verdict::kNone: break;
   }
@@ -166,10 +162,10 @@ void SimNode::logProgress(double& next_progress_t) const {
   if (sim_.time() < next_progress_t) return;
   const auto m = sim_.episode().metrics();
   const std::string heading =
-      launch_.realtime ? std::string() : ", heading error " + fmt(m.angle_error_deg, 2) + " deg";
+      launch_.realtime ? std::string() : ", heading error " + formatFixed(m.angle_error_deg, 2) + " deg";
   bd::logLine(kNode, "INFO",
-              "t = " + fmt(sim_.time(), 1) + " s, position error " + fmt(m.position_error, 3) + " m" + heading +
-                  ", speed " + fmt(m.final_speed, 3) + " m/s");
+              "t = " + formatFixed(sim_.time(), 1) + " s, position error " + formatFixed(m.position_error, 3) + " m" + heading +
+                  ", speed " + formatFixed(m.final_speed, 3) + " m/s");
   next_progress_t += 10.0;
 }
 
@@ -183,12 +179,12 @@ int SimNode::finish(int rc) {
     files_.write(launch_.out_dir, sim_, launch_.start, {wall, launch_.realtime, faultCounts()});
   }
   bd::logLine(kNode, "INFO",
-              std::string("episode ") + sim::toString(m.outcome) + " at t = " + fmt(sim_.time(), 2) +
-                  " s: position error " + fmt(m.position_error, 3) + " m, heading error " + fmt(m.angle_error_deg, 2) +
-                  " deg, speed " + fmt(m.final_speed, 4) + " m/s, min clearance " + fmt(m.min_clearance, 3) +
+              std::string("episode ") + sim::toString(m.outcome) + " at t = " + formatFixed(sim_.time(), 2) +
+                  " s: position error " + formatFixed(m.position_error, 3) + " m, heading error " + formatFixed(m.angle_error_deg, 2) +
+                  " deg, speed " + formatFixed(m.final_speed, 4) + " m/s, min clearance " + formatFixed(m.min_clearance, 3) +
                   " m, missed deadlines " + std::to_string(missed_.load()) + " (late commands " +
                   std::to_string(late_commands_.load()) + "), dropped scans " + std::to_string(dropped_scans_.load()) +
-                  ", wall " + fmt(wall, 2) + " s");
+                  ", wall " + formatFixed(wall, 2) + " s");
   bd::ShutdownSignal::waitFor(std::chrono::milliseconds(static_cast<long>(cc_.linger_s * 1000)));
   return rc;
 }

@@ -15,6 +15,8 @@
 
 namespace berth::perception::test {
 
+inline constexpr double kPi = std::numbers::pi;
+
 /// A wall as a rectangle: centre-line segment plus thickness.
 struct Box {
   Segment centre;

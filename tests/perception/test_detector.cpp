@@ -19,7 +19,7 @@ using test::Box;
 using test::castScan;
 using test::dockBoxes;
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 const Pose2 kPaperDock{10.0, -5.0, 0.0};
 

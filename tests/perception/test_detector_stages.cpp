@@ -15,7 +15,7 @@ namespace berth::perception {
 namespace {
 
 using test::addSegmentPoints;
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 /// n points evenly along [a, b] (no noise), all labelled `label`.
 void addCluster(std::vector<Vec2>& pts, std::vector<int>& labels, const Vec2& a, const Vec2& b, int n, int label) {

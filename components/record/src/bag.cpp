@@ -1,6 +1,7 @@
 #include "berth/record/bag.hpp"
 
-#include <sqlite3.h>
+#include "berth/record/storage.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -66,36 +67,35 @@ OfferedQos parseOfferedQosYaml(const std::string& yaml) {
   return q;
 }
 
-// ---- writer --------------------------------------------------------------------------------
-namespace {
-void check(int rc, sqlite3* db, const std::string& what) {
-  if (rc != SQLITE_OK && rc != SQLITE_DONE && rc != SQLITE_ROW) {
-    throw BagError("sqlite3: " + what + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc)));
-  }
+// ---- names ---------------------------------------------------------------------------------
+Storage storageFromName(const std::string& name) {
+  if (name == "mcap") return Storage::kMcap;
+  if (name == "sqlite3") return Storage::kSqlite3;
+  throw std::invalid_argument("storage '" + name + "': expected mcap or sqlite3");
 }
-}  // namespace
 
-BagWriter::BagWriter(const std::string& dir) : dir_(dir) {
+const char* storageName(Storage s) { return s == Storage::kMcap ? "mcap" : "sqlite3"; }
+
+Compression compressionFromName(const std::string& name) {
+  if (name == "none") return Compression::kNone;
+  if (name == "zstd") return Compression::kZstd;
+  throw std::invalid_argument("compression '" + name + "': expected none or zstd");
+}
+
+// ---- writer --------------------------------------------------------------------------------
+BagWriter::BagWriter(const std::string& dir, const BagOptions& options) : dir_(dir), options_(options) {
+  if (options_.storage == Storage::kSqlite3 && options_.compression != Compression::kNone) {
+    throw BagError("compression is for the mcap storage only (sqlite3 bags are written uncompressed)");
+  }
   if (fs::exists(dir_)) throw BagError("bag folder '" + dir_ + "' already exists: choose a new --out");
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw BagError("cannot create bag folder '" + dir_ + "': " + ec.message());
-  db_file_ = fs::path(dir_).lexically_normal().filename().string();
-  if (db_file_.empty()) db_file_ = fs::path(dir_).lexically_normal().parent_path().filename().string();
-  db_file_ += "_0.db3";
-  db_path_ = (fs::path(dir_) / db_file_).string();
-  check(sqlite3_open(db_path_.c_str(), &db_), db_, "open " + db_path_);
-  // rosbag2's default pragmas: no rollback journal on disk, no fsync per commit.
-  exec("PRAGMA journal_mode=MEMORY;");
-  exec("PRAGMA synchronous=OFF;");
-  exec("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-       "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);");
-  exec("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
-       "data BLOB NOT NULL);");
-  exec("CREATE INDEX timestamp_idx ON messages (timestamp ASC);");
-  check(sqlite3_prepare_v2(db_, "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?);", -1, &insert_,
-                           nullptr),
-        db_, "prepare insert");
+  file_name_ = fs::path(dir_).lexically_normal().filename().string();
+  if (file_name_.empty()) file_name_ = fs::path(dir_).lexically_normal().parent_path().filename().string();
+  file_name_ += options_.storage == Storage::kMcap ? "_0.mcap" : "_0.db3";
+  file_path_ = (fs::path(dir_) / file_name_).string();
+  storage_ = options_.storage == Storage::kMcap ? makeMcapWriter(file_path_, options_) : makeSqliteWriter(file_path_);
 }
 
 BagWriter::~BagWriter() {
@@ -105,36 +105,15 @@ BagWriter::~BagWriter() {
   }
 }
 
-void BagWriter::exec(const char* sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string m = err ? err : "?";
-    sqlite3_free(err);
-    throw BagError("sqlite3: " + std::string(sql) + ": " + m);
-  }
-}
-
 std::int64_t BagWriter::addTopic(const BagTopic& topic) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!db_) throw BagError("bag is closed");
+  if (!storage_) throw BagError("bag is closed");
   for (const auto& t : topics_) {
     if (t.name == topic.name) return t.id;
   }
-  sqlite3_stmt* st = nullptr;
-  check(sqlite3_prepare_v2(db_,
-                           "INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) "
-                           "VALUES (?, ?, ?, ?);",
-                           -1, &st, nullptr),
-        db_, "prepare topic insert");
-  sqlite3_bind_text(st, 1, topic.name.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_text(st, 2, topic.type.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_text(st, 3, topic.serialization_format.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_text(st, 4, topic.offered_qos_profiles.c_str(), -1, SQLITE_TRANSIENT);
-  const int rc = sqlite3_step(st);
-  sqlite3_finalize(st);
-  check(rc, db_, "insert topic " + topic.name);
   BagTopic t = topic;
-  t.id = sqlite3_last_insert_rowid(db_);
+  t.id = static_cast<std::int64_t>(topics_.size() + 1);
+  storage_->addTopic(t);
   topics_.push_back(t);
   counts_[t.id] = 0;
   return t.id;
@@ -142,17 +121,9 @@ std::int64_t BagWriter::addTopic(const BagTopic& topic) {
 
 void BagWriter::write(std::int64_t topic_id, std::int64_t timestamp_ns, const std::uint8_t* data, std::size_t size) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!db_) throw BagError("bag is closed");
+  if (!storage_) throw BagError("bag is closed");
   if (!counts_.count(topic_id)) throw BagError("write to unknown topic id " + std::to_string(topic_id));
-  if (!in_transaction_) {
-    exec("BEGIN TRANSACTION;");
-    in_transaction_ = true;
-  }
-  sqlite3_reset(insert_);
-  sqlite3_bind_int64(insert_, 1, topic_id);
-  sqlite3_bind_int64(insert_, 2, timestamp_ns);
-  sqlite3_bind_blob(insert_, 3, data, static_cast<int>(size), SQLITE_TRANSIENT);
-  check(sqlite3_step(insert_), db_, "insert message");
+  storage_->write(topic_id, timestamp_ns, data, size);
   if (total_ == 0 || timestamp_ns < first_ns_) first_ns_ = timestamp_ns;
   if (total_ == 0 || timestamp_ns > last_ns_) last_ns_ = timestamp_ns;
   ++total_;
@@ -161,10 +132,7 @@ void BagWriter::write(std::int64_t topic_id, std::int64_t timestamp_ns, const st
 
 void BagWriter::flush() {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (db_ && in_transaction_) {
-    exec("COMMIT;");
-    in_transaction_ = false;
-  }
+  if (storage_) storage_->flush();
 }
 
 std::uint64_t BagWriter::messageCount() const {
@@ -174,19 +142,21 @@ std::uint64_t BagWriter::messageCount() const {
 
 void BagWriter::close() {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!db_) return;
-  if (in_transaction_) exec("COMMIT;");
-  in_transaction_ = false;
-  sqlite3_finalize(insert_);
-  insert_ = nullptr;
-  sqlite3_close(db_);
-  db_ = nullptr;
+  if (!storage_) return;
+  auto storage = std::move(storage_);
+  storage->close();
+  writeMetadata();
+}
 
+// metadata.yaml as rosbag2 writes it (version 5). An MCAP file's chunk compression is inside the
+// storage, as with rosbag2_storage_mcap's presets: compression_format / _mode stay "" (they name
+// rosbag2's own per-file or per-message compression, which a player would undo).
+void BagWriter::writeMetadata() const {
   const std::int64_t duration = total_ ? last_ns_ - first_ns_ : 0;
   std::ostringstream y;
   y << "rosbag2_bagfile_information:\n"
     << "  version: 5\n"
-    << "  storage_identifier: sqlite3\n"
+    << "  storage_identifier: " << storageName(options_.storage) << "\n"
     << "  duration:\n    nanoseconds: " << duration << "\n"
     << "  starting_time:\n    nanoseconds_since_epoch: " << first_ns_ << "\n"
     << "  message_count: " << total_ << "\n"
@@ -197,13 +167,13 @@ void BagWriter::close() {
       << "        type: " << t.type << "\n"
       << "        serialization_format: " << t.serialization_format << "\n"
       << "        offered_qos_profiles: " << yamlQuoted(t.offered_qos_profiles) << "\n"
-      << "      message_count: " << counts_[t.id] << "\n";
+      << "      message_count: " << counts_.at(t.id) << "\n";
   }
   if (topics_.empty()) y << "    []\n";
   y << "  compression_format: \"\"\n"
     << "  compression_mode: \"\"\n"
-    << "  relative_file_paths:\n    - " << db_file_ << "\n"
-    << "  files:\n    - path: " << db_file_ << "\n"
+    << "  relative_file_paths:\n    - " << file_name_ << "\n"
+    << "  files:\n    - path: " << file_name_ << "\n"
     << "      starting_time:\n        nanoseconds_since_epoch: " << first_ns_ << "\n"
     << "      duration:\n        nanoseconds: " << duration << "\n"
     << "      message_count: " << total_ << "\n";
@@ -218,84 +188,49 @@ void BagWriter::close() {
 }
 
 // ---- reader --------------------------------------------------------------------------------
+namespace {
+// The storage of a bag: metadata.yaml's storage_identifier, else the files' extension.
+Storage bagStorage(const YAML::Node& root, const std::vector<std::string>& files, const std::string& meta) {
+  const auto id = root["storage_identifier"] ? root["storage_identifier"].as<std::string>() : "";
+  if (!id.empty()) {
+    try {
+      return storageFromName(id);
+    } catch (const std::invalid_argument&) {
+      throw BagError(meta + ": storage_identifier '" + id + "': expected mcap or sqlite3");
+    }
+  }
+  const auto ext = fs::path(files.front()).extension().string();
+  if (ext == ".mcap") return Storage::kMcap;
+  if (ext == ".db3") return Storage::kSqlite3;
+  throw BagError(meta + ": no storage_identifier, and '" + files.front() + "' is neither .mcap nor .db3");
+}
+}  // namespace
+
 BagReader::BagReader(const std::string& dir) {
   const fs::path meta = fs::path(dir) / "metadata.yaml";
   if (!fs::exists(meta)) throw BagError("'" + dir + "' is not a bag: no metadata.yaml");
   YAML::Node root;
+  std::vector<std::string> files;
   try {
     root = YAML::LoadFile(meta.string())["rosbag2_bagfile_information"];
+    if (!root) throw BagError(meta.string() + ": no rosbag2_bagfile_information");
+    if (root["compression_format"] && !root["compression_format"].as<std::string>().empty()) {
+      throw BagError(meta.string() + ": rosbag2-compressed bags (compression_format '" +
+                     root["compression_format"].as<std::string>() + "') are not supported");
+    }
+    for (const auto& f : root["relative_file_paths"]) files.push_back((fs::path(dir) / f.as<std::string>()).string());
   } catch (const YAML::Exception& e) {
     throw BagError(meta.string() + ": " + e.what());
   }
-  if (!root) throw BagError(meta.string() + ": no rosbag2_bagfile_information");
-  const auto storage = root["storage_identifier"] ? root["storage_identifier"].as<std::string>() : "";
-  if (storage != "sqlite3") throw BagError(meta.string() + ": storage '" + storage + "' is not sqlite3");
-  if (root["compression_format"] && !root["compression_format"].as<std::string>().empty()) {
-    throw BagError(meta.string() + ": compressed bags are not supported");
-  }
-  for (const auto& f : root["relative_file_paths"]) db_paths_.push_back((fs::path(dir) / f.as<std::string>()).string());
-  if (db_paths_.empty()) throw BagError(meta.string() + ": no relative_file_paths");
-  for (const auto& path : db_paths_) {
-    sqlite3* db = nullptr;
-    check(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), db, "open " + path);
-    sqlite3_stmt* st = nullptr;
-    const int rc = sqlite3_prepare_v2(db, "SELECT id, name, type, serialization_format, offered_qos_profiles FROM topics;",
-                                      -1, &st, nullptr);
-    if (rc != SQLITE_OK) {
-      const std::string m = sqlite3_errmsg(db);
-      sqlite3_close(db);
-      throw BagError(path + ": " + m);
-    }
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      BagTopic t;
-      t.id = sqlite3_column_int64(st, 0);
-      t.name = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
-      t.type = reinterpret_cast<const char*>(sqlite3_column_text(st, 2));
-      t.serialization_format = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
-      t.offered_qos_profiles = reinterpret_cast<const char*>(sqlite3_column_text(st, 4));
-      const bool known = std::any_of(topics_.begin(), topics_.end(), [&](const BagTopic& k) { return k.name == t.name; });
-      if (!known) topics_.push_back(t);
-    }
-    sqlite3_finalize(st);
-    sqlite3_close(db);
-  }
+  if (files.empty()) throw BagError(meta.string() + ": no relative_file_paths");
+  storage_id_ = bagStorage(root, files, meta.string());
+  storage_ = storage_id_ == Storage::kMcap ? makeMcapReader(files) : makeSqliteReader(files);
 }
 
 BagReader::~BagReader() = default;
 
-std::vector<BagMessage> BagReader::messages() const {
-  std::vector<BagMessage> out;
-  for (const auto& path : db_paths_) {
-    sqlite3* db = nullptr;
-    check(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), db, "open " + path);
-    // This file's topic ids -> the reader's (by name).
-    std::map<std::int64_t, std::int64_t> ids;
-    sqlite3_stmt* st = nullptr;
-    sqlite3_prepare_v2(db, "SELECT id, name FROM topics;", -1, &st, nullptr);
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      const std::string name = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
-      for (const auto& t : topics_) {
-        if (t.name == name) ids[sqlite3_column_int64(st, 0)] = t.id;
-      }
-    }
-    sqlite3_finalize(st);
-    check(sqlite3_prepare_v2(db, "SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id;", -1, &st,
-                             nullptr),
-          db, "select messages from " + path);
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      BagMessage m;
-      m.topic_id = ids.count(sqlite3_column_int64(st, 0)) ? ids[sqlite3_column_int64(st, 0)] : -1;
-      m.timestamp_ns = sqlite3_column_int64(st, 1);
-      const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(st, 2));
-      m.data.assign(p, p + sqlite3_column_bytes(st, 2));
-      out.push_back(std::move(m));
-    }
-    sqlite3_finalize(st);
-    sqlite3_close(db);
-  }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const BagMessage& a, const BagMessage& b) { return a.timestamp_ns < b.timestamp_ns; });
-  return out;
-}
+const std::vector<BagTopic>& BagReader::topics() const { return storage_->topics(); }
+
+std::vector<BagMessage> BagReader::messages() const { return storage_->messages(); }
 
 }  // namespace berth::record

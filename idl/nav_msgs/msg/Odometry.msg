@@ -1,0 +1,5 @@
+# Field definitions as in ROS 2 Jazzy (comments shortened); checked against the .idl beside it.
+std_msgs/Header header
+string child_frame_id
+geometry_msgs/PoseWithCovariance pose
+geometry_msgs/TwistWithCovariance twist

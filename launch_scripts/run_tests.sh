@@ -13,8 +13,8 @@
 #   tsan  the MPPI library tests (thread pool, optimizer, controller) built with
 #         -DBERTH_SANITIZE_THREAD=ON (ThreadSanitizer) in build-tsan/, stopping at the first
 #         report: the one piece of lock-free code in Berth is the rollouts' thread pool;
-#   fuzz  tests/fuzz/run_fuzzers.sh: the libFuzzer targets (clang) for BERTH_FUZZ_SECONDS
-#         (default 60) each.
+#   fuzz  tests/fuzz/run_fuzzers.sh: the five libFuzzer targets (clang), one per core, for
+#         BERTH_FUZZ_SECONDS (default here 40: three rounds on two cores, 2 min) each.
 # Every stage runs even if an earlier one failed; the exit code is non-zero if any failed.
 # Stage timings are printed at the end and written to build/test-stages.txt.
 source "$(dirname "$0")/common.sh"
@@ -72,7 +72,7 @@ BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLi
 BERTH_ASAN_TARGETS=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
   berth_bench_dds berth_core_tests test_common_wire_format test_common_shm_ports test_sim_lidar test_sim_collision
   test_sim_episode test_sim_simulator test_sim_scenarios test_perception test_perception_sim berth_mppi_tests
-  fuzz_replay_params fuzz_replay_scan_json fuzz_replay_perception fuzz_replay_cdr test_integration_docking
+  fuzz_replay_params fuzz_replay_scan_json fuzz_replay_perception fuzz_replay_cdr fuzz_replay_scan_cdr test_integration_docking
   test_integration_dds test_integration_perception test_integration_sim test_reliability_bad_input
   test_reliability_bad_samples test_ros2_bag)
 asan_build() {
@@ -119,7 +119,7 @@ tsan_test() {
 }
 stage tsan tsan_test
 stage aarch64 bash "$BERTH_ROOT/tests/cross/run_aarch64.sh"
-stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-60}"
+stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-40}"
 
 {
   echo "stage        time     result"

@@ -5,7 +5,7 @@
 # leak, a sanitizer report, an out-of-memory or a timeout.
 #
 #   tests/fuzz/run_fuzzers.sh [--seconds N] [--seed N] [--build DIR] [--no-build] [TARGET...]
-#     TARGET: params scan_json perception cdr (default: all)
+#     TARGET: params scan_json perception cdr scan_cdr (default: all)
 #     --seconds N   per target (default $BERTH_FUZZ_SECONDS or 60)
 #     --build DIR   default build-fuzz/ in the repository
 #     --seed N      libFuzzer's mutation seed (default $BERTH_FUZZ_SEED or 1: a run is repeatable;
@@ -23,11 +23,11 @@ while [ $# -gt 0 ]; do
     --no-build) do_build=0; shift ;;
     --seed) seed=${2:?--seed needs a number}; shift 2 ;;
     -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    params|scan_json|perception|cdr) targets+=("$1"); shift ;;
+    params|scan_json|perception|cdr|scan_cdr) targets+=("$1"); shift ;;
     *) echo "run_fuzzers.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(params scan_json perception cdr)
+[ ${#targets[@]} -gt 0 ] || targets=(params scan_json perception cdr scan_cdr)
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "run_fuzzers.sh: --seconds '$seconds': expected an integer" >&2; exit 2; }
 [[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_fuzzers.sh: --seed '$seed': expected an integer >= 0" >&2; exit 2; }
 CLANG=$(command -v clang++-14 || command -v clang++ || true)

@@ -1,8 +1,8 @@
-// berth_play: republishes a rosbag2 bag (sqlite3; from berth_record or ros2 bag record) with its
-// original timing, or as fast as possible with --fast, so the perception and the controller can
-// be re-run on recorded data (--topics /scan,/odom,/clock,/tf,/tf_static leaves their outputs
-// out). Samples go back on the wire byte for byte; each topic's QoS is the one the bag says its
-// publishers offered.
+// berth_play: republishes a rosbag2 bag (MCAP or sqlite3, told by metadata.yaml; from berth_record
+// or ros2 bag record) with its original timing, or as fast as possible with --fast, so the
+// perception and the controller can be re-run on recorded data (--topics
+// /scan,/odom,/clock,/tf,/tf_static leaves their outputs out). Samples go back on the wire byte
+// for byte; each topic's QoS is the one the bag says its publishers offered.
 #include "berth/core/component.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/record/bag.hpp"
@@ -151,7 +151,8 @@ int main(int argc, char** argv) {
   return berth::runComponent(
       argc, argv,
       {kNode,
-       "Republishes a rosbag2 bag (sqlite3 storage) with its original timing, or as fast as possible (--fast).",
+       "Republishes a rosbag2 bag (MCAP or sqlite3 storage) with its original timing, or as fast as possible "
+       "(--fast).",
        false},
       [](berth::cli::CommandLine& cl) {
         cl.addOption("--bag", "DIR", "bag folder (with metadata.yaml)");

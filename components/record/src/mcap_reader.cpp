@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 
 namespace berth::record::mcap {
 
@@ -40,9 +39,13 @@ void expectFixedRecord(const std::string& path, const std::vector<std::uint8_t>&
 }  // namespace
 
 Reader::Reader(const std::string& path) : path_(path) {
-  std::ifstream f(path_, std::ios::binary);
+  std::ifstream f(path_, std::ios::binary | std::ios::ate);
   if (!f) throw BagError("cannot open " + path_);
-  bytes_.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  bytes_.resize(static_cast<std::size_t>(f.tellg()));
+  f.seekg(0);
+  if (!f.read(reinterpret_cast<char*>(bytes_.data()), static_cast<std::streamsize>(bytes_.size()))) {
+    throw BagError("cannot read " + path_);
+  }
   const std::uint64_t n = bytes_.size();
   if (n < 8 || std::memcmp(bytes_.data(), kMagic, 8) != 0) {
     throw McapError(path_, 0, "expected the MCAP magic \\x89MCAP0\\r\\n (not an MCAP file)");

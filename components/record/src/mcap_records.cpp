@@ -8,16 +8,22 @@
 namespace berth::record::mcap {
 
 namespace {
-constexpr std::array<std::uint32_t, 256> makeCrcTable() {
-  std::array<std::uint32_t, 256> t{};
+// Slicing-by-8 tables: table[0] is the classic byte table, table[k][i] the CRC of byte i followed
+// by k zero bytes, so eight input bytes are folded in per step.
+using CrcTables = std::array<std::array<std::uint32_t, 256>, 8>;
+constexpr CrcTables makeCrcTables() {
+  CrcTables t{};
   for (std::uint32_t i = 0; i < 256; ++i) {
     std::uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
+    t[0][i] = c;
+  }
+  for (std::size_t k = 1; k < 8; ++k) {
+    for (std::size_t i = 0; i < 256; ++i) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFFu];
   }
   return t;
 }
-constexpr auto kMcapCrcTable = makeCrcTable();
+constexpr CrcTables kMcapCrcTables = makeCrcTables();
 
 std::string mcapHexOpcode(std::uint8_t op) {
   const char* digits = "0123456789ABCDEF";
@@ -26,8 +32,15 @@ std::string mcapHexOpcode(std::uint8_t op) {
 }  // namespace
 
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
+  const auto& t = kMcapCrcTables;
   crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) crc = kMcapCrcTable[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
+  for (; size >= 8; size -= 8, data += 8) {
+    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t>(data[0]) | static_cast<std::uint32_t>(data[1]) << 8 |
+                                    static_cast<std::uint32_t>(data[2]) << 16 | static_cast<std::uint32_t>(data[3]) << 24);
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^ t[3][data[4]] ^
+          t[2][data[5]] ^ t[1][data[6]] ^ t[0][data[7]];
+  }
+  for (std::size_t i = 0; i < size; ++i) crc = t[0][(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 

@@ -9,7 +9,7 @@ gtest_discover_tests(test_ros2_graph PROPERTIES LABELS "ros2" TIMEOUT 120)
 add_executable(test_ros2_bag test_record.cpp)
 target_link_libraries(test_ros2_bag PRIVATE berth_test_harness berth_record_lib GTest::gtest_main)
 target_compile_options(test_ros2_bag PRIVATE ${BERTH_WARNINGS})
-add_dependencies(test_ros2_bag berth_sim berth_test_controller berth_record berth_play)
+add_dependencies(test_ros2_bag berth_sim berth_test_controller berth_record berth_play berth_perception)
 gtest_discover_tests(test_ros2_bag PROPERTIES LABELS "ros2" TIMEOUT 180)
 
 # berth_detect --bag on a bag berth_record wrote of a running simulator (berth_detect links no DDS;
@@ -77,4 +77,10 @@ if(BERTH_PYTHON3)
   add_test(NAME Ros2Msgs.CheckerDetectsDifferences
            COMMAND ${BERTH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_msg_idl.py --self-test)
   set_tests_properties(Ros2Msgs.MsgAndIdlAgree Ros2Msgs.CheckerDetectsDifferences PROPERTIES LABELS "ros2" TIMEOUT 30)
+  # The standard types' .msg beside their .idl: the schema texts of Berth's MCAP bags.
+  foreach(pkg builtin_interfaces std_msgs geometry_msgs nav_msgs rosgraph_msgs sensor_msgs tf2_msgs visualization_msgs)
+    add_test(NAME Ros2Msgs.MsgAndIdlAgree.${pkg}
+             COMMAND ${BERTH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_msg_idl.py ${CMAKE_SOURCE_DIR}/idl/${pkg})
+    set_tests_properties(Ros2Msgs.MsgAndIdlAgree.${pkg} PROPERTIES LABELS "ros2" TIMEOUT 30)
+  endforeach()
 endif()

@@ -1,7 +1,7 @@
 // berth_detect --bag on a real recording: berth_record records a running berth_sim over DDS (the
 // LaserScan and Odometry CDR as Fast DDS serialized them), then berth_detect — which links no DDS
 // — gives one JSON line per recorded scan, in bag order, with the scan's stamp and the dock found
-// in the world frame at the simulator's dock (10, -5) from the bag's odometry.
+// in the world frame at the simulator's dock (10, -5) from the bag's odometry. Both storages.
 #include "berth/record/bag.hpp"
 #include "process_harness.hpp"
 
@@ -100,11 +100,24 @@ void expectDetectionsOfTheBag(const std::string& dir, const std::string& bag_dir
 }
 
 TEST(DetectBag, RecordedRunGivesOneWorldFrameDetectionPerScan) {
-  ProcessGroup procs(testOutputDir("detect_bag_default"));
+  ProcessGroup procs(testOutputDir("detect_bag_sqlite3"));
   const std::string bag_dir = procs.logDir() + "/bag";
   DomainLease domain;
-  recordFrontRun(procs, domain, bag_dir, {});
+  recordFrontRun(procs, domain, bag_dir, {"--storage", "sqlite3"});
   if (HasFatalFailure()) return;
+  ASSERT_EQ(br::BagReader(bag_dir).storage(), br::Storage::kSqlite3);
+  expectDetectionsOfTheBag(procs.logDir(), bag_dir);
+}
+
+// The same on an MCAP recording (berth_record's default storage), zstd-compressed in small chunks
+// so the scans span several chunks.
+TEST(DetectBag, McapRecordingGivesOneWorldFrameDetectionPerScan) {
+  ProcessGroup procs(testOutputDir("detect_bag_mcap"));
+  const std::string bag_dir = procs.logDir() + "/bag";
+  DomainLease domain;
+  recordFrontRun(procs, domain, bag_dir, {"--storage", "mcap", "--compression", "zstd", "--chunk-size-kib", "64"});
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(br::BagReader(bag_dir).storage(), br::Storage::kMcap);
   expectDetectionsOfTheBag(procs.logDir(), bag_dir);
 }
 

@@ -1,7 +1,12 @@
 // berth_record / berth_play: a recording of a running berth_sim holds the on-wire CDR of each
-// sample (compared with an independent subscriber's bytes), the bag follows rosbag2's documented
-// sqlite3 schema and metadata.yaml v5, and berth_play puts the same bytes back on the wire.
+// sample (compared with an independent subscriber's bytes) in either storage (MCAP, the default,
+// and sqlite3), the bag follows rosbag2's sqlite3 schema / rosbag2_storage_mcap's MCAP layout and
+// metadata.yaml v5, berth_play puts the same bytes back on the wire, and berth_perception driven
+// by the MCAP bag gives the detections it gives driven by the sqlite3 bag.
+#include "bag_recording.hpp"
 #include "berth/record/bag.hpp"
+#include "berth/record/mcap.hpp"
+#include "berth/record/msg_definitions.hpp"
 #include "process_harness.hpp"
 #include "raw_collector.hpp"
 
@@ -10,7 +15,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <mutex>
 #include <set>
 
 using namespace berth::testing;
@@ -20,45 +27,6 @@ namespace br = berth::record;
 using Bytes = std::vector<std::uint8_t>;
 
 namespace {
-
-std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
-  return {"berth_sim", "--domain", std::to_string(d.id()), "--out", out, "--start", "2,-6,10",
-          "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
-          "--param", "linger_s=0.5", "--param", "lockstep.startup_timeout_s=20"};
-}
-
-// Records berth_sim + the constant-thrust controller into `bag_dir` while `capture` listens.
-void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const std::string& bag_dir, RawCollector* capture) {
-  const int rec = procs.start("record", {"berth_record", "--domain", std::to_string(domain.id()), "--out", bag_dir});
-  ASSERT_TRUE(procs.waitForLog(rec, "ready", 10s)) << procs.log(rec);
-  // The simulator first (in lockstep it waits for the controller), then the controller once the
-  // recorder has matched every simulator topic: a 3 s episode runs in a fraction of a wall second,
-  // over before a late recorder would have matched anything.
-  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3"));
-  for (const char* topic : {"/scan", "/odom", "/clock", "/tf", "/tf_static", "/episode"}) {
-    ASSERT_TRUE(procs.waitForLog(rec, std::string("recording ") + topic + ": publisher matched", 15s))
-        << topic << "\n" << procs.log(rec) << procs.log(sim);
-  }
-  // --wait-readers: the controller answers only once its writer has matched every /cmd_thrust
-  // reader — the simulator, the recorder and the test's own capture. The readers matching first is
-  // not enough: commands written before the writer saw a reader never reach it (under ASan that
-  // lost every /cmd_thrust of the run).
-  const std::string readers = capture ? "3" : "2";
-  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
-                                             "--thrust", "4,3,1,-0.5", "--wait-readers", readers});
-  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
-  ASSERT_TRUE(procs.waitForLog(rec, "recording /cmd_thrust: publisher matched", 15s)) << procs.log(rec);
-  const auto code = procs.waitExit(sim, 60s);
-  ASSERT_TRUE(code.has_value()) << procs.log(sim);
-  ASSERT_EQ(*code, 0) << procs.log(sim);
-  if (capture) capture->waitCount("/odom", 1, 1s);
-  std::this_thread::sleep_for(300ms);
-  procs.signal(rec, SIGTERM);
-  const auto rc = procs.waitExit(rec, 10s);
-  ASSERT_TRUE(rc.has_value()) << "berth_record did not stop on SIGTERM\n" << procs.log(rec);
-  ASSERT_EQ(*rc, 0) << procs.log(rec);
-  ASSERT_TRUE(std::filesystem::exists(bag_dir + "/metadata.yaml")) << procs.log(rec);
-}
 
 std::map<std::string, std::vector<Bytes>> byTopic(const br::BagReader& bag) {
   std::map<std::int64_t, std::string> names;
@@ -106,6 +74,101 @@ std::int64_t scalar(sqlite3* db, const std::string& sql) {
   return v;
 }
 
+// The MCAP bag as rosbag2_storage_mcap writes one: metadata.yaml (storage mcap, the .mcap file,
+// per-topic counts, times) agrees with the file, read here through its summary and every CRC;
+// profile ros2; per type one ros2msg schema holding the complete .msg definition; per topic one
+// cdr channel with the offered_qos_profiles metadata.yaml has.
+void expectMcapBagLayout(const std::string& bag_dir) {
+  const YAML::Node meta = YAML::LoadFile(bag_dir + "/metadata.yaml")["rosbag2_bagfile_information"];
+  ASSERT_TRUE(meta);
+  EXPECT_EQ(meta["version"].as<int>(), 5);
+  EXPECT_EQ(meta["storage_identifier"].as<std::string>(), "mcap");
+  EXPECT_EQ(meta["compression_format"].as<std::string>(), "");
+  ASSERT_EQ(meta["relative_file_paths"].size(), 1u);
+  EXPECT_EQ(meta["relative_file_paths"][0].as<std::string>(), "bag_0.mcap");
+  ASSERT_EQ(meta["files"].size(), 1u);
+  EXPECT_EQ(meta["files"][0]["path"].as<std::string>(), "bag_0.mcap");
+  const br::mcap::Reader r(bag_dir + "/bag_0.mcap");
+  EXPECT_EQ(r.profile(), "ros2");
+  EXPECT_GE(r.chunkIndexes().size(), 1u);
+  std::map<std::uint16_t, std::int64_t> counts;
+  std::uint64_t t_min = UINT64_MAX, t_max = 0;
+  for (const auto& m : r.messages()) {
+    ++counts[m.channel_id];
+    t_min = std::min(t_min, m.log_time);
+    t_max = std::max(t_max, m.log_time);
+    EXPECT_EQ(m.publish_time, m.log_time);
+    ASSERT_GE(m.data.size(), 4u);
+    EXPECT_EQ(Bytes(m.data.begin(), m.data.begin() + 4), (Bytes{0, 1, 0, 0})) << "CDR_LE encapsulation";
+  }
+  std::map<std::string, std::uint16_t> channel_of;
+  for (const auto& [id, c] : r.channels()) {
+    channel_of[c.topic] = id;
+    EXPECT_EQ(c.message_encoding, "cdr") << c.topic;
+    const auto& schema = r.schemas().at(c.schema_id);
+    EXPECT_EQ(schema.encoding, "ros2msg") << c.topic;
+    EXPECT_EQ(schema.data, br::ros2msgDefinition(schema.name)) << c.topic;
+  }
+  EXPECT_EQ(r.schemas().size(), std::set<std::string>([&] {
+              std::set<std::string> types;
+              for (const auto& [id, c] : r.channels()) types.insert(r.schemas().at(c.schema_id).name);
+              return types;
+            }()).size()) << "one schema per type";
+  std::int64_t total = 0;
+  for (const auto& t : meta["topics_with_message_count"]) {
+    const auto tm = t["topic_metadata"];
+    const std::string name = tm["name"].as<std::string>();
+    ASSERT_TRUE(channel_of.count(name)) << name;
+    const auto& c = r.channels().at(channel_of[name]);
+    EXPECT_EQ(r.schemas().at(c.schema_id).name, tm["type"].as<std::string>()) << name;
+    EXPECT_EQ(c.metadata.at("offered_qos_profiles"), tm["offered_qos_profiles"].as<std::string>()) << name;
+    EXPECT_EQ(counts[channel_of[name]], t["message_count"].as<std::int64_t>()) << name;
+    total += t["message_count"].as<std::int64_t>();
+  }
+  EXPECT_EQ(meta["topics_with_message_count"].size(), r.channels().size());
+  EXPECT_EQ(meta["message_count"].as<std::int64_t>(), total);
+  EXPECT_EQ(static_cast<std::int64_t>(r.statistics().message_count), total);
+  EXPECT_EQ(meta["starting_time"]["nanoseconds_since_epoch"].as<std::uint64_t>(), t_min);
+  EXPECT_EQ(meta["duration"]["nanoseconds"].as<std::uint64_t>(), t_max - t_min);
+}
+
+std::int64_t stampNs(const builtin_interfaces::msg::Time& t) {
+  return std::int64_t{t.sec()} * 1000000000 + t.nanosec();
+}
+
+// berth_perception on a fresh domain, driven by berth_play of `bag`'s /scan and /odom with the
+// recorded timing: its detections by scan stamp (ns).
+std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGroup& procs, const std::string& bag,
+                                                                      const std::string& name, std::size_t scans) {
+  DomainLease domain;
+  const std::string d = std::to_string(domain.id());
+  bd::Participant part(domain.id(), "berth_test_listener");
+  std::mutex m;
+  std::map<std::int64_t, berth_msgs::msg::DockDetection> got;
+  auto sub = part.subscribe<berth_msgs::msg::DockDetection>(
+      "/dock/detection", bd::QosProfile::kDefault, [&](const berth_msgs::msg::DockDetection& det, const auto&) {
+        std::lock_guard<std::mutex> l(m);
+        got[stampNs(det.header().stamp())] = det;
+      });
+  const int perc = procs.start(name + "_perception", {"berth_perception", "--domain", d});
+  EXPECT_TRUE(procs.waitForLog(perc, "ready", 20s)) << procs.log(perc);
+  for (int i = 0; i < 200 && sub->matched() == 0; ++i) std::this_thread::sleep_for(50ms);
+  const int play = procs.start(name + "_play", {"berth_play", "--domain", d, "--bag", bag, "--topics", "/scan,/odom",
+                                                "--wait-s", "10"});
+  EXPECT_EQ(procs.waitExit(play, 60s).value_or(-1), 0) << procs.log(play);
+  for (int i = 0; i < 100; ++i) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      if (got.size() >= scans) break;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  procs.signal(perc, SIGTERM);
+  EXPECT_TRUE(procs.waitExit(perc, 10s).has_value()) << procs.log(perc);
+  std::lock_guard<std::mutex> l(m);
+  return got;
+}
+
 }  // namespace
 
 TEST(Ros2Bag, OfferedQosYamlRoundTripsAndReadsRosbag2Form) {
@@ -137,9 +200,11 @@ TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
     RawCollector capture(domain.id());
     capture.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
     capture.subscribe("/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault);
-    recordSimRun(procs, domain, bag_dir, &capture);
+    recordSimRun(procs, domain, {{bag_dir, {}}}, &capture);  // the default storage: MCAP
     if (HasFatalFailure()) return;
+    expectMcapBagLayout(bag_dir);
     br::BagReader bag(bag_dir);
+    EXPECT_EQ(bag.storage(), br::Storage::kMcap);
     auto recorded = byTopic(bag);
     EXPECT_GT(recorded["/odom"].size(), 100u);  // 3 s at 50 Hz
     expectSameStream(capture.samples("/odom"), recorded["/odom"], "/odom");
@@ -217,7 +282,7 @@ TEST(Ros2Bag, BagFollowsRosbag2SqliteSchemaAndMetadataV5) {
   ProcessGroup procs(testOutputDir("ros2_bag_schema"));
   const std::string bag_dir = procs.logDir() + "/bag";
   DomainLease domain;
-  recordSimRun(procs, domain, bag_dir, nullptr);
+  recordSimRun(procs, domain, {{bag_dir, {"--storage", "sqlite3"}}}, nullptr);
   if (HasFatalFailure()) return;
 
   const YAML::Node meta = YAML::LoadFile(bag_dir + "/metadata.yaml")["rosbag2_bagfile_information"];
@@ -333,6 +398,61 @@ TEST(Ros2Bag, BagFollowsRosbag2SqliteSchemaAndMetadataV5) {
   sqlite3_close(db);
 }
 
+// One run recorded by two berth_record at once, MCAP (the default) and sqlite3: each holds every
+// sample the test's own subscriber saw; the two hold the same samples; and berth_perception
+// driven by the MCAP bag answers every scan as it does driven by the sqlite3 bag.
+TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
+  ProcessGroup procs(testOutputDir("ros2_bag_storages"));
+  const std::string mcap_dir = procs.logDir() + "/mcap", sqlite_dir = procs.logDir() + "/sqlite";
+  std::map<std::string, std::vector<Bytes>> seen;
+  {
+    DomainLease domain;
+    RawCollector capture(domain.id());
+    for (const auto& [topic, type, qos] : {std::tuple{"/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault},
+                                           {"/tf", "tf2_msgs/msg/TFMessage", bd::QosProfile::kDefault},
+                                           {"/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault}}) {
+      capture.subscribe(topic, type, qos);
+    }
+    recordSimRun(procs, domain, {{mcap_dir, {}}, {sqlite_dir, {"--storage", "sqlite3"}}}, &capture);
+    if (HasFatalFailure()) return;
+    for (const char* t : {"/odom", "/tf", "/cmd_thrust"}) seen[t] = capture.samples(t);
+  }
+  const br::BagReader mcap_bag(mcap_dir), sqlite_bag(sqlite_dir);
+  ASSERT_EQ(mcap_bag.storage(), br::Storage::kMcap);
+  ASSERT_EQ(sqlite_bag.storage(), br::Storage::kSqlite3);
+  auto in_mcap = byTopic(mcap_bag), in_sqlite = byTopic(sqlite_bag);
+  for (const char* t : {"/odom", "/tf", "/cmd_thrust"}) {
+    expectSameStream(seen[t], in_mcap[t], std::string("mcap ") + t);
+    expectSameStream(seen[t], in_sqlite[t], std::string("sqlite3 ") + t);
+  }
+  for (const auto& [topic, samples] : in_sqlite) {
+    if (topic == "/scan") continue;  // best effort: compared below by count
+    EXPECT_EQ(in_mcap[topic], samples) << topic;
+  }
+  const std::size_t scans = in_sqlite["/scan"].size();
+  ASSERT_GE(scans, 10u);
+  EXPECT_EQ(in_mcap["/scan"].size(), scans);
+
+  const auto from_sqlite = perceptionOnBag(procs, sqlite_dir, "sqlite", scans);
+  const auto from_mcap = perceptionOnBag(procs, mcap_dir, "mcap", scans);
+  EXPECT_GE(from_sqlite.size(), scans * 9 / 10);
+  EXPECT_GE(from_mcap.size(), scans * 9 / 10);
+  std::size_t common = 0, detected = 0;
+  for (const auto& [stamp, a] : from_sqlite) {
+    const auto b = from_mcap.find(stamp);
+    if (b == from_mcap.end()) continue;
+    ++common;
+    EXPECT_EQ(a.detected(), b->second.detected()) << stamp;
+    if (!a.detected() || !b->second.detected()) continue;
+    ++detected;
+    EXPECT_LT(std::hypot(a.center().x() - b->second.center().x(), a.center().y() - b->second.center().y()), 0.01)
+        << stamp;
+    EXPECT_NEAR(a.orientation(), b->second.orientation(), 0.01) << stamp;
+  }
+  EXPECT_GE(common, scans * 9 / 10);
+  EXPECT_GE(detected, common / 2) << "the dock was seen in at least half the scans";
+}
+
 TEST(Ros2Bag, RecordRejectsBadUsage) {
   ProcessGroup procs(testOutputDir("ros2_bag_usage"));
   const int a = procs.start("noout", {"berth_record", "--domain", "0"});
@@ -345,6 +465,19 @@ TEST(Ros2Bag, RecordRejectsBadUsage) {
   const int e = procs.start("exists", {"berth_record", "--domain", "0", "--out", procs.logDir() + "/exists"});
   EXPECT_EQ(procs.waitExit(e, 10s).value_or(-1), 1) << procs.log(e);
   EXPECT_NE(procs.log(e).find("already exists"), std::string::npos) << procs.log(e);
+  for (const auto& [flag, value, expected] :
+       {std::tuple{"--storage", "db3", "--storage: storage 'db3': expected mcap or sqlite3"},
+        {"--compression", "lz4", "--compression: compression 'lz4': expected none or zstd"}}) {
+    const int b = procs.start(std::string("bad") + flag, {"berth_record", "--domain", "0", "--out",
+                                                          procs.logDir() + "/bad", flag, value});
+    EXPECT_EQ(procs.waitExit(b, 10s).value_or(-1), 2) << procs.log(b);
+    EXPECT_NE(procs.log(b).find(expected), std::string::npos) << procs.log(b);
+  }
+  const int z = procs.start("sqlite_zstd", {"berth_record", "--domain", "0", "--out", procs.logDir() + "/bad",
+                                            "--storage", "sqlite3", "--compression", "zstd"});
+  EXPECT_EQ(procs.waitExit(z, 10s).value_or(-1), 2) << procs.log(z);
+  EXPECT_NE(procs.log(z).find("only with --storage mcap"), std::string::npos) << procs.log(z);
+  EXPECT_FALSE(std::filesystem::exists(procs.logDir() + "/bad"));
   const int p = procs.start("nobag", {"berth_play", "--domain", "0", "--bag", procs.logDir() + "/none"});
   EXPECT_EQ(procs.waitExit(p, 10s).value_or(-1), 1) << procs.log(p);
   EXPECT_NE(procs.log(p).find("no metadata.yaml"), std::string::npos) << procs.log(p);

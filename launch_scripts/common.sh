@@ -10,7 +10,7 @@ BERTH_PACKAGES=(
   build-essential cmake make g++ pkg-config git ca-certificates
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libeigen3-dev libpcl-dev libceres-dev libyaml-cpp-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev libzstd-dev cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
   clang libclang-rt-14-dev llvm openssl iproute2
 )
@@ -27,6 +27,10 @@ berth_install_deps() {
   for p in "${BERTH_PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  # Node.js for the tests only (tests/ros2/mcap_check.mjs reads the recorded MCAP files with
+  # Foxglove's npm reader). Only when there is no node at all: Debian's nodejs + npm conflict
+  # with the nodesource packaging, whose nodejs ships npm itself.
+  command -v node >/dev/null || missing+=(nodejs npm)
   if [ ${#missing[@]} -eq 0 ]; then return 0; fi
   if ! command -v apt-get >/dev/null; then
     berth_log "missing packages (${missing[*]}) and no apt-get: install them by hand"; exit 1

@@ -9,6 +9,7 @@ set(berth_idl_names
   berth_msgs/msg/DockDetection.idl
   berth_msgs/msg/EpisodeStatus.idl
   berth_msgs/msg/ThrustCommand.idl
+  berth_msgs/msg/ThrusterStatus.idl
   berth_msgs/msg/WallSegment.idl
   builtin_interfaces/msg/Duration.idl
   builtin_interfaces/msg/Time.idl

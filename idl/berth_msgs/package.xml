@@ -4,7 +4,7 @@
   <name>berth_msgs</name>
   <version>0.1.0</version>
   <description>
-    Berth's messages (dock detection, thrust command, episode status) for ROS 2 users:
+    Berth's messages (dock detection, thrust command, thruster status, episode status) for ROS 2 users:
     colcon-build this package to echo, record and publish Berth's topics with ROS 2 tools.
     Same types as the IDL next to it, which Berth itself builds without ROS 2.
   </description>

@@ -114,6 +114,7 @@ TEST(WireFormat, RegisteredTypeNamesAreRos2) {
   EXPECT_EQ(typeName<berth_msgs::msg::DockDetection>(), "berth_msgs::msg::dds_::DockDetection_");
   EXPECT_EQ(typeName<berth_msgs::msg::EpisodeStatus>(), "berth_msgs::msg::dds_::EpisodeStatus_");
   EXPECT_EQ(typeName<berth_msgs::msg::WallSegment>(), "berth_msgs::msg::dds_::WallSegment_");
+  EXPECT_EQ(typeName<berth_msgs::msg::ThrusterStatus>(), "berth_msgs::msg::dds_::ThrusterStatus_");
 }
 
 TEST(WireFormat, TimeDurationClock) {

@@ -6,6 +6,7 @@
 #include "berth_msgs/msg/DockDetectionPubSubTypes.h"
 #include "berth_msgs/msg/EpisodeStatusPubSubTypes.h"
 #include "berth_msgs/msg/ThrustCommandPubSubTypes.h"
+#include "berth_msgs/msg/ThrusterStatusPubSubTypes.h"
 #include "berth_msgs/msg/WallSegmentPubSubTypes.h"
 #include "builtin_interfaces/msg/DurationPubSubTypes.h"
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
@@ -51,6 +52,7 @@ struct TypeSupportFor;  // specialised below for every generated message
 BERTH_TYPE_SUPPORT(berth_msgs, DockDetection)
 BERTH_TYPE_SUPPORT(berth_msgs, EpisodeStatus)
 BERTH_TYPE_SUPPORT(berth_msgs, ThrustCommand)
+BERTH_TYPE_SUPPORT(berth_msgs, ThrusterStatus)
 BERTH_TYPE_SUPPORT(berth_msgs, WallSegment)
 BERTH_TYPE_SUPPORT(builtin_interfaces, Duration)
 BERTH_TYPE_SUPPORT(builtin_interfaces, Time)

@@ -11,27 +11,27 @@ using detail::In;
 using detail::nextRecord;
 
 namespace {
-constexpr std::uint64_t kFooterRecordSize = 1 + 8 + 20;
-constexpr std::uint64_t kDataEndRecordSize = 1 + 8 + 4;
+constexpr std::uint64_t kMcapFooterRecordSize = 1 + 8 + 20;
+constexpr std::uint64_t kMcapDataEndRecordSize = 1 + 8 + 4;
 // A chunk's uncompressed size is taken from the file: bound it before allocating.
-constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 30;
+constexpr std::uint64_t kMcapMaxChunkBytes = std::uint64_t{1} << 30;
 
-std::string hex32(std::uint32_t v) {
+std::string mcapHex32(std::uint32_t v) {
   char buf[11];
   std::snprintf(buf, sizeof buf, "0x%08x", v);
   return buf;
 }
 
-std::uint64_t readLe(const std::vector<std::uint8_t>& b, std::uint64_t at, int n) {
+std::uint64_t mcapReadLe(const std::vector<std::uint8_t>& b, std::uint64_t at, int n) {
   std::uint64_t v = 0;
   for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(b[at + static_cast<std::uint64_t>(i)]) << (8 * i);
   return v;
 }
 
 // The record at `at` must be `op` with content length `len` (fixed-size records).
-void expectFixedRecord(const std::string& path, const std::vector<std::uint8_t>& b, std::uint64_t at, Opcode op,
+void mcapExpectFixedRecord(const std::string& path, const std::vector<std::uint8_t>& b, std::uint64_t at, Opcode op,
                        std::uint64_t len, const char* name) {
-  if (b[at] != op || readLe(b, at + 1, 8) != len) {
+  if (b[at] != op || mcapReadLe(b, at + 1, 8) != len) {
     throw McapError(path, at, std::string("expected the ") + name + " record (opcode " + std::to_string(op) +
                                   ", length " + std::to_string(len) + ")");
   }
@@ -55,18 +55,18 @@ Reader::Reader(const std::string& path) : path_(path) {
   if (header.opcode != kHeader) throw McapError(path_, 8, "expected the Header record (opcode 1) after the magic");
   profile_ = header.content.str("header profile");
   library_ = header.content.str("header library");
-  const std::uint64_t min_tail = kDataEndRecordSize + kFooterRecordSize + 8;
+  const std::uint64_t min_tail = kMcapDataEndRecordSize + kMcapFooterRecordSize + 8;
   if (n < all.offset() + min_tail || std::memcmp(bytes_.data() + n - 8, kMagic, 8) != 0) {
     throw McapError(path_, n < 8 ? 0 : n - 8,
                     "expected a Footer record and the closing MCAP magic at the end (truncated or unfinished file?)");
   }
-  const std::uint64_t footer = n - 8 - kFooterRecordSize;
-  expectFixedRecord(path_, bytes_, footer, kFooter, 20, "Footer");
-  const std::uint64_t summary_start = readLe(bytes_, footer + 9, 8);
-  const std::uint64_t offsets_start = readLe(bytes_, footer + 17, 8);
-  const auto summary_crc = static_cast<std::uint32_t>(readLe(bytes_, footer + 25, 4));
+  const std::uint64_t footer = n - 8 - kMcapFooterRecordSize;
+  mcapExpectFixedRecord(path_, bytes_, footer, kFooter, 20, "Footer");
+  const std::uint64_t summary_start = mcapReadLe(bytes_, footer + 9, 8);
+  const std::uint64_t offsets_start = mcapReadLe(bytes_, footer + 17, 8);
+  const auto summary_crc = static_cast<std::uint32_t>(mcapReadLe(bytes_, footer + 25, 4));
   if (summary_start == 0) throw McapError(path_, footer, "the footer names no summary section (unindexed file)");
-  if (summary_start < all.offset() + kDataEndRecordSize || summary_start > footer ||
+  if (summary_start < all.offset() + kMcapDataEndRecordSize || summary_start > footer ||
       (offsets_start != 0 && (offsets_start < summary_start || offsets_start > footer))) {
     throw McapError(path_, footer, "footer: summary_start " + std::to_string(summary_start) +
                                        " / summary_offset_start " + std::to_string(offsets_start) +
@@ -74,16 +74,16 @@ Reader::Reader(const std::string& path) : path_(path) {
   }
   const std::uint32_t got_summary = crc32(bytes_.data() + summary_start, footer + 25 - summary_start);
   if (summary_crc != 0 && got_summary != summary_crc) {
-    throw McapError(path_, summary_start, "summary CRC mismatch: the footer says " + hex32(summary_crc) +
-                                              ", the bytes give " + hex32(got_summary));
+    throw McapError(path_, summary_start, "summary CRC mismatch: the footer says " + mcapHex32(summary_crc) +
+                                              ", the bytes give " + mcapHex32(got_summary));
   }
-  data_end_ = summary_start - kDataEndRecordSize;
-  expectFixedRecord(path_, bytes_, data_end_, kDataEnd, 4, "DataEnd");
-  const auto data_crc = static_cast<std::uint32_t>(readLe(bytes_, data_end_ + 9, 4));
+  data_end_ = summary_start - kMcapDataEndRecordSize;
+  mcapExpectFixedRecord(path_, bytes_, data_end_, kDataEnd, 4, "DataEnd");
+  const auto data_crc = static_cast<std::uint32_t>(mcapReadLe(bytes_, data_end_ + 9, 4));
   const std::uint32_t got_data = crc32(bytes_.data(), data_end_);
   if (data_crc != 0 && got_data != data_crc) {
-    throw McapError(path_, data_end_, "data section CRC mismatch: DataEnd says " + hex32(data_crc) +
-                                          ", the bytes give " + hex32(got_data));
+    throw McapError(path_, data_end_, "data section CRC mismatch: DataEnd says " + mcapHex32(data_crc) +
+                                          ", the bytes give " + mcapHex32(got_data));
   }
   readSummary(summary_start, offsets_start ? offsets_start : footer);
   if (offsets_start) checkSummaryOffsets(offsets_start, footer, summary_start);
@@ -151,7 +151,7 @@ namespace {
 // The records of a chunk: Schema and Channel copies must agree with the summary, every Message
 // must name a known channel and lie in the chunk's time range. Returns the (log_time, offset)
 // of each message per channel, for the message index check.
-std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> readChunkRecords(
+std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> readMcapChunkRecords(
     In in, const ChunkIndex& ci, const std::map<std::uint16_t, Schema>& schemas,
     const std::map<std::uint16_t, Channel>& channels, std::vector<Message>& out) {
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> seen;
@@ -221,7 +221,7 @@ void Reader::readChunk(const ChunkIndex& ci) {
   std::vector<std::uint8_t> inflated;
   const std::uint8_t* plain = records.here();
   if (compression == "zstd") {
-    if (uncompressed_size > kMaxChunkBytes) throw McapError(path_, at, "chunk uncompressed_size over 1 GiB");
+    if (uncompressed_size > kMcapMaxChunkBytes) throw McapError(path_, at, "chunk uncompressed_size over 1 GiB");
     inflated = detail::zstdDecompress(records.here(), records.left(), uncompressed_size, path_, records.offset());
     plain = inflated.data();
   } else if (!compression.empty()) {
@@ -232,11 +232,11 @@ void Reader::readChunk(const ChunkIndex& ci) {
   }
   const std::uint32_t got = crc32(plain, static_cast<std::size_t>(uncompressed_size));
   if (crc != 0 && got != crc) {
-    throw McapError(path_, at, "chunk uncompressed_crc mismatch: the chunk says " + hex32(crc) +
-                                   ", its records give " + hex32(got));
+    throw McapError(path_, at, "chunk uncompressed_crc mismatch: the chunk says " + mcapHex32(crc) +
+                                   ", its records give " + mcapHex32(got));
   }
   const std::string where = path_ + ": chunk at byte " + std::to_string(at) + ", uncompressed records";
-  const auto seen = readChunkRecords(In(where, 0, plain, static_cast<std::size_t>(uncompressed_size)), ci, schemas_,
+  const auto seen = readMcapChunkRecords(In(where, 0, plain, static_cast<std::size_t>(uncompressed_size)), ci, schemas_,
                                      channels_, messages_);
   checkMessageIndexes(ci, seen);
 }

@@ -78,6 +78,9 @@ def check_record(run_dir, rc, log):
     text = open(meta).read()
     for topic in ("/scan", "/odom", "/cmd_thrust", "/dock/detection"):
         expect(f"name: {topic}\n" in text, f"the bag has no {topic}", log + text)
+    # MCAP is berth_record's default storage, as ROS 2 Jazzy's.
+    expect("storage_identifier: mcap\n" in text and os.path.isfile(os.path.join(run_dir, "bag", "bag_0.mcap")),
+           "the bag is not MCAP (storage_identifier mcap, bag/bag_0.mcap)", log + text)
 
 
 def check_detect_bag(run_dir, rc, log):

@@ -1,10 +1,14 @@
 # berth_simlib: the simulator as a plain C++ library (world, LiDAR, collision, disturbances,
 # episode judging, scenarios) on the ground floor. No DDS: the component's main wraps it.
 add_library(berth_simlib STATIC
+  src/actuators.cpp
   src/collision.cpp
   src/disturbance.cpp
   src/episode.cpp
   src/lidar.cpp
+  src/lidar_realism.cpp
+  src/nav_errors.cpp
+  src/realism.cpp
   src/scenarios.cpp
   src/simulator.cpp
   src/world.cpp)

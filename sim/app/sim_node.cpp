@@ -1,6 +1,7 @@
 // SimNode (sim_node.hpp): start-up, the lockstep and real-time loops, and the episode's end.
 #include "sim_node.hpp"
 
+#include <cmath>
 #include <thread>
 
 namespace berth::sim_app {
@@ -10,7 +11,7 @@ namespace bd = berth::dds;
 SimNode::SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch)
     : sim_(std::move(sc)), cc_(cc), launch_(std::move(launch)),
       inbox_(sim_.config().thrusters, cc_.max_future_s, sim_time_),
-      topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, inbox_),
+      topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, sim_.lidarTimeIncrement(), inbox_),
       schedule_(stepSchedule(cc_, sim_.config())), drop_rng_(sim_.config().seed ^ 0x5ca9d509ULL) {
   updateDiagnostics();
   topics_.startDiagnostics();
@@ -24,6 +25,7 @@ int SimNode::run() {
               "ready: start (" + formatFixed(start.x, 2) + ", " + formatFixed(start.y, 2) + ", " + formatFixed(radToDeg(start.psi), 1) +
                   " deg), " + (launch_.realtime ? "real-time x" + formatFixed(launch_.rate_factor, 2) : std::string("lockstep")) +
                   ", domain " + std::to_string(topics_.domainId()));
+  warnAboutLockstepDelays();
   if (!launch_.realtime && !waitForPeers()) return finish(1);
   files_.startTrajectory();
   wall_start_ = Clock::now();
@@ -63,8 +65,9 @@ int SimNode::runLockstep() {
   while (episodeGoesOn()) {
     // Odometry first: the perception pairs each scan with the odometry at its stamp.
     publishOdomAndClock();
-    if (control_step_ % schedule_.controls_per_scan == 0) {
-      const double stamp = publishScan();
+    double scan_stamp = 0.0;
+    if (scanDue(true, scan_stamp)) {
+      const double stamp = publishScan(scan_stamp);
       // A scan that was not published gets no detection: no wait, no missed deadline.
       if (cc_.require_perception && !last_scan_dropped_ && !inbox_.waitDetection(stamp, cc_.lockstep_timeout_s)) {
         if (bd::ShutdownSignal::requested()) continue;
@@ -72,15 +75,8 @@ int SimNode::runLockstep() {
         bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + formatFixed(stamp, 2) + " s");
       }
     }
-    Thrusts cmd{};
-    if (!inbox_.waitCommand(control_step_, cc_.lockstep_timeout_s, cmd)) {
-      if (bd::ShutdownSignal::requested()) continue;
-      ++missed_;
-      cmd = {};
-      bd::logLine(kNode, "WARN",
-                  "missed deadline: no ThrustCommand for step " + std::to_string(control_step_) + " (t = " +
-                      formatFixed(sim_.time(), 2) + " s); thrust zero");
-    }
+    const Thrusts cmd = lockstepCommand();
+    if (bd::ShutdownSignal::requested()) continue;
     sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
     files_.addTrajectoryRow(sim_);
     advanceControlPeriod(cmd);
@@ -90,6 +86,43 @@ int SimNode::runLockstep() {
   }
   files_.addTrajectoryRow(sim_);
   return 0;
+}
+
+Thrusts SimNode::lockstepCommand() {
+  if (!cmd_pending_) return held_cmd_;
+  cmd_pending_ = false;
+  Thrusts cmd{};
+  if (!inbox_.waitCommand(pending_step_, cc_.lockstep_timeout_s, cmd)) {
+    if (bd::ShutdownSignal::requested()) return {};
+    ++missed_;
+    cmd = {};
+    bd::logLine(kNode, "WARN",
+                "missed deadline: no ThrustCommand for step " + std::to_string(pending_step_) + " (t = " +
+                    formatFixed(sim_.time(), 2) + " s); thrust zero");
+  }
+  held_cmd_ = cmd;
+  return cmd;
+}
+
+bool SimNode::scanDue(bool at_control_step, double& stamp) {
+  if (!sim_.lidarRealism()) return at_control_step && control_step_ % schedule_.controls_per_scan == 0;
+  const double scan_period = schedule_.controls_per_scan * cc_.control_period;
+  if (sim_.time() < next_scan_stamp_ + sim_.config().realism.lidar.latency - 1e-9) return false;
+  stamp = next_scan_stamp_;
+  next_scan_stamp_ += scan_period;
+  return true;
+}
+
+void SimNode::warnAboutLockstepDelays() const {
+  const auto& r = sim_.config().realism;
+  if (launch_.realtime || !cc_.require_perception || !(r.nav.active() || r.lidar.active())) return;
+  if (std::abs(r.nav.delay - r.lidar.latency) > 1e-9) {
+    bd::logLine(kNode, "WARN",
+                "lockstep with realism.nav.delay " + formatFixed(r.nav.delay, 3) + " s != realism.lidar.latency " +
+                    formatFixed(r.lidar.latency, 3) +
+                    " s: the perception or the controller waits for data not yet published (wall-clock timeouts); "
+                    "set them equal for a lockstep run");
+  }
 }
 
 // The odometry of the period's end is published by the next step.
@@ -112,7 +145,8 @@ int SimNode::runRealtime() {
     const auto due = t0 + std::chrono::nanoseconds(static_cast<long>(k * dt / launch_.rate_factor * 1e9));
     std::this_thread::sleep_until(due);
     if (k % schedule_.steps_per_odom == 0) publishOdomAndClock();
-    if (k % steps_per_scan == 0) publishScan();
+    double scan_stamp = 0.0;
+    if (sim_.lidarRealism() ? scanDue(false, scan_stamp) : k % steps_per_scan == 0) publishScan(scan_stamp);
     const Thrusts cmd = realtimeThrust(last_recorded_step);
     if (k % schedule_.steps_per_control == 0) {
       sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
@@ -190,13 +224,28 @@ int SimNode::finish(int rc) {
 }
 
 void SimNode::publishOdomAndClock() {
-  topics_.publishOdomAndClock(sim_.time(), sim_.odometry(), sim_.config().odometry_noise);
+  topics_.publishClock(sim_.time());
+  nav_due_.clear();
+  sim_.odometryTick(nav_due_);
+  for (const sim::NavSample& n : nav_due_) {
+    topics_.publishOdometry(n.stamp, n.state, sim_.config().odometry_noise);
+    // The controller answers the samples stamped on the control grid, with the step of the stamp.
+    const auto step = std::llround(n.stamp / cc_.control_period);
+    if (step >= 0 && std::abs(n.stamp - static_cast<double>(step) * cc_.control_period) < 1e-6) {
+      cmd_pending_ = true;
+      pending_step_ = static_cast<std::uint64_t>(step);
+    }
+  }
 }
 
-double SimNode::publishScan() {
-  sim_.scan(ranges_);
+double SimNode::publishScan(double stamp) {
+  if (sim_.lidarRealism()) {
+    sim_.scanAt(stamp, ranges_);
+  } else {
+    sim_.scan(ranges_);
+  }
   files_.addScanPointsIfDue(sim_, ranges_);
-  const double t = sim_.time();
+  const double t = sim_.lidarRealism() ? stamp : sim_.time();
   // The scan is computed (the noise stream stays the same) even when it is not published.
   last_scan_dropped_ = cc_.scan_drop_rate > 0.0 && drop_dist_(drop_rng_) < cc_.scan_drop_rate;
   if (last_scan_dropped_) {
@@ -210,6 +259,7 @@ double SimNode::publishScan() {
 
 void SimNode::publishEpisode() {
   topics_.publishEpisode(sim_.episode(), sim_.time(), control_step_, missed_.load());
+  topics_.publishThrusterStatus(sim_.time(), sim_);
   if (control_step_ % 10 == 0) updateDiagnostics();
 }
 

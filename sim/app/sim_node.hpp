@@ -44,9 +44,20 @@ class SimNode {
   void logProgress(double& next_progress_t) const;
   int finish(int rc);
 
+  /// /clock and the odometry due now; notes a sample on the control grid (the controller answers
+  /// those) in cmd_pending_ / pending_step_.
   void publishOdomAndClock();
-  /// Scans, publishes unless the fault injection drops it; returns the scan's stamp.
-  double publishScan();
+  /// Whether a scan is due now; with LiDAR realism its stamp (the first ray's time, latency
+  /// earlier) in `stamp`.
+  bool scanDue(bool at_control_step, double& stamp);
+  /// Lockstep: the thrust for this control step (waits for the answer to a new odometry sample
+  /// on the control grid; without one the last command holds).
+  Thrusts lockstepCommand();
+  /// Scans (at `stamp` with LiDAR realism), publishes unless the fault injection drops it;
+  /// returns the scan's stamp.
+  double publishScan(double stamp);
+  /// A warning when the realism delays make the lockstep peers wait for wall-clock timeouts.
+  void warnAboutLockstepDelays() const;
   void publishEpisode();
   FaultCounts faultCounts() const;
   void updateDiagnostics();
@@ -60,6 +71,11 @@ class SimNode {
   StepSchedule schedule_;  ///< declared after topics_: checked once the DDS side is set up, as at start-up
   EpisodeFiles files_;
   std::vector<float> ranges_;
+  std::vector<sim::NavSample> nav_due_;
+  bool cmd_pending_ = false;
+  std::uint64_t pending_step_ = 0;
+  Thrusts held_cmd_{};
+  double next_scan_stamp_ = 0.0;  ///< LiDAR realism: the stamp of the next scan
   // Fault injection (lidar.publish_drop_rate), seeded: the same seed drops the same scans.
   std::mt19937_64 drop_rng_;
   std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};

@@ -44,7 +44,7 @@ tf2_msgs::msg::TFMessage baseLinkTransform(const nav_msgs::msg::Odometry& o, con
   return tf;
 }
 
-sensor_msgs::msg::LaserScan scanTemplate(const sim::LidarSpec& ls) {
+sensor_msgs::msg::LaserScan scanTemplate(const sim::LidarSpec& ls, double time_increment) {
   sensor_msgs::msg::LaserScan scan;
   scan.header().frame_id("lidar");
   scan.angle_min(static_cast<float>(ls.angle_min));
@@ -53,7 +53,7 @@ sensor_msgs::msg::LaserScan scanTemplate(const sim::LidarSpec& ls) {
   scan.range_min(static_cast<float>(ls.range_min));
   scan.range_max(static_cast<float>(ls.range_max));
   scan.scan_time(static_cast<float>(1.0 / ls.rate_hz));
-  scan.time_increment(0.0f);
+  scan.time_increment(static_cast<float>(time_increment));
   return scan;
 }
 
@@ -71,8 +71,9 @@ std::uint8_t episodeState(sim::EpisodeOutcome outcome) {
 
 }  // namespace
 
-SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, CommandInbox& inbox)
-    : part_(domain, kNode), scan_msg_(scanTemplate(lidar)) {
+SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar,
+                     double scan_time_increment, CommandInbox& inbox)
+    : part_(domain, kNode), scan_msg_(scanTemplate(lidar, scan_time_increment)) {
   const auto odom_deadline = realtime ? bd::seconds(0.5) : std::chrono::nanoseconds{0};
   const auto scan_deadline = realtime ? bd::seconds(1.0) : std::chrono::nanoseconds{0};
   diag_ = std::make_unique<bd::Diagnostics>(part_);
@@ -86,6 +87,8 @@ SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::
   tf_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf", bd::QosProfile::kDefault, bd::writerOptions());
   tf_static_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf_static", bd::QosProfile::kLatched);
   episode_pub_ = part_.publisher<berth_msgs::msg::EpisodeStatus>("/episode", bd::QosProfile::kLatched);
+  thruster_pub_ = part_.publisher<berth_msgs::msg::ThrusterStatus>("/thruster_status", bd::QosProfile::kDefault,
+                                                                   bd::writerOptions());
   cmd_sub_ = part_.subscribe<berth_msgs::msg::ThrustCommand>(
       "/cmd_thrust", bd::QosProfile::kDefault, [this, &inbox](const berth_msgs::msg::ThrustCommand& c, const auto&) {
         cmd_peer_->touch();
@@ -118,11 +121,14 @@ bool SimTopics::peersMatched(bool require_perception) const {
   return ok;
 }
 
-void SimTopics::publishOdomAndClock(double t, const VesselState& odometry, const sim::OdometryNoise& noise) {
+void SimTopics::publishClock(double t) {
   rosgraph_msgs::msg::Clock c;
   c.clock(bd::toTimeMsg(t));
   clock_pub_->publish(c);
-  const nav_msgs::msg::Odometry o = odometryMessage(t, odometry, noise);
+}
+
+void SimTopics::publishOdometry(double stamp, const VesselState& odometry, const sim::OdometryNoise& noise) {
+  const nav_msgs::msg::Odometry o = odometryMessage(stamp, odometry, noise);
   odom_pub_->publish(o);
   tf_pub_->publish(baseLinkTransform(o, odometry));
 }
@@ -165,6 +171,26 @@ void SimTopics::publishEpisode(const sim::EpisodeMonitor& episode, double t, std
   e.hold_time(hs >= 0 ? t - hs : 0.0);
   e.missed_deadlines(static_cast<uint32_t>(missed_deadlines));
   episode_pub_->publish(e);
+}
+
+void SimTopics::publishThrusterStatus(double t, const sim::Simulator& sim) {
+  namespace C = berth_msgs::msg::ThrusterStatus_Constants;
+  const bool realism = sim.config().realism.actuators.active();
+  const sim::ActuatorModel& a = sim.actuators();
+  berth_msgs::msg::ThrusterStatus m;
+  m.header().stamp(bd::toTimeMsg(t));
+  m.header().frame_id("base_link");
+  for (int i = 0; i < kThrusterCount; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    m.commanded()[k] = realism ? a.driveCommand()[k] : sim.commandedThrusts()[k];
+    m.actual()[k] = sim.actualThrusts()[k];
+    const sim::ThrusterFault f = realism ? a.fault(i) : sim::ThrusterFault::none;
+    m.fault()[k] = f == sim::ThrusterFault::stuck_zero    ? C::FAULT_STUCK_ZERO
+                   : f == sim::ThrusterFault::stuck_value ? C::FAULT_STUCK_VALUE
+                                                          : C::FAULT_NONE;
+    m.fault_time()[k] = realism ? a.faultTime(i) : -1.0;
+  }
+  thruster_pub_->publish(m);
 }
 
 void SimTopics::setEpisodeDiagnostics(const FaultCounts& faults, double sim_time, bool realtime) {

@@ -1,5 +1,5 @@
 // SimTopics: the simulator component's DDS side. Owns the participant, the writers of /clock,
-// /scan, /odom, /tf, /tf_static and the latched /episode, the readers of /cmd_thrust and
+// /scan, /odom, /tf, /tf_static, /thruster_status and the latched /episode, the readers of /cmd_thrust and
 // /dock/detection (feeding a CommandInbox) and /diagnostics; turns the simulator's state into
 // the ROS 2 messages it publishes.
 #pragma once
@@ -20,7 +20,9 @@ class SimTopics {
  public:
   /// Real time offers deadlines on /odom and /scan; lockstep none (sim time may stall there).
   /// Diagnostics are set up but not started (startDiagnostics()).
-  SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, CommandInbox& inbox);
+  /// `scan_time_increment`: LaserScan.time_increment (s between rays; 0 for an instantaneous scan).
+  SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, double scan_time_increment,
+            CommandInbox& inbox);
   ~SimTopics();
   SimTopics(const SimTopics&) = delete;
   SimTopics& operator=(const SimTopics&) = delete;
@@ -30,7 +32,11 @@ class SimTopics {
   /// /dock/detection) are matched.
   bool peersMatched(bool require_perception) const;
 
-  void publishOdomAndClock(double t, const VesselState& odometry, const sim::OdometryNoise& noise);
+  void publishClock(double t);
+  /// /odom and /tf (map -> base_link) of a measurement taken at `stamp`.
+  void publishOdometry(double stamp, const VesselState& odometry, const sim::OdometryNoise& noise);
+  /// /thruster_status: the drives' commands, actual thrusts and faults at time t.
+  void publishThrusterStatus(double t, const sim::Simulator& sim);
   void publishLidarMount(const Pose2& mount);
   void publishScan(double t, const std::vector<float>& ranges);
   void publishEpisode(const sim::EpisodeMonitor& episode, double t, std::uint64_t step,
@@ -47,6 +53,7 @@ class SimTopics {
   std::unique_ptr<dds::Publisher<nav_msgs::msg::Odometry>> odom_pub_;
   std::unique_ptr<dds::Publisher<tf2_msgs::msg::TFMessage>> tf_pub_, tf_static_pub_;
   std::unique_ptr<dds::Publisher<berth_msgs::msg::EpisodeStatus>> episode_pub_;
+  std::unique_ptr<dds::Publisher<berth_msgs::msg::ThrusterStatus>> thruster_pub_;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::ThrustCommand>> cmd_sub_;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
   dds::PeerTopic* cmd_peer_ = nullptr;

@@ -1,6 +1,7 @@
 #include "berth/sim/lidar.hpp"
 
 #include "berth/core/parameters.hpp"
+#include "berth/sim/lidar_realism.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -114,13 +115,17 @@ void LidarSimulator::scan(const World& world, const Pose2& vessel_pose, Rng& rng
   }
 }
 
-LidarSpec lidarSpecFromParameters(params::Parameters& p) {
-  LidarSpec s;
+LidarSpec lidarSpecFromParameters(params::Parameters& p, const std::string& default_model) {
+  const std::string model = p.declareString("lidar.model", default_model, lidarModelNames(),
+                                            "sensor model giving the lidar.* defaults: paper (3600 rays, 50 m), "
+                                            "rplidar_a2 (360 deg / 1 deg, 12 m), hokuyo_ust20 (270 deg / 0.5 deg, 20 m)");
+  LidarSpec s = lidarModel(model);
   s.num_rays = static_cast<int>(p.declareInt("lidar.num_rays", s.num_rays, 1, 100000, "rays per scan"));
   s.angle_min = p.declareDouble("lidar.angle_min", s.angle_min, -2.0 * std::numbers::pi, 2.0 * std::numbers::pi,
                                 "angle of ray 0 in the LiDAR frame (rad)");
-  s.angle_increment = p.declareDouble("lidar.angle_increment", 2.0 * std::numbers::pi / s.num_rays, 1e-6,
-                                      2.0 * std::numbers::pi, "angle between rays (rad); default 2 pi / num_rays");
+  const double inc = lidarModelFullCircle(model) ? 2.0 * std::numbers::pi / s.num_rays : s.angle_increment;
+  s.angle_increment = p.declareDouble("lidar.angle_increment", inc, 1e-6, 2.0 * std::numbers::pi,
+                                      "angle between rays (rad); default 2 pi / num_rays (360-degree models)");
   s.range_min = p.declareDouble("lidar.range_min", s.range_min, 0.0, 10.0, "minimum range (m)");
   s.range_max = p.declareDouble("lidar.range_max", s.range_max, 0.1, 1000.0, "maximum range (m); beyond: +inf");
   s.rate_hz = p.declareDouble("lidar.rate_hz", s.rate_hz, 0.1, 100.0, "scan rate (Hz)");

@@ -1,6 +1,7 @@
 #include "berth/sim/simulator.hpp"
 #include "berth/core/vessel_config.hpp"
 
+#include "berth/core/log.hpp"
 #include "berth/core/parameters.hpp"
 
 #include <cmath>
@@ -16,6 +17,13 @@ const SimulatorConfig& checked(const SimulatorConfig& c) {
   if (c.world.docks.empty()) throw std::invalid_argument("Simulator: the world has no dock");
   return c;
 }
+
+// Poses kept for the realism scan: its latency plus the sweep, and a margin.
+std::size_t historyCapacity(const SimulatorConfig& c) {
+  if (!c.realism.lidar.active()) return 2;
+  const double span = c.realism.lidar.latency + 1.0 / c.lidar.rate_hz;
+  return static_cast<std::size_t>(std::ceil(span / c.physics_dt)) + 4;
+}
 }  // namespace
 
 Simulator::Simulator(SimulatorConfig config)
@@ -23,7 +31,12 @@ Simulator::Simulator(SimulatorConfig config)
       lidar_(config_.lidar),
       episode_(config_.episode, config_.world.docks.front(), config_.physics_dt),
       disturbance_(makeDisturbance(config_.disturbance, config_.vessel)),
-      b_(config_.thrusters.allocationMatrix()) {
+      b_(config_.thrusters.allocationMatrix()),
+      plant_(config_.vessel),
+      actuators_(config_.thrusters, config_.realism.actuators, config_.physics_dt),
+      nav_(config_.realism.nav),
+      lidar_realism_(config_.lidar, config_.realism.lidar),
+      history_(historyCapacity(config_)) {
   reset(Pose2{});
 }
 
@@ -34,6 +47,13 @@ void Simulator::reset(const Pose2& start, std::uint64_t seed) {
   lidar_rng_.reseed(seed, rng_stream::kLidar);
   odom_rng_.reseed(seed, rng_stream::kOdometry);
   disturbance_->reset(seed);
+  Rng mismatch(seed, rng_stream::kPlantMismatch);
+  plant_ = config_.realism.mismatch.active() ? drawPlant(config_.vessel, config_.realism.mismatch, mismatch)
+                                             : config_.vessel;
+  actuators_.reset(seed, mismatch);
+  nav_.reset(seed);
+  lidar_realism_.reset(seed);
+  history_.clear();
   steps_ = 0;
   state_ = {start.x, start.y, start.psi, 0.0, 0.0, 0.0};
   command_ = actual_ = Thrusts{};
@@ -42,6 +62,7 @@ void Simulator::reset(const Pose2& start, std::uint64_t seed) {
   clearance_ = c.clearance;
   contact_ = c.contact;
   episode_.reset(state_, 0.0);
+  if (lidarRealism()) history_.push(0.0, pose());
 }
 
 void Simulator::setDisturbance(std::unique_ptr<Disturbance> d) {
@@ -52,7 +73,11 @@ void Simulator::setDisturbance(std::unique_ptr<Disturbance> d) {
 void Simulator::step(const Thrusts& command) {
   const double dt = config_.physics_dt;
   command_ = config_.thrusters.saturate(command);
-  config_.thrusters.updateActual(actual_, command_, dt);
+  if (config_.realism.actuators.active()) {
+    actuators_.step(time(), command_, actual_);
+  } else {
+    config_.thrusters.updateActual(actual_, command_, dt);
+  }
   // A plain loop (built with -ffp-contract=off), not Eigen's product: fused multiply-adds leave
   // ~1e-17 N m of yaw from symmetric thrust, and straight surge is unstable (Munk moment), so
   // that residue would turn the vessel within seconds. Same bits with or without FMA hardware.
@@ -62,8 +87,9 @@ void Simulator::step(const Thrusts& command) {
   }
   tau_d_ = disturbance_->force(time(), state_);
   const BodyForce total{tau[0] + tau_d_.X, tau[1] + tau_d_.Y, tau[2] + tau_d_.N};
-  vesselStepRk4(config_.vessel, state_, total, dt);
+  vesselStepRk4(plant_, state_, total, dt);
   ++steps_;
+  if (lidarRealism()) history_.push(time(), pose());
   const ClearanceResult c = hullClearance(config_.footprint, pose(), config_.world);
   clearance_ = c.clearance;
   contact_ = c.contact;
@@ -94,6 +120,20 @@ VesselState Simulator::odometry() {
   return s;
 }
 
+void Simulator::odometryTick(std::vector<NavSample>& due) {
+  if (!config_.realism.nav.active()) {
+    due.push_back({time(), odometry()});
+    return;
+  }
+  nav_.tick(time(), odometry());
+  NavSample s;
+  while (nav_.pop(time(), s)) due.push_back(s);
+}
+
+void Simulator::scanAt(double stamp, std::vector<float>& ranges) {
+  lidar_realism_.scan(config_.world, history_, stamp, lidar_rng_, ranges);
+}
+
 std::string Simulator::trajectoryCsvHeader() {
   return "time,x,y,psi,u,v,r,cmd0,cmd1,cmd2,cmd3,act0,act1,act2,act3,clearance\n";
 }
@@ -116,6 +156,9 @@ void Simulator::appendTrajectoryCsvRow(std::string& out) const {
 
 SimulatorConfig simulatorConfigFromParameters(params::Parameters& p) {
   SimulatorConfig c;
+  c.realism = realismConfigFromParameters(p);
+  c.odometry_noise.position = c.realism.odom_position_sigma;
+  c.odometry_noise.heading = c.realism.odom_heading_sigma;
   const VesselModelConfig model = vesselModelConfigFromParameters(p, "", {c.vessel, c.thrusters, c.footprint});
   c.vessel = model.vessel;
   c.thrusters = model.thrusters;
@@ -149,8 +192,15 @@ SimulatorConfig simulatorConfigFromParameters(params::Parameters& p) {
   }
 
   c.world = worldFromParameters(p);
-  c.lidar = lidarSpecFromParameters(p);
+  c.lidar = lidarSpecFromParameters(p, c.realism.lidar_model);
   c.disturbance = disturbanceSpecFromParameters(p);
+  const LidarErrorSpec& le = c.realism.lidar;
+  if (le.motion_distortion && le.latency < 1.0 / c.lidar.rate_hz - 1e-9) {
+    throw params::ParameterError("parameter 'realism.lidar.latency' " + formatFixed(le.latency, 3) +
+                                 ": expected >= the sweep time 1 / lidar.rate_hz = " +
+                                 formatFixed(1.0 / c.lidar.rate_hz, 3) +
+                                 " s when realism.lidar.motion_distortion is true (a scan is published after its last ray)");
+  }
   return c;
 }
 

@@ -12,6 +12,7 @@
 #include "berth/sim/world.hpp"
 
 #include <numbers>
+#include <string>
 #include <vector>
 
 namespace berth::params {
@@ -47,9 +48,11 @@ class LidarSimulator {
   std::vector<double> cos_, sin_;  // per-ray direction in the LiDAR frame, precomputed
 };
 
-/// Reads lidar.{num_rays, angle_min, angle_increment, range_min, range_max, rate_hz, noise_sigma,
-/// dropout_probability, mount} (mount = [x m, y m, yaw rad] in base_link). angle_increment
-/// defaults to 2 pi / num_rays when not given.
-LidarSpec lidarSpecFromParameters(params::Parameters& p);
+/// Reads lidar.model (paper | rplidar_a2 | hokuyo_ust20, default `default_model`; the model gives
+/// the defaults of the keys below, berth/sim/lidar_realism.hpp) and lidar.{num_rays, angle_min,
+/// angle_increment, range_min, range_max, rate_hz, noise_sigma, dropout_probability, mount}
+/// (mount = [x m, y m, yaw rad] in base_link). For a 360-degree model angle_increment defaults
+/// to 2 pi / num_rays when not given.
+LidarSpec lidarSpecFromParameters(params::Parameters& p, const std::string& default_model = "paper");
 
 }  // namespace berth::sim

@@ -13,13 +13,23 @@
 // reserved string do not allocate.
 //
 // Thruster defaults: ThrusterLayout::vesselDefault() (berth/core/thrusters.hpp).
+//
+// Realism (config.realism, berth/sim/realism.hpp): with every part off (preset none) each path
+// is the one without realism, bit for bit. Otherwise reset() draws the plant (mismatch) and the
+// actuators' gains and failure; step() runs the ActuatorModel and integrates the plant;
+// odometryTick() passes the odometry through the NavErrorModel; scanAt() takes a LidarRealism
+// scan from the pose history.
 #pragma once
 
 #include "berth/core/geometry.hpp"
+#include "berth/sim/actuators.hpp"
 #include "berth/sim/collision.hpp"
 #include "berth/sim/disturbance.hpp"
 #include "berth/sim/episode.hpp"
 #include "berth/sim/lidar.hpp"
+#include "berth/sim/lidar_realism.hpp"
+#include "berth/sim/nav_errors.hpp"
+#include "berth/sim/realism.hpp"
 #include "berth/core/rng.hpp"
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
@@ -55,6 +65,7 @@ struct SimulatorConfig {
   EpisodeConfig episode;
   std::uint64_t seed = 1;
   OdometryNoise odometry_noise;
+  RealismConfig realism;
 };
 
 class Simulator {
@@ -94,6 +105,19 @@ class Simulator {
   /// The true state plus odometry noise (psi wrapped), drawn from the odometry stream.
   VesselState odometry();
 
+  /// One odometry tick at time(): appends to `due` the samples to publish now (stamp, state).
+  /// Without navigation errors that is (time(), odometry()); with them the NavErrorModel decides.
+  void odometryTick(std::vector<NavSample>& due);
+  /// True when the LiDAR has realism errors: scans come from scanAt().
+  bool lidarRealism() const { return config_.realism.lidar.active(); }
+  /// The realism scan whose first ray was taken at `stamp` (<= time()).
+  void scanAt(double stamp, std::vector<float>& ranges);
+  double lidarTimeIncrement() const { return lidar_realism_.timeIncrement(); }
+  /// The vessel being simulated this episode (vessel.* with the drawn mismatch).
+  const VesselParams& plant() const { return plant_; }
+  const ActuatorModel& actuators() const { return actuators_; }
+  const NavErrorModel& navigation() const { return nav_; }
+
   /// time,x,y,psi,u,v,r,cmd0..cmd3,act0..act3,clearance
   static std::string trajectoryCsvHeader();
   std::string trajectoryCsvRow() const;
@@ -112,6 +136,11 @@ class Simulator {
   Thrusts command_{}, actual_{};
   BodyForce tau_d_{0.0, 0.0, 0.0};
   Eigen::Matrix<double, 3, kThrusterCount> b_;
+  VesselParams plant_;
+  ActuatorModel actuators_;
+  NavErrorModel nav_;
+  LidarRealism lidar_realism_;
+  PoseHistory history_;
   double clearance_ = 0.0;
   bool contact_ = false;
 };
@@ -122,7 +151,10 @@ class Simulator {
 /// episode.{position_tolerance, heading_tolerance_deg, speed_tolerance, yaw_rate_tolerance,
 /// hold_time, max_time, critical_clearance, warning_clearance}, and through worldFromParameters,
 /// lidarSpecFromParameters and disturbanceSpecFromParameters the world.*, lidar.* and
-/// disturbance.* keys (so do not call those again on the same Parameters).
+/// disturbance.* keys (so do not call those again on the same Parameters), and first of all
+/// realismConfigFromParameters (realism.*), whose preset gives the defaults of
+/// odometry.position_sigma, odometry.heading_sigma and lidar.model. Throws params::ParameterError
+/// when lidar realism asks for motion distortion with realism.lidar.latency below the sweep.
 SimulatorConfig simulatorConfigFromParameters(params::Parameters& p);
 
 }  // namespace berth::sim

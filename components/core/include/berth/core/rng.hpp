@@ -78,6 +78,13 @@ inline constexpr std::uint64_t kLidar = 1;
 inline constexpr std::uint64_t kOdometry = 2;
 inline constexpr std::uint64_t kDisturbance = 3;
 inline constexpr std::uint64_t kStartPose = 4;
+// Simulator realism (berth/sim/realism.hpp), one stream per error model.
+inline constexpr std::uint64_t kPlantMismatch = 5;
+inline constexpr std::uint64_t kNavBias = 6;
+inline constexpr std::uint64_t kNavJumps = 7;
+inline constexpr std::uint64_t kLidarDropout = 8;
+inline constexpr std::uint64_t kLidarSpray = 9;
+inline constexpr std::uint64_t kThrusterFault = 10;
 }  // namespace rng_stream
 
 }  // namespace berth

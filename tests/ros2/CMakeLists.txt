@@ -32,7 +32,8 @@ target_link_libraries(test_ros2_mcap_node PRIVATE berth_test_harness berth_recor
 target_compile_options(test_ros2_mcap_node PRIVATE ${BERTH_WARNINGS})
 target_compile_definitions(test_ros2_mcap_node PRIVATE
   BERTH_NPM_MODULES="${berth_npm_dir}/node_modules"
-  BERTH_MCAP_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/mcap_check.mjs")
+  BERTH_MCAP_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/mcap_check.mjs"
+  BERTH_MCAP_WRITE="${CMAKE_CURRENT_SOURCE_DIR}/mcap_write.mjs")
 add_dependencies(test_ros2_mcap_node berth_sim berth_test_controller berth_record)
 gtest_discover_tests(test_ros2_mcap_node PROPERTIES LABELS "ros2" TIMEOUT 180 FIXTURES_REQUIRED berth_npm_mcap)
 

@@ -23,13 +23,15 @@ berth_sim:
       preset: paper              # paper | clutter (adds a quay wall and a moored boat)
       dock:
         pose: [10.0, -5.0, 0.0]  # centre x m, y m, berthed heading rad (the berth opens towards -x)
-    lidar:
-      num_rays: 3600
-      range_max: 50.0
-      rate_hz: 5.0
-      noise_sigma: 0.1
+    # lidar.model (paper | rplidar_a2 | hokuyo_ust20) gives lidar.num_rays, angle_min,
+    # angle_increment, range_min, range_max, rate_hz and noise_sigma their defaults; it defaults to
+    # the realism preset's sensor (none: paper = 3600 rays, 50 m, 5 Hz, sigma 0.1 m), so it is
+    # not set here. Any of those keys given here or with --param overrides the model's value.
+    lidar: {}
     disturbance:
       preset: none               # none | current | wind | waves | current_wind
+    realism:
+      preset: none               # none | moderate | harsh (docs/realism.md); realism.* keys override it key by key
     episode:
       position_tolerance: 0.10   # m
       heading_tolerance_deg: 2.0

@@ -5,14 +5,16 @@
 #
 #   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind] [--runs N] [--jobs J]
 #       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
-#       [--out DIR] [--no-build]
+#       [--out DIR] [--no-build] [--realism none|moderate|harsh]
+#   --realism: the simulator's realism preset (docs/realism.md); moderate defaults the
+#   disturbance to current_wind, harsh to waves (as run_docking.sh)
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
-scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance=none world=paper seed0=1000 out="" build=1
+scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance="" world=paper seed0=1000 out="" build=1 realism=none
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -24,6 +26,7 @@ while [ $# -gt 0 ]; do
     --seed0) need --seed0 "${2:-}"; seed0=$2; shift 2 ;;
     --out) need --out "${2:-}"; out=$2; shift 2 ;;
     --no-build) build=0; shift ;;
+    --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "monte_carlo.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -31,12 +34,18 @@ done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "monte_carlo.sh: --runs '$runs': expected a positive integer" >&2; exit 2; }
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "monte_carlo.sh: --jobs '$jobs': expected a positive integer" >&2; exit 2; }
 [[ "$seed0" =~ ^[0-9]+$ ]] || { echo "monte_carlo.sh: --seed0 '$seed0': expected a non-negative integer" >&2; exit 2; }
+case "$realism" in none|moderate|harsh) ;;
+  *) echo "monte_carlo.sh: --realism '$realism': expected none, moderate or harsh" >&2; exit 2 ;; esac
+if [ -z "$disturbance" ]; then
+  case "$realism" in none) disturbance=none ;; moderate) disturbance=current_wind ;; harsh) disturbance=waves ;; esac
+fi
 case "$scenario" in
   all) regions=(front side behind) ;;
   front|side|side_south|behind) regions=("$scenario") ;;
   *) echo "monte_carlo.sh: --scenario '$scenario': expected all, front, side, side_south or behind" >&2; exit 2 ;;
 esac
-out=${out:-$BERTH_ROOT/runs/campaign-$profile-$disturbance}
+realism_tag=""; [ "$realism" = none ] || realism_tag="-$realism"
+out=${out:-$BERTH_ROOT/runs/campaign-$profile-$disturbance$realism_tag}
 if [ "$build" -eq 1 ]; then berth_install_deps; berth_build >/dev/null; fi
 mkdir -p "$out"
 
@@ -47,17 +56,17 @@ for r in "${regions[@]}"; do
   for i in $(seq 0 $((runs - 1))); do echo "$r $((seed0 + i))" >>"$joblist"; done
 done
 total=$(wc -l <"$joblist")
-berth_log "campaign: ${regions[*]} x $runs runs, profile $profile, disturbance $disturbance, $jobs in parallel -> $out"
+berth_log "campaign: ${regions[*]} x $runs runs, profile $profile, disturbance $disturbance, realism $realism, $jobs in parallel -> $out"
 
 run_one() {
   local region=$1 seed=$2
   local dir=$out/$region/seed$seed
   "$HERE/run_docking.sh" --no-build --no-plot --quiet --scenario "$region" --seed "$seed" --profile "$profile" \
-    --disturbance "$disturbance" --world "$world" --out "$dir" >/dev/null 2>&1 || true
+    --disturbance "$disturbance" --world "$world" --realism "$realism" --out "$dir" >/dev/null 2>&1 || true
   echo "$region $seed" >>"$out/done.txt"
 }
 export -f run_one
-export HERE out profile disturbance world
+export HERE out profile disturbance world realism
 : >"$out/done.txt"
 start=$(date +%s)
 xargs -P "$jobs" -L 1 bash -c 'run_one "$0" "$1"' <"$joblist" &

@@ -7,7 +7,9 @@
 #   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
-#       [--no-plot] [--quiet] [--secure] [--check]
+#       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh]
+#   --realism: the simulator's realism preset (docs/realism.md): model mismatch, navigation and
+#   LiDAR errors, actuator faults; moderate defaults the disturbance to current_wind, harsh to waves
 #   --secure: DDS-Security (authentication, encryption, access control) with the material of
 #   launch_scripts/make_security.sh in $BERTH_SECURITY_DIR (default build/security, made once)
 #   --check: hand each component the command line this run would give it with --check-config
@@ -19,7 +21,7 @@ source "$HERE/common.sh"
 usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
-scenario="" start="" seed=1 profile=berth disturbance=none world=paper realtime=0 domain="" record=0
+scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
 out="" build=1 plot=1 quiet=0 secure=0 check=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,12 +40,18 @@ while [ $# -gt 0 ]; do
     --quiet) quiet=1; shift ;;
     --secure) secure=1; shift ;;
     --check) check=1; shift ;;
+    --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "run_docking.sh: unknown argument '$1'" >&2; usage ;;
   esac
 done
 [[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_docking.sh: --seed '$seed': expected a non-negative integer" >&2; exit 2; }
 case "$profile" in berth|paper) ;; *) echo "run_docking.sh: --profile '$profile': expected berth or paper" >&2; exit 2 ;; esac
+case "$realism" in none|moderate|harsh) ;;
+  *) echo "run_docking.sh: --realism '$realism': expected none, moderate or harsh" >&2; exit 2 ;; esac
+if [ -z "$disturbance" ]; then  # the targets: moderate with current + wind, harsh with waves
+  case "$realism" in none) disturbance=none ;; moderate) disturbance=current_wind ;; harsh) disturbance=waves ;; esac
+fi
 case "$disturbance" in none|current|wind|waves|current_wind) ;;
   *) echo "run_docking.sh: --disturbance '$disturbance': expected none, current, wind, waves or current_wind" >&2; exit 2 ;; esac
 case "$world" in paper|clutter) ;; *) echo "run_docking.sh: --world '$world': expected paper or clutter" >&2; exit 2 ;; esac
@@ -97,6 +105,13 @@ perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
 if [ "$realtime" -eq 1 ]; then sim_cmd+=(--realtime); mppi_cmd+=(--param sync.lockstep=false); fi
+# Realism: the preset goes to the simulator only (perception is not told the sensor's errors); the
+# realistic presets use another LiDAR model, so the perception's ray-count check is switched off
+# (node.expected_rays=0: it takes the geometry from each LaserScan).
+if [ "$realism" != none ]; then
+  sim_cmd+=(--param "realism.preset=$realism")
+  perception_cmd+=(--param node.expected_rays=0)
+fi
 
 if [ "$check" -eq 1 ]; then
   bad=0
@@ -137,7 +152,7 @@ launch() {
   pids+=($!)
 }
 
-berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world -> $out"
+berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world, realism $realism -> $out"
 launch perception "${perception_cmd[@]}"
 launch mppi "${mppi_cmd[@]}"
 if [ "$record" -eq 1 ]; then launch record "${record_cmd[@]}"; fi

@@ -236,6 +236,7 @@ LAUNCHER_OPTION_SETS = [
     [], ["--realtime"], ["--profile", "paper"], ["--profile", "paper", "--realtime"], ["--record"],
     ["--disturbance", "waves", "--world", "clutter"], ["--start", "4,-6,20", "--seed", "9"],
     ["--scenario", "behind", "--realtime", "--disturbance", "current_wind"],
+    ["--realism", "moderate"], ["--realism", "harsh", "--scenario", "behind", "--realtime"],
 ]
 
 

@@ -58,7 +58,7 @@ TEST(McapNode, FoxglovesWriterFilesReadBack) {
   expectNodeAndModules();
   if (HasFatalFailure()) return;
   ProcessGroup procs(testOutputDir("mcap_node_foreign"));
-  for (const std::string compression : {"none", "zstd"}) {
+  for (const std::string compression : {"none", "zstd", "unchunked"}) {
     const std::string file = procs.logDir() + "/foreign_" + compression + ".mcap";
     const std::string log = file + ".log";
     ASSERT_EQ(shell("node " BERTH_MCAP_WRITE " " BERTH_NPM_MODULES " " + file + " " + compression + " 2000 >" + log +
@@ -67,7 +67,7 @@ TEST(McapNode, FoxglovesWriterFilesReadBack) {
         << readTextFile(log);
     const berth::record::mcap::Reader r(file);
     EXPECT_EQ(r.profile(), "ros2");
-    EXPECT_GT(r.chunkIndexes().size(), 10u) << compression;
+    EXPECT_EQ(r.chunkIndexes().size() > 10, compression != "unchunked") << compression;
     for (const auto& ci : r.chunkIndexes()) EXPECT_EQ(ci.compression, compression == "zstd" ? "zstd" : "");
     ASSERT_EQ(r.schemas().size(), 1u);
     EXPECT_EQ(r.schemas().begin()->second.data, "uint8[] data\n");

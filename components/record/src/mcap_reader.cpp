@@ -88,6 +88,7 @@ Reader::Reader(const std::string& path) : path_(path) {
   readSummary(summary_start, offsets_start ? offsets_start : footer);
   if (offsets_start) checkSummaryOffsets(offsets_start, footer, summary_start);
   for (const auto& ci : chunk_indexes_) readChunk(ci);
+  scanDataSection(all.offset());
   if (have_stats_) {
     std::map<std::uint16_t, std::uint64_t> counts;
     for (const auto& m : messages_) ++counts[m.channel_id];
@@ -127,6 +128,39 @@ void Reader::readSummary(std::uint64_t start, std::uint64_t end) {
                r.opcode == kChunk) {
       throw McapError(path_, r.start, "a record with opcode " + std::to_string(r.opcode) + " in the summary section");
     }  // other records (attachment / metadata indexes, summary offsets) are not needed here
+  }
+}
+
+// Walks the data section record by record (every length must fit): each Chunk must be one the
+// summary indexes; Messages outside chunks (valid MCAP, though rosbag2 writes none) are read too.
+void Reader::scanDataSection(std::uint64_t start) {
+  std::uint64_t indexed = 0;
+  In in(path_, start, bytes_.data() + start, data_end_ - start);
+  while (in.left() > 0) {
+    auto r = nextRecord(in);
+    if (r.opcode == kChunk) {
+      const bool known = std::any_of(chunk_indexes_.begin(), chunk_indexes_.end(),
+                                     [&](const ChunkIndex& ci) { return ci.chunk_start_offset == r.start; });
+      if (!known) throw McapError(path_, r.start, "a chunk that no ChunkIndex of the summary names");
+      ++indexed;
+    } else if (r.opcode == kMessage) {
+      Message m;
+      m.channel_id = r.content.u16();
+      m.sequence = r.content.u32();
+      m.log_time = r.content.u64();
+      m.publish_time = r.content.u64();
+      m.data.assign(r.content.here(), r.content.here() + r.content.left());
+      if (!channels_.count(m.channel_id)) {
+        throw McapError(path_, r.start, "message on channel " + std::to_string(m.channel_id) + ", which the summary lacks");
+      }
+      messages_.push_back(std::move(m));
+    } else if (r.opcode == kHeader || r.opcode == kFooter || r.opcode == kDataEnd) {
+      throw McapError(path_, r.start, "record opcode " + std::to_string(r.opcode) + " inside the data section");
+    }
+  }
+  if (indexed != chunk_indexes_.size()) {
+    throw McapError(path_, start, "the summary indexes " + std::to_string(chunk_indexes_.size()) +
+                                      " chunks, the data section holds " + std::to_string(indexed));
   }
 }
 

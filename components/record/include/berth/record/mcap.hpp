@@ -133,7 +133,8 @@ class Writer {
   std::vector<std::uint32_t> channel_sequence_;  // next sequence per channel id
 };
 
-/// Reads a whole MCAP file through its summary; every check of the header comment is made here.
+/// Reads a whole MCAP file through its summary; every check of the header comment is made here,
+/// and the data section is walked record by record (messages outside chunks are read too).
 class Reader {
  public:
   explicit Reader(const std::string& path);
@@ -152,6 +153,7 @@ class Reader {
   void readSummary(std::uint64_t start, std::uint64_t end);
   void checkSummaryOffsets(std::uint64_t start, std::uint64_t end, std::uint64_t summary_start) const;
   void readChunk(const ChunkIndex& ci);
+  void scanDataSection(std::uint64_t start);
   void checkMessageIndexes(const ChunkIndex& ci, const IndexEntries& seen) const;
 
   std::string path_;

@@ -10,6 +10,7 @@ berth_perception:
         min_points: 10           # neighbours incl. the point itself
         search: grid             # grid (exact, fast) | kdtree (PCL, reference)
       min_cluster_points: 20
+      reference_resolution_deg: 0.1  # the point counts here are for 0.1 deg rays; sparser scans scale them down
       max_dock_extent: 8.0       # m, longer clusters (a quay wall) are not the dock
       merge_gap: 1.5             # m, clusters this close are also tried as one dock
       gmm:

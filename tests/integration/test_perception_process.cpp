@@ -1,5 +1,6 @@
 // berth_sim + berth_perception over DDS: the /dock/detection published for the default dock,
-// received by a subscriber in this test process, is within the accuracy targets.
+// received by a subscriber in this test process, is within the accuracy targets, for the paper's
+// LiDAR and for two common 2D sensors that only the simulator is told about.
 #include "berth/common/dds.hpp"
 #include "berth/core/geometry.hpp"
 #include "process_harness.hpp"
@@ -9,15 +10,29 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 using namespace berth::testing;
 using namespace std::chrono_literals;
 
-TEST(PerceptionProcess, PublishedDetectionOfDefaultDockIsAccurate) {
+namespace {
+
+/// A 2D LiDAR as the simulator's lidar.* keys describe it, and the accuracy perception must reach
+/// with it (every scan, and the median of the run).
+struct LidarCase {
+  const char* name;
+  std::vector<std::string> sim_params;  // lidar.* overrides of berth_sim; none: the paper's 3600 rays
+  double max_centre_err, max_angle_err_deg, median_centre_err, median_angle_err_deg;
+};
+
+/// The perception component is given no ray count: it takes each LaserScan's geometry (count,
+/// angles, range limits) from the message, so a different sensor needs no perception setting.
+void expectAccurateDetections(const LidarCase& lc) {
   DomainLease domain;
   const std::string d = std::to_string(domain.id());
-  ProcessGroup procs(testOutputDir("perception_process"));
+  ProcessGroup procs(testOutputDir(std::string("perception_process_") + lc.name));
   berth::dds::Participant part(domain.id(), "berth_test_listener");
   std::mutex m;
   std::vector<berth_msgs::msg::DockDetection> got;
@@ -32,8 +47,10 @@ TEST(PerceptionProcess, PublishedDetectionOfDefaultDockIsAccurate) {
   // A zero-thrust controller keeps the vessel still in front of the dock for 4 s (20 scans).
   const int ctl = procs.start("controller", {"berth_test_controller", "--domain", d});
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 20s));
-  const int sim = procs.start("sim", {"berth_sim", "--domain", d, "--start", "5,-4.5,15", "--param",
-                                      "episode.max_time=4", "--param", "linger_s=0.5"});
+  std::vector<std::string> sim_args{"berth_sim", "--domain", d, "--start", "5,-4.5,15", "--param",
+                                    "episode.max_time=4", "--param", "linger_s=0.5"};
+  for (const auto& kv : lc.sim_params) sim_args.insert(sim_args.end(), {"--param", kv});
+  const int sim = procs.start("sim", sim_args);
   ASSERT_EQ(procs.waitExit(sim, 120s).value_or(-1), 0) << procs.log(sim);
   EXPECT_EQ(procs.log(sim).find("missed deadline:"), std::string::npos) << procs.log(sim);
   std::lock_guard<std::mutex> l(m);
@@ -46,18 +63,43 @@ TEST(PerceptionProcess, PublishedDetectionOfDefaultDockIsAccurate) {
     ++detected;
     centre_err.push_back(std::hypot(det.center().x() - 10.0, det.center().y() + 5.0));
     angle_err_deg.push_back(std::abs(berth::wrapAngle(det.orientation())) * 180.0 / M_PI);
-    EXPECT_LE(centre_err.back(), 0.06);     // every scan: within twice the median target
-    EXPECT_LE(angle_err_deg.back(), 1.0);
-    EXPECT_LE(std::hypot(det.entry().x() - 8.0, det.entry().y() + 5.0), 0.08);
+    EXPECT_LE(centre_err.back(), lc.max_centre_err);
+    EXPECT_LE(angle_err_deg.back(), lc.max_angle_err_deg);
+    EXPECT_LE(std::hypot(det.entry().x() - 8.0, det.entry().y() + 5.0), lc.max_centre_err + 0.02);
     EXPECT_EQ(det.walls().size(), 3u);
     EXPECT_GT(det.min_clearance(), 0.5);
   }
-  ASSERT_FALSE(centre_err.empty());
+  ASSERT_FALSE(centre_err.empty()) << procs.log(perc);
   std::sort(centre_err.begin(), centre_err.end());
   std::sort(angle_err_deg.begin(), angle_err_deg.end());
-  EXPECT_LE(centre_err[centre_err.size() / 2], 0.03);  // the front-view targets (median)
-  EXPECT_LE(angle_err_deg[angle_err_deg.size() / 2], 0.5);
+  EXPECT_LE(centre_err[centre_err.size() / 2], lc.median_centre_err);
+  EXPECT_LE(angle_err_deg[angle_err_deg.size() / 2], lc.median_angle_err_deg);
   EXPECT_GE(detected, static_cast<int>(got.size()) - 1);
+  EXPECT_EQ(procs.log(perc).find("node.expected_rays"), std::string::npos) << procs.log(perc);
+}
+
+}  // namespace
+
+// The paper's LiDAR (3600 rays, 50 m, sigma 0.1 m): the front-view targets (median 3 cm,
+// 0.5 deg), every scan within twice that.
+TEST(PerceptionProcess, PublishedDetectionOfDefaultDockIsAccurate) {
+  expectAccurateDetections({"paper", {}, 0.06, 1.0, 0.03, 0.5});
+}
+
+// Common 2D sensors, told to the simulator only: a 360-ray 1-degree 12 m unit (sigma 3 cm) and a
+// 270-degree 0.5-degree 20 m unit (sigma 2 cm, 541 rays). Sparser rays, less noise.
+TEST(PerceptionProcess, DetectsWithA360RayTwelveMetreLidar) {
+  expectAccurateDetections({"360_rays",
+                            {"lidar.num_rays=360", "lidar.range_max=12", "lidar.noise_sigma=0.03"},
+                            0.08, 1.5, 0.04, 0.75});
+}
+
+TEST(PerceptionProcess, DetectsWithA270DegreeHalfDegreeLidar) {
+  expectAccurateDetections({"270_degrees",
+                            {"lidar.num_rays=541", "lidar.angle_min=-2.35619449",
+                             "lidar.angle_increment=0.00872664626", "lidar.range_max=20",
+                             "lidar.noise_sigma=0.02"},
+                            0.08, 1.5, 0.04, 0.75});
 }
 
 TEST(PerceptionProcess, MalformedScanIsAnsweredNotDetectedWithWarning) {
@@ -74,7 +116,9 @@ TEST(PerceptionProcess, MalformedScanIsAnsweredNotDetectedWithWarning) {
         std::lock_guard<std::mutex> l(m);
         got.push_back(det);
       });
-  const int perc = procs.start("perception", {"berth_perception", "--domain", std::to_string(domain.id())});
+  // The ray-count check is an option (node.expected_rays, default 0: any count).
+  const int perc = procs.start("perception", {"berth_perception", "--domain", std::to_string(domain.id()),
+                                              "--param", "node.expected_rays=3600"});
   ASSERT_TRUE(procs.waitForLog(perc, "ready", 20s));
   for (int i = 0; i < 200 && (scan_pub->matched() == 0 || sub->matched() == 0); ++i) std::this_thread::sleep_for(50ms);
   std::this_thread::sleep_for(300ms);

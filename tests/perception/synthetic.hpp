@@ -41,23 +41,28 @@ struct SyntheticScan {
   std::vector<float> ranges;
   double angle_min = -std::numbers::pi;
   double angle_increment = 2.0 * std::numbers::pi / 3600.0;
-  ScanView view() const { return {angle_min, angle_increment, 0.1, 50.0, ranges.data(), ranges.size()}; }
+  double range_max = 50.0;
+  ScanView view() const { return {angle_min, angle_increment, 0.1, range_max, ranges.data(), ranges.size()}; }
 };
 
-/// 3600 rays from a vessel at `pose` (world) against `boxes` (world), sigma noise, seeded.
-inline SyntheticScan castScan(const std::vector<Box>& boxes, const Pose2& pose, double sigma, std::uint64_t seed) {
+/// `rays` rays over 360° (3600: the paper's LiDAR) from a vessel at `pose` (world) against `boxes`
+/// (world), sigma noise, seeded; beyond `range_max`: +inf (no return).
+inline SyntheticScan castScan(const std::vector<Box>& boxes, const Pose2& pose, double sigma, std::uint64_t seed,
+                              int rays = 3600, double range_max = 50.0) {
   SyntheticScan s;
-  s.ranges.resize(3600);
+  s.angle_increment = 2.0 * std::numbers::pi / rays;
+  s.range_max = range_max;
+  s.ranges.resize(static_cast<std::size_t>(rays));
   std::mt19937_64 gen(seed);
   std::normal_distribution<double> noise(0.0, 1.0);  // only the determinism within a run matters here
-  for (int i = 0; i < 3600; ++i) {
+  for (int i = 0; i < rays; ++i) {
     const double th = pose.psi + s.angle_min + i * s.angle_increment;
     const Vec2 d(std::cos(th), std::sin(th));
     double r = std::numeric_limits<double>::infinity();
     for (const Box& b : boxes) {
       for (const Segment& f : b.faces()) r = std::min(r, f.rayHit(pose.position(), d));
     }
-    if (r > 50.0) {
+    if (r > range_max) {
       s.ranges[static_cast<std::size_t>(i)] = std::numeric_limits<float>::infinity();
     } else {
       s.ranges[static_cast<std::size_t>(i)] = static_cast<float>(r + sigma * noise(gen));

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 namespace berth::perception {
 namespace {
@@ -51,6 +52,53 @@ TEST(DockDetector, FrontViewOfThePaperDock) {
   // Hull corners of a vessel at (6, -5): nearest wall is the side walls' open end, ~1.9 m away.
   EXPECT_GT(m.min_clearance, 1.0);
   EXPECT_LT(m.min_clearance, 2.5);
+}
+
+// Common 2D LiDARs: 1° (360 rays, 12 m), 0.5° and 0.25° rays. The point counts of the config are
+// for the paper's 0.1° rays and are scaled to each scan's own resolution.
+TEST(DockDetector, SparserLidarsSeeTheDock) {
+  const DockTemplate tpl;
+  for (const int rays : {360, 720, 1440}) {
+    SCOPED_TRACE(std::to_string(rays) + " rays");
+    const Pose2 vessel{6.0, -5.0, 0.2};
+    const auto scan = castScan(dockBoxes(tpl, kPaperDock), vessel, 0.03, 1, rays, 12.0);
+    DockDetector det;
+    const auto m = det.detect(scan.view(), vessel);
+    expectPose(m, kPaperDock, 0.05, 1.0);
+    EXPECT_EQ(m.visible_walls, 3);
+  }
+}
+
+// Without the scaling, a 1° LiDAR's walls have too few points for the 0.1° counts: nothing found.
+TEST(DockDetector, UnscaledPointCountsMissTheDockInA1DegreeScan) {
+  const Pose2 vessel{6.0, -5.0, 0.2};
+  const auto scan = castScan(dockBoxes(DockTemplate{}, kPaperDock), vessel, 0.03, 1, 360, 12.0);
+  DetectorConfig cfg;
+  cfg.reference_resolution = 0.0;
+  DockDetector det(cfg);
+  EXPECT_FALSE(det.detect(scan.view(), vessel).detected);
+}
+
+TEST(DetectorConfig, PointCountsFollowTheScanResolution) {
+  const DetectorConfig c;  // 10 / 20 / 15 points for 0.1° rays
+  const double deg = std::numbers::pi / 180.0;
+  const DetectorConfig paper = forScanResolution(c, static_cast<float>(2.0 * std::numbers::pi / 3600));
+  EXPECT_EQ(paper.dbscan.min_points, c.dbscan.min_points);  // float rounding of 2 pi / 3600 included
+  EXPECT_EQ(paper.min_cluster_points, c.min_cluster_points);
+  EXPECT_EQ(paper.min_wall_points, c.min_wall_points);
+  const DetectorConfig denser = forScanResolution(c, 0.05 * deg);
+  EXPECT_EQ(denser.min_wall_points, c.min_wall_points);  // never scaled up
+  const DetectorConfig quarter = forScanResolution(c, 0.25 * deg);
+  EXPECT_EQ(quarter.dbscan.min_points, 4);
+  EXPECT_EQ(quarter.min_cluster_points, 8);
+  EXPECT_EQ(quarter.min_wall_points, 6);
+  const DetectorConfig one = forScanResolution(c, -1.0 * deg);  // a clockwise scan: |increment|
+  EXPECT_EQ(one.dbscan.min_points, 3);                          // the floors
+  EXPECT_EQ(one.min_cluster_points, 8);
+  EXPECT_EQ(one.min_wall_points, 5);
+  DetectorConfig off = c;
+  off.reference_resolution = 0.0;
+  EXPECT_EQ(forScanResolution(off, 1.0 * deg).min_wall_points, c.min_wall_points);
 }
 
 TEST(DockDetector, NearVerticalWallsInTheVesselFrame) {

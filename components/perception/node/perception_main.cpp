@@ -32,7 +32,7 @@ constexpr const char* kNode = "berth_perception";
 
 struct NodeConfig {
   double odom_wait_s = 0.5;
-  int expected_rays = 3600;
+  int expected_rays = 0;
   double odom_buffer_s = 5.0;
   double max_future_s = 1.0;
   double diag_stale_s = 2.0;
@@ -42,8 +42,9 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   NodeConfig c;
   c.odom_wait_s = p.declareDouble("node.odom_wait_s", 0.5, 0.0, 10.0,
                                   "wall time to wait for odometry covering a scan's stamp (s)");
-  c.expected_rays = static_cast<int>(p.declareInt("node.expected_rays", 3600, 0, 1000000,
-                                                  "rays a scan must have (0: any number)"));
+  c.expected_rays = static_cast<int>(p.declareInt("node.expected_rays", 0, 0, 1000000,
+                                                  "rays a scan must have (0: any number; the geometry is "
+                                                  "taken from each LaserScan)"));
   c.odom_buffer_s = p.declareDouble("node.odom_buffer_s", 5.0, 0.1, 600.0, "odometry history kept (s)");
   c.max_future_s = p.declareDouble("node.max_future_s", 1.0, 0.0, 3600.0,
                                    "scans stamped this far after the newest odometry are dropped (s)");

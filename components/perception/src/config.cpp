@@ -1,6 +1,8 @@
 #include "berth/core/parameters.hpp"
 #include "berth/perception/detector.hpp"
 
+#include <numbers>
+
 namespace berth::perception {
 namespace {
 
@@ -21,6 +23,11 @@ void declareScanAndClusters(params::Parameters& p, DetectorConfig& c) {
                         : NeighbourSearch::Grid;
   c.min_cluster_points = static_cast<int>(
       p.declareInt("detector.min_cluster_points", c.min_cluster_points, 1, 100000, "smallest cluster tried as the dock"));
+  c.reference_resolution =
+      p.declareDouble("detector.reference_resolution_deg", c.reference_resolution * 180.0 / std::numbers::pi, 0.0, 10.0,
+                      "angular resolution the point counts (dbscan.min_points, min_cluster_points, "
+                      "min_wall_points) are given for; sparser scans scale them down (deg, 0: off)") *
+      std::numbers::pi / 180.0;
   c.max_dock_extent = p.declareDouble("detector.max_dock_extent", c.max_dock_extent, 0.5, 100.0,
                                       "clusters with a longer bounding-box diagonal are not the dock (m)");
   c.merge_gap = p.declareDouble("detector.merge_gap", c.merge_gap, 0.0, 20.0,

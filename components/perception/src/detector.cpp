@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -18,7 +19,8 @@ struct DockDetector::Work {
   FitScratch fit;
 };
 
-DockDetector::DockDetector(DetectorConfig config) : config_(std::move(config)), work_(std::make_unique<Work>()) {}
+DockDetector::DockDetector(DetectorConfig config)
+    : config_(std::move(config)), resolved_(config_), work_(std::make_unique<Work>()) {}
 DockDetector::~DockDetector() = default;
 DockDetector::DockDetector(DockDetector&&) noexcept = default;
 DockDetector& DockDetector::operator=(DockDetector&&) noexcept = default;
@@ -43,9 +45,28 @@ std::array<DockWall, 3> dockWalls(const DockTemplate& tpl, const Pose2& dock, co
   return out;
 }
 
+DetectorConfig forScanResolution(const DetectorConfig& c, double angle_increment) {
+  const double inc = std::abs(angle_increment);
+  if (!(c.reference_resolution > 0.0) || !(inc > 0.0)) return c;
+  const double s = c.reference_resolution / inc;
+  if (s >= 0.999) return c;  // as dense as the reference (float rounding of 2 pi / n included) or denser
+  const auto scaled = [s](int n, int floor) {
+    return std::min(n, std::max(floor, static_cast<int>(std::lround(static_cast<double>(n) * s))));
+  };
+  DetectorConfig out = c;
+  out.dbscan.min_points = scaled(c.dbscan.min_points, 3);
+  out.min_cluster_points = scaled(c.min_cluster_points, 8);
+  out.min_wall_points = scaled(c.min_wall_points, 5);
+  return out;
+}
+
 DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) {
   const auto t0 = std::chrono::steady_clock::now();
-  const DetectorConfig& cfg = config_;
+  if (scan.angle_increment != resolved_increment_) {
+    resolved_ = forScanResolution(config_, scan.angle_increment);
+    resolved_increment_ = scan.angle_increment;
+  }
+  const DetectorConfig& cfg = resolved_;
   Work& w = *work_;
   DockMeasurement m;
   auto finish = [&]() {

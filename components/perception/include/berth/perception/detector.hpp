@@ -26,6 +26,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 namespace berth::params {
@@ -72,7 +73,18 @@ struct DetectorConfig {
   Footprint footprint;             ///< hull for the clearances
   std::uint64_t seed = 1;
   TrackerConfig tracker;
+  /// The angular resolution (rad) that the point counts above (dbscan.min_points,
+  /// min_cluster_points, min_wall_points) are given for: the paper's 0.1°. A sparser scan sees a
+  /// wall with proportionally fewer points, so its counts are scaled down by the ratio
+  /// (forScanResolution); 0 turns the scaling off.
+  double reference_resolution = 0.1 * std::numbers::pi / 180.0;
 };
+
+/// `c` for a scan of `angle_increment` (rad): the point counts scaled by
+/// reference_resolution / |angle_increment| where that is below 1 (a sparser scan than the
+/// reference), with floors of 3 (dbscan.min_points), 8 (min_cluster_points) and 5
+/// (min_wall_points); unchanged for a scan as dense as the reference or denser.
+DetectorConfig forScanResolution(const DetectorConfig& c, double angle_increment);
 
 /// Reads every key (detector.*, template.*, tracker.*) with its range and description; throws
 /// params::ParameterError on a bad value. Does not call finalize().
@@ -128,6 +140,8 @@ class DockDetector {
  private:
   struct Work;
   DetectorConfig config_;
+  DetectorConfig resolved_;                ///< config_ for the last scan's angular resolution
+  double resolved_increment_ = 0.0;        ///< the angle_increment resolved_ is for (0: none yet)
   std::unique_ptr<Work> work_;
 };
 

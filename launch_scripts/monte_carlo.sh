@@ -91,4 +91,4 @@ wait "$xpid" || true
 printf '\r[berth] [%-50s] 100%% %d/%d runs, %ds\n' "$(printf '%*s' 50 '' | tr ' ' '#')" "$total" "$total" \
   $(( $(date +%s) - start )) >&2
 
-"$BERTH_PYTHON" "$HERE/summarize_campaign.py" "$out" --profile "$profile" --disturbance "$disturbance"
+"$BERTH_PYTHON" "$HERE/summarize_campaign.py" "$out" --profile "$profile" --disturbance "$disturbance" --realism "$realism"

@@ -105,13 +105,9 @@ perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
 if [ "$realtime" -eq 1 ]; then sim_cmd+=(--realtime); mppi_cmd+=(--param sync.lockstep=false); fi
-# Realism: the preset goes to the simulator only (perception is not told the sensor's errors); the
-# realistic presets use another LiDAR model, so the perception's ray-count check is switched off
-# (node.expected_rays=0: it takes the geometry from each LaserScan).
-if [ "$realism" != none ]; then
-  sim_cmd+=(--param "realism.preset=$realism")
-  perception_cmd+=(--param node.expected_rays=0)
-fi
+# Realism: the preset goes to the simulator only; perception and the controller are not told the
+# sensor's model or its errors (perception takes each LaserScan's geometry from the message).
+if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
 
 if [ "$check" -eq 1 ]; then
   bad=0

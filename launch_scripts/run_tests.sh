@@ -68,21 +68,36 @@ SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
 # (the remaining docking scenarios, real-time faults, security, Cyclone interop, several hosts)
 # run the same Berth code with other timing or scenes, and run in the normal build.
 BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
-# What those tests and the unit tests need: nothing else is built with ASan.
-BERTH_ASAN_TARGETS=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
-  berth_bench_dds berth_core_tests test_common_wire_format test_common_shm_ports test_sim_lidar test_sim_collision
-  test_sim_episode test_sim_simulator test_sim_scenarios test_perception test_perception_sim berth_mppi_tests
-  fuzz_replay_params fuzz_replay_scan_json fuzz_replay_perception fuzz_replay_cdr fuzz_replay_scan_cdr test_integration_docking
-  test_integration_dds test_integration_perception test_integration_sim test_reliability_bad_input
-  test_reliability_bad_samples test_ros2_bag)
+# What those tests need, and nothing else, is built with ASan: the executables ctest runs for
+# them (read from ctest's own test list, so a new unit test cannot be forgotten here) and the
+# component processes the multi-process tests start.
+BERTH_ASAN_PROCESSES=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
+  berth_bench_dds)
+asan_test_executables() {  # asan_test_executables BUILD_DIR: target names of the tests' commands
+  local dir=$1
+  ctest_commands() {
+    (cd "$dir" && ctest --show-only=json-v1 "$@") | "$BERTH_PYTHON" -c '
+import json, sys
+bin_dir = sys.argv[1] + "/bin/"
+for t in json.load(sys.stdin)["tests"]:
+    cmd = t.get("command") or [""]
+    if cmd[0].startswith(bin_dir):
+        print(cmd[0][len(bin_dir):])' "$dir"
+  }
+  { ctest_commands -L '^(unit|fuzz)$' -E '^ClosedLoop\.' && ctest_commands -R "$BERTH_ASAN_TESTS"; } | sort -u
+}
 asan_build() {
   local dir=$BERTH_ROOT/build-asan
   berth_log "building the ASan suite in $dir (-j$BERTH_JOBS)"
   # -O1, as the sanitizers' authors advise: 2-3x faster to compile than -O3 for the Eigen-heavy
   # units (optimizer.cpp: 23 s instead of 65 s with ASan), and it still finds what -O3 finds.
   cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
-    -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null &&
-    cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_TARGETS[@]}"
+    -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null || return 1
+  local tests
+  tests=$(asan_test_executables "$dir") && [ -n "$tests" ] || { berth_log "no test executables found in $dir"; return 1; }
+  berth_log "ASan targets: ${BERTH_ASAN_PROCESSES[*]} $(echo $tests)"
+  # shellcheck disable=SC2086  # a list of target names
+  cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_PROCESSES[@]}" $tests
 }
 asan_test() {
   # halt_on_error/abort_on_error: the first report fails the process, hence the test (child

@@ -2,7 +2,7 @@
 """Summarise a Monte Carlo campaign folder (DIR/<region>/seed<N>/result.json) into
 DIR/summary.md and DIR/summary.json, one table row per region.
 
-Usage: summarize_campaign.py DIR [--profile P] [--disturbance D]
+Usage: summarize_campaign.py DIR [--profile P] [--disturbance D] [--realism R]
 """
 import argparse
 import glob
@@ -33,9 +33,10 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--profile", default="?")
     ap.add_argument("--disturbance", default="?")
+    ap.add_argument("--realism", default="none")
     a = ap.parse_args()
     regions = sorted(d for d in os.listdir(a.dir) if os.path.isdir(os.path.join(a.dir, d)))
-    summary = {"profile": a.profile, "disturbance": a.disturbance, "regions": {}}
+    summary = {"profile": a.profile, "disturbance": a.disturbance, "realism": a.realism, "regions": {}}
     for region in regions:
         results, failed_to_run = [], 0
         for seed_dir in sorted(glob.glob(os.path.join(a.dir, region, "seed*"))):
@@ -84,7 +85,7 @@ def main():
             ("time_to_dock_median", "time to dock median (s)", 1), ("path_efficiency_median", "path eff. median", 2),
             ("mean_jerk_median", "mean jerk median", 3), ("collisions", "collisions", 0),
             ("missed_deadlines", "missed deadlines", 0)]
-    lines = [f"# Campaign: profile `{a.profile}`, disturbance `{a.disturbance}`", "",
+    lines = [f"# Campaign: profile `{a.profile}`, disturbance `{a.disturbance}`, realism `{a.realism}`", "",
              "| region | " + " | ".join(c[1] for c in cols) + " |",
              "|---|" + "---|" * len(cols)]
     for region, s in summary["regions"].items():

@@ -151,7 +151,10 @@ std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGr
         got[stampNs(det.header().stamp())] = det;
       });
   const int perc = procs.start(name + "_perception", {"berth_perception", "--domain", d});
-  EXPECT_TRUE(procs.waitForLog(perc, "ready", 20s)) << procs.log(perc);
+  if (!procs.waitForLog(perc, "ready", 20s)) {
+    ADD_FAILURE() << "berth_perception did not start\n" << procs.log(perc);
+    return {};
+  }
   for (int i = 0; i < 200 && sub->matched() == 0; ++i) std::this_thread::sleep_for(50ms);
   const int play = procs.start(name + "_play", {"berth_play", "--domain", d, "--bag", bag, "--topics", "/scan,/odom",
                                                 "--wait-s", "10"});
@@ -434,6 +437,7 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
   EXPECT_EQ(in_mcap["/scan"].size(), scans);
 
   const auto from_sqlite = perceptionOnBag(procs, sqlite_dir, "sqlite", scans);
+  if (HasFailure()) return;
   const auto from_mcap = perceptionOnBag(procs, mcap_dir, "mcap", scans);
   EXPECT_GE(from_sqlite.size(), scans * 9 / 10);
   EXPECT_GE(from_mcap.size(), scans * 9 / 10);

@@ -7,7 +7,9 @@
 #   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
-#       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh]
+#       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
+#   --foxglove: also start berth_foxglove, the Foxglove WebSocket bridge, on ws://localhost:PORT
+#   (default 8765; docs/foxglove.md); with --realtime the docking plays at wall speed to watch live
 #   --realism: the simulator's realism preset (docs/realism.md): model mismatch, navigation and
 #   LiDAR errors, actuator faults; moderate defaults the disturbance to current_wind, harsh to waves
 #   --secure: DDS-Security (authentication, encryption, access control) with the material of
@@ -18,11 +20,11 @@ set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
-out="" build=1 plot=1 quiet=0 secure=0 check=0
+out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -41,6 +43,8 @@ while [ $# -gt 0 ]; do
     --secure) secure=1; shift ;;
     --check) check=1; shift ;;
     --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
+    --foxglove)  # an optional PORT
+      if [[ "${2:-}" =~ ^[0-9]+$ ]]; then foxglove=$2; shift 2; else foxglove=8765; shift; fi ;;
     -h|--help) usage ;;
     *) echo "run_docking.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -64,6 +68,9 @@ if [ -n "$scenario" ] && ! grep -qE "^  $scenario:" "$BERTH_ROOT/config/scenario
   known=$(grep -oE '^  [a-z_]+:' "$BERTH_ROOT/config/scenarios.yaml" | tr -d ' :' | paste -sd, -)
   echo "run_docking.sh: --scenario '$scenario': unknown (known: $known)" >&2; usage
 fi
+if [ -n "$foxglove" ] && ! [[ "$foxglove" -ge 1 && "$foxglove" -le 65535 ]]; then
+  echo "run_docking.sh: --foxglove '$foxglove': expected a TCP port in [1, 65535]" >&2; exit 2
+fi
 if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
   echo "run_docking.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
 fi
@@ -74,7 +81,7 @@ if [ "$build" -eq 1 ]; then
   berth_build >/dev/null
 fi
 BIN=$BERTH_BUILD/bin
-for b in berth_sim berth_perception berth_mppi; do
+for b in berth_sim berth_perception berth_mppi ${foxglove:+berth_foxglove}; do
   [ -x "$BIN/$b" ] || { echo "run_docking.sh: $BIN/$b missing: build first (drop --no-build)" >&2; exit 1; }
 done
 
@@ -104,14 +111,17 @@ if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario 
 perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
+foxglove_cmd=("$BIN/berth_foxglove" --domain "$domain" --port "${foxglove:-8765}")
 if [ "$realtime" -eq 1 ]; then sim_cmd+=(--realtime); mppi_cmd+=(--param sync.lockstep=false); fi
+# The recorder joins the lockstep start: the simulator waits until it reads /scan and /odom too.
+if [ "$record" -eq 1 ] && [ "$realtime" -eq 0 ]; then sim_cmd+=(--param lockstep.extra_readers=1); fi
 # Realism: the preset goes to the simulator only; perception and the controller are not told the
 # sensor's model or its errors (perception takes each LaserScan's geometry from the message).
 if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
 
 if [ "$check" -eq 1 ]; then
   bad=0
-  for name in sim perception mppi; do  # berth_record reads no parameter file
+  for name in sim perception mppi ${foxglove:+foxglove}; do  # berth_record reads no parameter file
     declare -n cmd="${name}_cmd"
     if "${cmd[@]}" --check-config; then :; else bad=1; echo "run_docking.sh: $name refuses its command line: ${cmd[*]}" >&2; fi
   done
@@ -152,6 +162,12 @@ berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${st
 launch perception "${perception_cmd[@]}"
 launch mppi "${mppi_cmd[@]}"
 if [ "$record" -eq 1 ]; then launch record "${record_cmd[@]}"; fi
+if [ -n "$foxglove" ]; then
+  launch foxglove "${foxglove_cmd[@]}"
+  for _ in $(seq 1 50); do grep -q "ready: ws://" "$out/foxglove.log" 2>/dev/null && break; sleep 0.1; done
+  grep -q "ready: ws://" "$out/foxglove.log" || { echo "run_docking.sh: berth_foxglove did not start; see $out/foxglove.log" >&2; exit 1; }
+  berth_log "Foxglove: open connection -> Foxglove WebSocket -> ws://localhost:$foxglove (layout: config/foxglove_layout.json)"
+fi
 "${sim_cmd[@]}" > >(tee "$out/sim.log" | { if [ "$quiet" -eq 1 ]; then cat >/dev/null; else sed -u "s/^/[sim] /"; fi; }) 2>&1 &
 sim_pid=$!
 pids+=($sim_pid)

@@ -18,6 +18,9 @@ SimComponentConfig componentConfig(params::Parameters& p) {
                                         "wall-clock wait for the controller (and perception) to appear (s)");
   c.require_perception = p.declareBool("lockstep.require_perception", true,
                                        "wait for a DockDetection answering each scan (false: controller only)");
+  c.extra_readers = static_cast<int>(p.declareInt(
+      "lockstep.extra_readers", 0, 0, 64,
+      "further readers of /scan and /odom (e.g. berth_record) to wait for at start-up, so they miss no sample"));
   c.watchdog_s = p.declareDouble("realtime.watchdog_s", 0.5, 0.01, 10.0,
                                  "real-time mode: a command older than this (s) is dropped, thrust zero");
   c.linger_s = p.declareDouble("linger_s", 1.0, 0.0, 60.0, "keep the final /episode published this long (s)");

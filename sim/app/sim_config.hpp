@@ -20,6 +20,7 @@ struct SimComponentConfig {
   double lockstep_timeout_s = 2.0;
   double startup_timeout_s = 60.0;
   bool require_perception = true;
+  int extra_readers = 0;  ///< readers of /scan and /odom besides the controller and perception (a recorder)
   double watchdog_s = 0.5;
   double linger_s = 1.0;
   double scan_drop_rate = 0.0;

@@ -35,11 +35,12 @@ int SimNode::run() {
 
 bool SimNode::waitForPeers() {
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(cc_.startup_timeout_s * 1000));
-  while (!topics_.peersMatched(cc_.require_perception)) {
+  while (!topics_.peersMatched(cc_.require_perception, cc_.extra_readers)) {
     if (bd::ShutdownSignal::waitFor(std::chrono::milliseconds(20))) return false;
     if (Clock::now() > deadline) {
       bd::logLine(kNode, "ERROR",
                   "no " + std::string(cc_.require_perception ? "controller + perception" : "controller") +
+                      (cc_.extra_readers > 0 ? " + " + std::to_string(cc_.extra_readers) + " lockstep.extra_readers" : "") +
                       " appeared within " + formatFixed(cc_.startup_timeout_s, 1) + " s (lockstep.startup_timeout_s)");
       sim_.episode().abort("peers missing at start-up");
       return false;

@@ -115,9 +115,11 @@ SimTopics::~SimTopics() {
   det_sub_.reset();
 }
 
-bool SimTopics::peersMatched(bool require_perception) const {
-  bool ok = cmd_sub_->matched() > 0 && odom_pub_->matched() > 0;
-  if (require_perception) ok = ok && scan_pub_->matched() > 0 && det_sub_->matched() > 0;
+bool SimTopics::peersMatched(bool require_perception, int extra_readers) const {
+  const int perception = require_perception ? 1 : 0;
+  bool ok = cmd_sub_->matched() > 0 && static_cast<int>(odom_pub_->matched()) >= 1 + perception + extra_readers &&
+            static_cast<int>(scan_pub_->matched()) >= perception + extra_readers;
+  if (require_perception) ok = ok && det_sub_->matched() > 0;
   return ok;
 }
 

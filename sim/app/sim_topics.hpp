@@ -30,7 +30,8 @@ class SimTopics {
   int domainId() const { return part_.domainId(); }
   /// The controller (/cmd_thrust, /odom) and, when required, the perception (/scan,
   /// /dock/detection) are matched.
-  bool peersMatched(bool require_perception) const;
+  /// The controller (and perception) matched, and `extra_readers` more readers of /scan and /odom.
+  bool peersMatched(bool require_perception, int extra_readers) const;
 
   void publishClock(double t);
   /// /odom and /tf (map -> base_link) of a measurement taken at `stamp`.

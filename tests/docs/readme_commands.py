@@ -81,6 +81,12 @@ def check_record(run_dir, rc, log):
     # MCAP is berth_record's default storage, as ROS 2 Jazzy's.
     expect("storage_identifier: mcap\n" in text and os.path.isfile(os.path.join(run_dir, "bag", "bag_0.mcap")),
            "the bag is not MCAP (storage_identifier mcap, bag/bag_0.mcap)", log + text)
+    # The simulator waits for the recorder at the lockstep start (lockstep.extra_readers=1): every
+    # scan the perception answered (one detections.csv row each) is in the bag.
+    m = re.search(r"name: /scan\n(?:\s+\w+: .*\n)*?\s+message_count: (\d+)", text)
+    answered = len(open(os.path.join(run_dir, "detections.csv")).read().splitlines()) - 1
+    expect(m is not None and int(m.group(1)) == answered,
+           f"the bag holds {m.group(1) if m else 'no'} /scan messages, the perception answered {answered}", log + text)
 
 
 def check_detect_bag(run_dir, rc, log):
@@ -103,9 +109,9 @@ def check_secure(run_dir, rc, log):
     expect("DDS-Security on" in log, "the run did not say DDS-Security was on", log)
 
 
-def check_config(run_dir, rc, log):
-    expect(rc == 0 and log.count("configuration ok") == 3,
-           f"expected three 'configuration ok' and exit 0, got exit {rc}", log)
+def check_config(run_dir, rc, log, components=3):
+    expect(rc == 0 and log.count("configuration ok") == components,
+           f"expected {components} 'configuration ok' and exit 0, got exit {rc}", log)
 
 
 def check_campaign(run_dir, rc, log):
@@ -237,6 +243,7 @@ LAUNCHER_OPTION_SETS = [
     ["--disturbance", "waves", "--world", "clutter"], ["--start", "4,-6,20", "--seed", "9"],
     ["--scenario", "behind", "--realtime", "--disturbance", "current_wind"],
     ["--realism", "moderate"], ["--realism", "harsh", "--scenario", "behind", "--realtime"],
+    ["--foxglove"], ["--foxglove", "9001", "--realtime"], ["--realtime", "--foxglove", "--record"],
 ]
 
 
@@ -246,7 +253,7 @@ def launcher(bin_dir):
     for opts in LAUNCHER_OPTION_SETS:
         p = subprocess.run([script, "--no-build", "--check"] + opts, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True)
-        check_config("", p.returncode, p.stdout)
+        check_config("", p.returncode, p.stdout, 4 if "--foxglove" in opts else 3)
         print(f"readme_commands.py: run_docking.sh {' '.join(opts) or '(defaults)'}: all components accept it")
     # The check itself must be able to fail: the key the real-time launcher used to hand every
     # component, which berth_perception does not declare.

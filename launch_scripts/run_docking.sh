@@ -118,6 +118,9 @@ if [ "$record" -eq 1 ] && [ "$realtime" -eq 0 ]; then sim_cmd+=(--param lockstep
 # Realism: the preset goes to the simulator only; perception and the controller are not told the
 # sensor's model or its errors (perception takes each LaserScan's geometry from the message).
 if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
+# Extra controller keys from the environment (e.g. BERTH_MPPI_PARAMS="latency.odometry_delay=0.1"),
+# for experiments and campaigns: each word becomes a --param of berth_mppi.
+for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done
 
 if [ "$check" -eq 1 ]; then
   bad=0

@@ -6,6 +6,9 @@
 // lockstep (sync.lockstep, default) a cycle at a scan time first waits for the detection of that
 // scan, so the command never depends on which message arrived first: same seed, same bytes.
 // The controller's own rollout model of the actual thrusts (lag) is advanced from its commands.
+// /thruster_status (the drives' fault reports) tells the controller which thruster is stuck and
+// at what thrust; a report is used from the first cycle `faults.report_delay` after its stamp, so
+// in lockstep the cycle that first sees a fault does not depend on DDS arrival order.
 #include "berth/core/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
@@ -41,6 +44,8 @@ struct NodeConfig {
   double max_future_s = 1.0;
   int rollout_markers = 32;
   double diag_stale_s = 2.0;
+  bool faults = true;
+  double fault_report_delay = 0.3;
 };
 
 NodeConfig nodeConfig(berth::params::Parameters& p) {
@@ -56,10 +61,39 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   c.rollout_markers = static_cast<int>(p.declareInt("viz.rollout_markers", 32, 0, 1024, "sampled rollouts drawn"));
   c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 2.0, 0.05, 600.0,
                                    "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
+  c.faults = p.declareBool("faults.enabled", true,
+                           "read /thruster_status: a failed thruster is held at its stuck thrust in the rollouts");
+  c.fault_report_delay = p.declareDouble("faults.report_delay", 0.3, 0.0, 10.0,
+                                         "a status report is used from the cycle this long after its stamp (s)");
   return c;
 }
 
 using berth::RateLimitedWarning;
+
+struct StatusReport {
+  double stamp = 0.0;
+  bm::ThrusterHealth health;
+};
+
+/// The health a ThrusterStatus reports; false when a field is not finite.
+bool healthFromStatus(const berth_msgs::msg::ThrusterStatus& m, bm::ThrusterHealth& h) {
+  namespace C = berth_msgs::msg::ThrusterStatus_Constants;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::uint8_t f = m.fault()[k];
+    if (f == C::FAULT_NONE) continue;
+    if (f == C::FAULT_STUCK_ZERO) {
+      h.failed[k] = true;
+      h.stuck[k] = 0.0;
+    } else if (f == C::FAULT_STUCK_VALUE) {
+      if (!std::isfinite(m.actual()[k])) return false;
+      h.failed[k] = true;
+      h.stuck[k] = m.actual()[k];
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
 
 std::string fmt(double v, int prec = 3) { return berth::formatFixed(v, prec); }
 
@@ -103,6 +137,11 @@ class MppiNode {
         },
         bd::readerOptions());
     odom_peer_->bind(*odom_sub_);
+    if (nc_.faults) {
+      status_sub_ = part_.subscribe<berth_msgs::msg::ThrusterStatus>(
+          "/thruster_status", bd::QosProfile::kDefault,
+          [this](const berth_msgs::msg::ThrusterStatus& m, const auto&) { onStatus(m); }, bd::readerOptions());
+    }
     if (!true_dock_) {
       det_sub_ = part_.subscribe<berth_msgs::msg::DockDetection>(
           "/dock/detection", bd::QosProfile::kDefault,
@@ -158,9 +197,45 @@ class MppiNode {
     if (diag_) diag_->stop();
     odom_sub_.reset();
     det_sub_.reset();
+    status_sub_.reset();
   }
 
  private:
+  void onStatus(const berth_msgs::msg::ThrusterStatus& m) {
+    StatusReport r;
+    r.stamp = bd::fromTimeMsg(m.header().stamp());
+    if (!std::isfinite(r.stamp) || !healthFromStatus(m, r.health)) {
+      bad_status_.warn("rejected a ThrusterStatus with a non-finite stamp or thrust, or a fault code other than "
+                       "FAULT_NONE (0), FAULT_STUCK_ZERO (1), FAULT_STUCK_VALUE (2)");
+      return;
+    }
+    std::lock_guard<std::mutex> l(m_);
+    if (!status_.empty() && r.stamp < status_.back().stamp) status_.clear();  // a new episode
+    status_.push_back(r);
+    if (status_.size() > 100) status_.pop_front();
+  }
+
+  /// The health of the newest report stamped at least faults.report_delay before t.
+  void updateHealth(double t) {
+    if (!nc_.faults) return;
+    std::optional<bm::ThrusterHealth> h;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      for (const auto& r : status_) {
+        if (r.stamp <= t - nc_.fault_report_delay + 1e-9) h = r.health;
+      }
+    }
+    if (!h || *h == controller_.thrusterHealth()) return;
+    std::string what;
+    for (int k = 0; k < 4; ++k) {
+      if (h->failed[k]) what += " " + model_.thrusters.thrusters[k].name + " stuck at " + fmt(h->stuck[k], 2) + " N;";
+    }
+    bd::logLine(kNode, h->anyFailed() ? "WARN" : "INFO",
+                "thruster health at t = " + fmt(t, 2) + " s:" + (what.empty() ? std::string(" all healthy") : what) +
+                    (h->anyFailed() ? " re-allocating to the others" : ""));
+    controller_.setThrusterHealth(*h);
+  }
+
   void onDetection(const berth_msgs::msg::DockDetection& d) {
     Detection det;
     det.stamp = bd::fromTimeMsg(d.header().stamp());
@@ -246,6 +321,7 @@ class MppiNode {
     if (std::abs(t - static_cast<double>(step) * nc_.control_period) > 1e-6) return;  // between control ticks
     if (step < last_step_ || fresh_episode_) {
       controller_.reset();
+      controller_.setThrusterHealth({});
       actual_ = {};
       {
         // The old episode's estimate must not carry over into the new one.
@@ -270,6 +346,7 @@ class MppiNode {
       return;
     }
     const bm::DockEstimate est = estimateAt(t);
+    updateHealth(t);
     const bm::ControlResult r = controller_.compute(s, actual_, est, static_cast<std::uint64_t>(step));
     model_.thrusters.updateActual(actual_, r.thrusts, nc_.control_period);
     namespace C = berth_msgs::msg::ThrustCommand_Constants;
@@ -362,6 +439,8 @@ class MppiNode {
   std::unique_ptr<bd::Publisher<visualization_msgs::msg::MarkerArray>> rollout_pub_;
   std::unique_ptr<bd::Subscription<nav_msgs::msg::Odometry>> odom_sub_;
   std::unique_ptr<bd::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
+  std::unique_ptr<bd::Subscription<berth_msgs::msg::ThrusterStatus>> status_sub_;
+  std::deque<StatusReport> status_;
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<nav_msgs::msg::Odometry> odom_;
@@ -371,7 +450,7 @@ class MppiNode {
   berth::Thrusts actual_{};
   std::vector<double> times_ms_;
   double next_timing_log_ = 0.0;
-  RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_;
+  RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_, bad_status_;
   double latest_odom_t_ = -1.0;
   bool estimate_stale_ = false;
   bd::PeerTopic* odom_peer_ = nullptr;

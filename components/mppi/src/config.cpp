@@ -82,6 +82,12 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   sv.latch_radius = p.declareDouble("supervisor.latch_radius", 0.5, 0.0, 100.0, "entry reached within (m)");
   sv.latch_heading = p.declareDouble("supervisor.latch_heading", paper ? M_PI : 0.35, 0.0, M_PI,
                                      "entry latch also needs |heading error| below (rad)");
+  auto& lt = c.latency;
+  lt.odometry_delay = p.declareDouble("latency.odometry_delay", 0.0, 0.0, 2.0,
+                                      "odometry stamp -> delivery (s); the rollouts start after the known delays");
+  lt.command_latency = p.declareDouble("latency.command_latency", 0.0, 0.0, 2.0,
+                                       "command sent -> the thrusters act on it (s)");
+  lt.substeps = int(p.declareInt("latency.substeps", 10, 1, 1000, "integration steps per control period of the prediction"));
   c.critics = makeCritics(p, c.profile);
   if (o.smoothing && (o.smoothing_window % 2 == 0 || o.smoothing_order >= o.smoothing_window)) {
     throw params::ParameterError("mppi.smoothing: window must be odd and larger than the order");

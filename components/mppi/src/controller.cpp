@@ -17,10 +17,39 @@ Controller::Controller(ControllerConfig config, const VesselParams& vessel, cons
       optimizer_(config_.optimizer, config_.critics, vessel, layout, footprint),
       observer_({config_.supervisor.disturbance_observer, config_.supervisor.observer_time_constant,
                  config_.supervisor.observer_max_force, 2.0, 10},
-                vessel, layout) {}
+                vessel, layout),
+      latency_(config_.latency, vessel, layout, config_.optimizer.dt) {}
+
+void Controller::setThrusterHealth(const ThrusterHealth& health) {
+  health_ = health;
+  optimizer_.setThrusterHealth(health);
+}
+
+PredictedState Controller::prepare(const VesselState& measured, const Thrusts& actual_thrust, std::uint64_t cycle) {
+  const double dt = config_.optimizer.dt;
+  if (!latency_.active()) {
+    const Thrusts a = health_.apply(actual_thrust);
+    observer_.update(measured, prev_actual_, a, dt);
+    prev_actual_ = a;
+    optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
+    return {measured, a};
+  }
+  // The thrust believed at the measurement time (the commands act D after their cycle), then the
+  // state and thrust D later, where the command computed now starts to act.
+  if (latency_fresh_) {
+    latency_.reset(actual_thrust);
+    latency_fresh_ = false;
+  }
+  const Thrusts a = latency_.advanceTo(double(cycle) * dt, health_);
+  observer_.update(measured, prev_actual_, a, dt);
+  prev_actual_ = a;
+  optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
+  return latency_.predict(measured, health_, observer_.fx(), observer_.fy(), observer_.n());
+}
 
 void Controller::reset() {
   observer_.reset();
+  latency_fresh_ = true;
   prev_actual_ = {};
   explore_end_ = -1;
   was_exploring_ = false;
@@ -45,9 +74,15 @@ Thrusts Controller::holdCommand(const VesselState& s, double yaw_rate) const {
   // Damp the translation to zero and track the yaw rate (damping feed-forward + P).
   const Eigen::Vector3d tau(-sv.hold_gain_surge * s.u, -sv.hold_gain_sway * s.v,
                             vessel_.d33 * yaw_rate + sv.hold_gain_yaw * (yaw_rate - s.r));
-  const Eigen::Matrix<double, 3, 4> b = layout_.allocationMatrix();
-  const Eigen::Vector4d f = b.transpose() * (b * b.transpose()).ldlt().solve(tau);  // least-norm allocation
-  return rateLimited({f[0], f[1], f[2], f[3]});
+  Eigen::Matrix<double, 3, 4> b = layout_.allocationMatrix();
+  Eigen::Vector3d rest = tau;
+  for (int j = 0; j < 4; ++j) {  // a failed thruster's stuck thrust is given; the others make the rest
+    if (!health_.failed[j]) continue;
+    rest -= b.col(j) * health_.stuck[j];
+    b.col(j).setZero();
+  }
+  const Eigen::Vector4d f = b.transpose() * (b * b.transpose()).ldlt().solve(rest);  // least-norm allocation
+  return health_.apply(rateLimited({f[0], f[1], f[2], f[3]}));
 }
 
 bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
@@ -85,18 +120,19 @@ bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, Do
   return true;
 }
 
-ControlResult Controller::compute(const VesselState& state, const Thrusts& actual_thrust,
+ControlResult Controller::compute(const VesselState& measured, const Thrusts& actual_measured,
                                   const DockEstimate& dock, std::uint64_t cycle) {
   const auto t0 = std::chrono::steady_clock::now();
   ControlResult res;
   if (!have_command_) {
-    last_command_ = actual_thrust;
+    last_command_ = actual_measured;
     have_command_ = true;
   }
   const auto& sv = config_.supervisor;
-  observer_.update(state, prev_actual_, actual_thrust, config_.optimizer.dt);
-  prev_actual_ = actual_thrust;
-  optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
+  const PredictedState start = prepare(measured, actual_measured, cycle);
+  const VesselState& state = start.state;
+  const Thrusts& actual_thrust = start.actual;
+  predicted_ = state;
   const bool usable = dock.valid && dock.age <= sv.max_estimate_age;
   DockEstimate explore_goal;
   const bool explore = !usable && !latched_ && sv.explore && vantagePoint(state, dock, explore_goal);
@@ -112,46 +148,53 @@ ControlResult Controller::compute(const VesselState& state, const Thrusts& actua
     const DockContext ctx = makeDockContext(explore_goal, true);
     optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, 1.0f);
     res.mode = ControlMode::kExplore;
-    res.thrusts = rateLimited(optimizer_.firstCommand());
+    res.thrusts = health_.apply(rateLimited(optimizer_.firstCommand()));
     res.best_cost = optimizer_.bestCost();
     res.lambda = optimizer_.lambda();
     res.ess_fraction = optimizer_.essFraction();
     res.optimal_trajectory = optimizer_.rolloutNominal(state, actual_thrust);
   } else {
-    if (!was_docking_) optimizer_.reset(last_command_);  // no stale warm start after a pause
-    was_docking_ = true;
-    if (!latched_) {
-      const double de = std::hypot(state.x - dock.entry.x(), state.y - dock.entry.y());
-      const double he = std::abs(wrapAngle(state.psi - dock.dock.psi));
-      // Open water (no walls): nothing to go around, head for the goal at once.
-      if (dock.walls.empty() || (de < sv.latch_radius && he < sv.latch_heading)) latched_ = true;
-    }
-    const DockContext ctx = makeDockContext(dock, latched_);
-    float noise_scale = 1.0f;
-    const auto& o = config_.optimizer;
-    if (latched_ && o.noise_min_scale < 1.0) {
-      const double d = std::hypot(state.x - dock.dock.x, state.y - dock.dock.y);
-      noise_scale = float(std::clamp(d / o.noise_scale_distance, o.noise_min_scale, 1.0));
-    }
-    optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, noise_scale);
-    res.mode = ControlMode::kDocking;
-    res.thrusts = rateLimited(optimizer_.firstCommand());
-    res.best_cost = optimizer_.bestCost();
-    res.lambda = optimizer_.lambda();
-    res.ess_fraction = optimizer_.essFraction();
-    res.optimal_trajectory = optimizer_.rolloutNominal(state, actual_thrust);
-    const int n = std::min(o.visualization_samples, optimizer_.samples());
-    res.samples.reserve(n);
-    for (int i = 0; i < n; ++i) {
-      const int k = int((std::int64_t(i) * optimizer_.samples()) / std::max(n, 1));
-      res.samples.push_back({optimizer_.rolloutSample(state, actual_thrust, k), double(optimizer_.costs()[k])});
-    }
+    fillDocking(state, actual_thrust, dock, cycle, res);
   }
   was_exploring_ = explore;
   res.entrance_latched = latched_;
   last_command_ = res.thrusts;
+  if (latency_.active()) latency_.record(double(cycle) * config_.optimizer.dt, res.thrusts);
   res.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+void Controller::fillDocking(const VesselState& state, const Thrusts& actual_thrust, const DockEstimate& dock,
+                             std::uint64_t cycle, ControlResult& res) {
+  const auto& sv = config_.supervisor;
+  if (!was_docking_) optimizer_.reset(last_command_);  // no stale warm start after a pause
+  was_docking_ = true;
+  if (!latched_) {
+    const double de = std::hypot(state.x - dock.entry.x(), state.y - dock.entry.y());
+    const double he = std::abs(wrapAngle(state.psi - dock.dock.psi));
+    // Open water (no walls): nothing to go around, head for the goal at once.
+    if (dock.walls.empty() || (de < sv.latch_radius && he < sv.latch_heading)) latched_ = true;
+  }
+  const DockContext ctx = makeDockContext(dock, latched_);
+  float noise_scale = 1.0f;
+  const auto& o = config_.optimizer;
+  if (latched_ && o.noise_min_scale < 1.0) {
+    const double d = std::hypot(state.x - dock.dock.x, state.y - dock.dock.y);
+    noise_scale = float(std::clamp(d / o.noise_scale_distance, o.noise_min_scale, 1.0));
+  }
+  optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, noise_scale);
+  res.mode = ControlMode::kDocking;
+  res.thrusts = health_.apply(rateLimited(optimizer_.firstCommand()));
+  res.best_cost = optimizer_.bestCost();
+  res.lambda = optimizer_.lambda();
+  res.ess_fraction = optimizer_.essFraction();
+  res.optimal_trajectory = optimizer_.rolloutNominal(state, actual_thrust);
+  const int n = std::min(o.visualization_samples, optimizer_.samples());
+  res.samples.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    const int k = int((std::int64_t(i) * optimizer_.samples()) / std::max(n, 1));
+    res.samples.push_back({optimizer_.rolloutSample(state, actual_thrust, k), double(optimizer_.costs()[k])});
+  }
 }
 
 }  // namespace berth::mppi

@@ -87,6 +87,15 @@ void Optimizer::reset(const Thrusts& fill) {
   shift_next_ = false;
 }
 
+void Optimizer::setThrusterHealth(const ThrusterHealth& health) {
+  health_ = health;
+  for (int t = 0; t < t_; ++t) {
+    for (int j = 0; j < 4; ++j) {
+      if (health_.failed[j]) nominal_[std::size_t(t) * 4 + j] = float(health_.stuck[j]);
+    }
+  }
+}
+
 Thrusts Optimizer::firstCommand() const {
   return {nominal_[0], nominal_[1], nominal_[2], nominal_[3]};
 }
@@ -132,7 +141,7 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselSt
                             Lane::Constant(float(st.u)), Lane::Constant(float(st.v)), Lane::Constant(float(st.r))};
   Lane a[4], prev[4];
   for (int j = 0; j < 4; ++j) {
-    a[j] = Lane::Constant(float(actual[j]));
+    a[j] = Lane::Constant(float(health_.failed[j] ? health_.stuck[j] : actual[j]));
     prev[j] = Lane::Constant(float(previous_command[j]));
   }
   // Kept samples: the first `nominal_samples` carry no noise, the next `zero_samples` command 0.
@@ -156,6 +165,10 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselSt
   for (int t = 0; t < t_; ++t) {
     CounterNoise::normals4(pass_key, std::uint32_t(k0), std::uint32_t(t), z);
     for (int j = 0; j < 4; ++j) {
+      if (health_.failed[j]) {  // the drive ignores its command: command and thrust stay stuck
+        Eigen::Map<Lane, Eigen::Aligned64>(&u_[packetRow(packet, t * 4 + j)]).setConstant(float(health_.stuck[j]));
+        continue;
+      }
       const float nom = nominal_[std::size_t(t) * 4 + j];
       Lane u = (nom + sigma[j] * noise_on * z[j]) * keep;
       u = clampT(u, act_.f_min[j], act_.f_max[j]);
@@ -267,6 +280,10 @@ void Optimizer::smoothAndClamp(const Thrusts& previous_command) {
     float prev = float(previous_command[j]);
     for (int t = 0; t < t_; ++t) {
       float& u = nominal_[std::size_t(t) * 4 + j];
+      if (health_.failed[j]) {
+        u = float(health_.stuck[j]);
+        continue;
+      }
       u = clampT(u, act_.f_min[j], act_.f_max[j]);
       if (act_.command_step[j] < kNoLimit) u = clampT(u, prev - act_.command_step[j], prev + act_.command_step[j]);
       prev = u;
@@ -278,14 +295,16 @@ namespace {
 template <class GetU>
 std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& act, int horizon, float dt,
                                  const VesselState& st, const Thrusts& actual, const float dist[3],
-                                 GetU get_u) {
+                                 const ThrusterHealth& health, GetU get_u) {
   VesselStateT<float> s{float(st.x), float(st.y), float(st.psi), float(st.u), float(st.v), float(st.r)};
   float a[4];
-  for (int j = 0; j < 4; ++j) a[j] = float(actual[j]);
+  for (int j = 0; j < 4; ++j) a[j] = float(health.failed[j] ? health.stuck[j] : actual[j]);
   std::vector<Pose2> poses;
   poses.reserve(horizon);
   for (int t = 0; t < horizon; ++t) {
-    for (int j = 0; j < 4; ++j) advanceActual(act, j, a[j], get_u(t, j));
+    for (int j = 0; j < 4; ++j) {
+      if (!health.failed[j]) advanceActual(act, j, a[j], get_u(t, j));
+    }
     BodyForceT<float> f = bodyForce(act, a);
     const float c = std::cos(s.psi), sn = std::sin(s.psi);
     f.X += c * dist[0] + sn * dist[1];
@@ -300,13 +319,13 @@ std::vector<Pose2> rolloutScalar(const VesselParamsF& vp, const ActuatorModelF& 
 
 std::vector<Pose2> Optimizer::rolloutNominal(const VesselState& state, const Thrusts& actual) const {
   const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
-  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
+  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist, health_,
                        [&](int t, int j) { return nominal_[std::size_t(t) * 4 + j]; });
 }
 
 std::vector<Pose2> Optimizer::rolloutSample(const VesselState& state, const Thrusts& actual, int k) const {
   const float dist[3] = {dist_fx_, dist_fy_, dist_n_};
-  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist,
+  return rolloutScalar(vessel_, act_, t_, float(s_.dt), state, actual, dist, health_,
                        [&](int t, int j) { return sampleCommand(k, t, j); });
 }
 

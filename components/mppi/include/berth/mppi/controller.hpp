@@ -20,6 +20,8 @@
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/optimizer.hpp"
 #include "berth/mppi/tools/disturbance_observer.hpp"
+#include "berth/mppi/tools/latency_compensator.hpp"
+#include "berth/mppi/models/thruster_health.hpp"
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
 
@@ -40,6 +42,13 @@ class Controller {
   /// Forgets the entrance latch, the warm start and the last command.
   void reset();
 
+  /// The drives' health (e.g. from /thruster_status): a failed thruster is held at its stuck value
+  /// in the rollouts, in the hold allocation and in the latency prediction. Kept across reset().
+  void setThrusterHealth(const ThrusterHealth& health);
+  const ThrusterHealth& thrusterHealth() const { return health_; }
+  /// The state the last cycle optimised from: the measurement, or its prediction over the delays.
+  const VesselState& predictedState() const { return predicted_; }
+
   bool entranceLatched() const { return latched_; }
   const DisturbanceObserver& disturbanceObserver() const { return observer_; }
   const ControllerConfig& config() const { return config_; }
@@ -50,6 +59,10 @@ class Controller {
   bool vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal);
   Thrusts holdCommand(const VesselState& state, double yaw_rate) const;
   Thrusts rateLimited(const Thrusts& command) const;
+  /// Disturbance estimate and the state/thrust the rollouts start from (latency compensated).
+  PredictedState prepare(const VesselState& measured, const Thrusts& actual_thrust, std::uint64_t cycle);
+  void fillDocking(const VesselState& s, const Thrusts& actual, const DockEstimate& dock, std::uint64_t cycle,
+                   ControlResult& res);
 
   ControllerConfig config_;
   VesselParams vessel_;
@@ -57,6 +70,10 @@ class Controller {
   Footprint footprint_;
   Optimizer optimizer_;
   DisturbanceObserver observer_;
+  LatencyCompensator latency_;
+  bool latency_fresh_ = true;
+  ThrusterHealth health_;
+  VesselState predicted_{};
   Thrusts prev_actual_{};
   bool latched_ = false;
   bool have_command_ = false;

@@ -18,6 +18,7 @@
 #include "berth/mppi/models/controller_config.hpp"
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/models/lanes.hpp"
+#include "berth/mppi/models/thruster_health.hpp"
 #include "berth/mppi/tools/savitzky_golay.hpp"
 #include "berth/mppi/tools/thread_pool.hpp"
 #include "berth/core/thrusters.hpp"
@@ -57,6 +58,11 @@ class Optimizer {
     dist_fy_ = float(fy_world);
     dist_n_ = float(n_body);
   }
+
+  /// Failed thrusters are held at their stuck value in every rollout (command and thrust), so the
+  /// optimum uses the others. All healthy by default.
+  void setThrusterHealth(const ThrusterHealth& health);
+  const ThrusterHealth& thrusterHealth() const { return health_; }
 
   /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
   void reset(const Thrusts& fill);
@@ -102,6 +108,7 @@ class Optimizer {
   float half_length_, half_beam_;
   int k_, t_;
   float dist_fx_ = 0.0f, dist_fy_ = 0.0f, dist_n_ = 0.0f;  // see setDisturbance()
+  ThrusterHealth health_;
   /// Packets per block of the weighted mean: fixed, so the summation order depends on K only.
   static constexpr int kBlockPackets = 8;
   using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;

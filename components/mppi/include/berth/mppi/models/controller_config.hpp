@@ -5,6 +5,7 @@
 #pragma once
 
 #include "berth/core/parameters.hpp"
+#include "berth/mppi/tools/latency_compensator.hpp"
 
 #include <array>
 #include <memory>
@@ -61,6 +62,7 @@ struct ControllerConfig {
   Profile profile = Profile::kBerth;
   OptimizerSettings optimizer;
   SupervisorSettings supervisor;
+  LatencySettings latency;  ///< known delays the rollouts start after (0: start at the measurement)
   std::vector<std::shared_ptr<const Critic>> critics;  ///< initialised, read-only cost terms
 };
 

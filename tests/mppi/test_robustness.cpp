@@ -1,0 +1,145 @@
+// Robustness pieces of the controller (issue #13): the prediction over known delays, failed
+// thrusters held in the rollouts, and docking with three working thrusters.
+#include "realism_loop.hpp"
+
+#include "berth/mppi/optimizer.hpp"
+#include "berth/mppi/tools/latency_compensator.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace berth;
+using namespace berth::mppi;
+
+namespace {
+
+ControllerConfig robustConfig(const std::vector<std::string>& o = {}) {
+  std::vector<std::string> all{"mppi.threads=1"};
+  all.insert(all.end(), o.begin(), o.end());
+  return loop::loadConfig(defaultConfigFile(Profile::kBerth), all);
+}
+
+Thrusts testCommand(int n) {
+  return {4.0 * std::sin(0.3 * n), 3.0 * std::cos(0.2 * n), 2.0 * std::sin(0.5 * n + 1.0), -1.5 + 0.1 * (n % 7)};
+}
+
+// The plant: the one model at 0.01 s, the thrusters' lag, commands acting `delay` after their cycle.
+void checkPredictionOverDelay(double odom_delay, double command_latency) {
+  const VesselParams vp;
+  const ThrusterLayout layout = ThrusterLayout::vesselDefault();
+  const double d = odom_delay + command_latency;
+  LatencyCompensator lc({odom_delay, command_latency, 10}, vp, layout, 0.1);
+  lc.reset({});
+  std::vector<VesselState> truth;
+  std::vector<Thrusts> thrust;
+  VesselState s{1.0, -2.0, 0.4, 0.0, 0.0, 0.0};
+  Thrusts a{};
+  const int cycles = 40;
+  std::vector<Thrusts> cmd;
+  for (int n = 0; n < cycles + 10; ++n) cmd.push_back(testCommand(n));
+  for (int i = 0; i <= (cycles + 5) * 10; ++i) {
+    truth.push_back(s);
+    thrust.push_back(a);
+    const double t = i * 0.01;
+    Thrusts acting{};
+    for (int n = 0; n < int(cmd.size()); ++n) {
+      if (n * 0.1 + d <= t + 1e-9) acting = cmd[std::size_t(n)];
+    }
+    layout.updateActual(a, acting, 0.01);
+    vesselStepRk4(vp, s, layout.toBodyForce(a), 0.01);
+  }
+  const int ahead = int(std::lround(d / 0.01));
+  for (int n = 0; n < cycles; ++n) {
+    const Thrusts& at = lc.advanceTo(n * 0.1, {});
+    for (int j = 0; j < 4; ++j) ASSERT_NEAR(at[j], thrust[std::size_t(n * 10)][j], 1e-9) << "cycle " << n;
+    const PredictedState p = lc.predict(truth[std::size_t(n * 10)], {}, 0.0, 0.0, 0.0);
+    const VesselState& want = truth[std::size_t(n * 10 + ahead)];
+    EXPECT_NEAR(p.state.x, want.x, 1e-9) << "cycle " << n;
+    EXPECT_NEAR(p.state.y, want.y, 1e-9);
+    EXPECT_NEAR(p.state.psi, want.psi, 1e-9);
+    EXPECT_NEAR(p.state.u, want.u, 1e-9);
+    EXPECT_NEAR(p.state.v, want.v, 1e-9);
+    EXPECT_NEAR(p.state.r, want.r, 1e-9);
+    for (int j = 0; j < 4; ++j) EXPECT_NEAR(p.actual[j], thrust[std::size_t(n * 10 + ahead)][j], 1e-9);
+    lc.record(n * 0.1, cmd[std::size_t(n)]);
+  }
+}
+
+}  // namespace
+
+TEST(LatencyCompensator, PredictionOverTheDelaysMatchesTheModel) {
+  checkPredictionOverDelay(0.1, 0.1);   // moderate: 2 control periods
+  checkPredictionOverDelay(0.2, 0.2);   // harsh
+  checkPredictionOverDelay(0.05, 0.1);  // not a whole number of periods
+}
+
+TEST(LatencyCompensator, NoDelayIsTheMeasurement) {
+  LatencyCompensator lc({}, VesselParams{}, ThrusterLayout::vesselDefault(), 0.1);
+  EXPECT_FALSE(lc.active());
+  lc.reset({1.0, 2.0, 3.0, 4.0});
+  lc.advanceTo(0.0, {});
+  const VesselState m{1, 2, 0.3, 0.2, -0.1, 0.05};
+  const PredictedState p = lc.predict(m, {}, 1.0, 1.0, 0.1);
+  EXPECT_EQ(p.state.x, m.x);
+  EXPECT_EQ(p.state.u, m.u);
+  EXPECT_EQ(p.actual[3], 4.0);
+}
+
+TEST(LatencyCompensator, AFailedThrusterDeliversItsStuckThrust) {
+  const ThrusterLayout layout = ThrusterLayout::vesselDefault();
+  LatencyCompensator lc({0.1, 0.1, 10}, VesselParams{}, layout, 0.1);
+  lc.reset({});
+  ThrusterHealth h;
+  h.failed[2] = true;
+  h.stuck[2] = 2.5;
+  for (int n = 0; n < 5; ++n) {
+    lc.advanceTo(n * 0.1, h);
+    lc.record(n * 0.1, {-6.0, -6.0, -6.0, -6.0});
+  }
+  const PredictedState p = lc.predict({0, 0, 0, 0, 0, 0}, h, 0.0, 0.0, 0.0);
+  EXPECT_EQ(p.actual[2], 2.5);
+  EXPECT_LT(p.actual[0], -3.0);
+}
+
+TEST(Optimizer, AFailedThrusterIsHeldAtItsStuckValueInEveryRollout) {
+  auto cfg = robustConfig({"mppi.samples=256", "mppi.horizon=30"});
+  const ThrusterLayout layout = ThrusterLayout::vesselDefault();
+  Optimizer opt(cfg.optimizer, cfg.critics, VesselParams{}, layout, Footprint{});
+  ThrusterHealth h;
+  h.failed[1] = true;
+  h.stuck[1] = 3.0;
+  opt.setThrusterHealth(h);
+  const auto dock = makeDockContext(loop::defaultDock(), false);
+  const Thrusts prev{1.0, -2.0, 0.5, 0.0};
+  opt.reset(prev);
+  opt.optimize({5, -6, 0.2, 0, 0, 0}, prev, prev, dock, 3);
+  for (int k = 0; k < opt.samples(); ++k) {
+    for (int t = 0; t < opt.horizon(); ++t) ASSERT_EQ(opt.sampleCommand(k, t, 1), 3.0f) << k << " " << t;
+  }
+  for (int t = 0; t < opt.horizon(); ++t) EXPECT_EQ(opt.nominal(t, 1), 3.0f);
+  EXPECT_EQ(opt.firstCommand()[1], 3.0);
+  // The zero-thrust sample (k = 1) from rest: only the stuck port surge thruster pushes (X > 0,
+  // and a yaw moment N = -y f < 0), whatever the actual thrust passed for it.
+  const VesselState rest{0, 0, 0, 0, 0, 0};
+  const auto poses = opt.rolloutSample(rest, {0.0, -6.0, 0.0, 0.0}, 1);
+  EXPECT_GT(poses.back().x, 0.5);
+  EXPECT_LT(poses.back().psi, -0.05);
+  // Healthy again: the thruster follows the optimisation.
+  opt.setThrusterHealth({});
+  opt.optimize({5, -6, 0.2, 0, 0, 0}, prev, prev, dock, 4);
+  bool varied = false;
+  for (int k = 2; k < opt.samples() && !varied; ++k) varied = opt.sampleCommand(k, 5, 1) != 3.0f;
+  EXPECT_TRUE(varied);
+}
+
+TEST(Controller, HoldAllocationLeavesAFailedThrusterAtItsStuckValue) {
+  const auto cfg = robustConfig();
+  Controller c(cfg, VesselParams{}, ThrusterLayout::vesselDefault());
+  ThrusterHealth h;
+  h.failed[3] = true;
+  h.stuck[3] = 0.0;
+  c.setThrusterHealth(h);
+  // No dock estimate: search/hold allocates with the three others.
+  const auto r = c.compute({0, 0, 0, 0.2, 0.1, 0.0}, {}, DockEstimate{}, 0);
+  EXPECT_EQ(r.thrusts[3], 0.0);
+  EXPECT_NE(r.thrusts[2], 0.0);
+}

@@ -91,6 +91,7 @@ endif()
 add_subdirectory(components/mppi)
 if(NOT BERTH_LIBRARIES_ONLY)
   add_subdirectory(components/record)
+  add_subdirectory(components/foxglove)
 endif()
 
 if(BERTH_BUILD_TESTS OR BERTH_BUILD_BENCHMARKS)

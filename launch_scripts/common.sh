@@ -10,7 +10,7 @@ BERTH_PACKAGES=(
   build-essential cmake make g++ pkg-config git ca-certificates
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libeigen3-dev libpcl-dev libceres-dev libyaml-cpp-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev libzstd-dev cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev libzstd-dev libboost-dev cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
   clang libclang-rt-14-dev llvm openssl iproute2
 )

@@ -29,6 +29,7 @@ add_subdirectory(cross)
 if(NOT BERTH_LIBRARIES_ONLY)  # the multi-process tests and the fuzzers
   add_subdirectory(integration)
   add_subdirectory(ros2)
+  add_subdirectory(foxglove)
   add_subdirectory(security)
   add_subdirectory(netns)
   add_subdirectory(fuzz)

@@ -32,6 +32,8 @@ LAYERS = {
     "components/mppi/bench": {"core", "mppi"},
     "components/common": {"core", "common", "msgs"},
     "components/record": {"core", "common", "record", "msgs"},
+    # the Foxglove bridge: raw-CDR readers, the topic table and the .msg schemas of record
+    "components/foxglove": {"core", "common", "record", "foxglove", "msgs"},
     "sim/app": {"core", "sim", "common", "msgs"},
     "components/perception/node": {"core", "perception", "common", "msgs"},
     "components/mppi/node": {"core", "mppi", "common", "msgs"},
@@ -41,6 +43,7 @@ BINARIES = {
     "berth_sim": ("berth::perception::", "berth::mppi::"),
     "berth_perception": ("berth::sim::", "berth::mppi::"),
     "berth_mppi": ("berth::sim::", "berth::perception::"),
+    "berth_foxglove": ("berth::sim::", "berth::perception::", "berth::mppi::"),
     "berth_detect": ("berth::sim::", "berth::mppi::", "berth::dds::", "eprosima::"),
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')

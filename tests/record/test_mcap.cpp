@@ -334,18 +334,19 @@ TEST(MsgDefinitions, CompleteTextOfEveryRecordedTypeAsRosbag2WritesIt) {
     const auto from = at + sep.size();
     order.push_back(odom.substr(from, odom.find('\n', from) - from));
   }
+  // "MSG: pkg/Name", as rosbag2 writes it (and Foxglove's ros2msg parser requires: FoxgloveBridge.*).
   EXPECT_EQ(order, (std::vector<std::string>{
-                       "geometry_msgs/msg/PoseWithCovariance", "geometry_msgs/msg/Pose", "geometry_msgs/msg/Point",
-                       "geometry_msgs/msg/Quaternion", "geometry_msgs/msg/TwistWithCovariance",
-                       "geometry_msgs/msg/Twist", "geometry_msgs/msg/Vector3", "std_msgs/msg/Header",
-                       "builtin_interfaces/msg/Time"}));
-  EXPECT_NE(odom.find(sep + "std_msgs/msg/Header\n" + *msgText("std_msgs/msg/Header")), std::string::npos);
+                       "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose", "geometry_msgs/Point",
+                       "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance",
+                       "geometry_msgs/Twist", "geometry_msgs/Vector3", "std_msgs/Header",
+                       "builtin_interfaces/Time"}));
+  EXPECT_NE(odom.find(sep + "std_msgs/Header\n" + *msgText("std_msgs/msg/Header")), std::string::npos);
   EXPECT_EQ(msgDependencies("int32 A=1\nstd_msgs/Header header # c\nPoint[<=3] p\nstring<=5 s\nfloat64[9] c\n",
                             "geometry_msgs"),
             (std::set<std::string>{"geometry_msgs/msg/Point", "std_msgs/msg/Header"}));
   const std::string markers = ros2msgDefinition("visualization_msgs/msg/MarkerArray");
-  for (const char* dep : {"visualization_msgs/msg/Marker", "sensor_msgs/msg/CompressedImage",
-                          "visualization_msgs/msg/MeshFile", "visualization_msgs/msg/UVCoordinate"}) {
+  for (const char* dep : {"visualization_msgs/Marker", "sensor_msgs/CompressedImage",
+                          "visualization_msgs/MeshFile", "visualization_msgs/UVCoordinate"}) {
     EXPECT_NE(markers.find(sep + dep + "\n"), std::string::npos) << dep;
   }
   EXPECT_THROW(ros2msgDefinition("nope_msgs/msg/Nope"), BagError);

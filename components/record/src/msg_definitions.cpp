@@ -66,7 +66,11 @@ std::string ros2msgDefinition(const std::string& type) {
   std::function<void(const std::string&)> append = [&](const std::string& t) {
     for (const auto& dep : msgDependencies(textOf(t), packageOf(t))) {
       if (!done.insert(dep).second) continue;
-      out += "\n" + std::string(80, '=') + "\nMSG: " + dep + "\n" + textOf(dep);
+      // The name as the .msg files spell field types (std_msgs/Header), which is what rosbag2's
+      // LocalMessageDefinitionSource writes and what Foxglove's ros2msg parser looks types up by.
+      const auto msg = dep.find("/msg/");
+      out += "\n" + std::string(80, '=') + "\nMSG: " + dep.substr(0, msg) + "/" + dep.substr(msg + 5) + "\n" +
+             textOf(dep);
       append(dep);
     }
   };

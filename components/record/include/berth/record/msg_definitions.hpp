@@ -15,7 +15,8 @@ const std::string* msgText(const std::string& type);
 std::set<std::string> msgDependencies(const std::string& text, const std::string& package);
 
 /// `type`'s text, then for each dependency (depth first, each once, sorted per level) a line of
-/// 80 '=', a line "MSG: pkg/msg/Name" and its text, as rosbag2 writes it. Throws BagError if
+/// 80 '=', a line "MSG: pkg/Name" (no "/msg/": as rosbag2 writes it, and as Foxglove's parser
+/// matches it against field types) and its text. Throws BagError if
 /// `type` or a dependency has no .msg text.
 std::string ros2msgDefinition(const std::string& type);
 

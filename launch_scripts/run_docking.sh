@@ -121,6 +121,7 @@ if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
 # Extra controller keys from the environment (e.g. BERTH_MPPI_PARAMS="latency.odometry_delay=0.1"),
 # for experiments and campaigns: each word becomes a --param of berth_mppi.
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done
+for kv in ${BERTH_SIM_PARAMS:-}; do sim_cmd+=(--param "$kv"); done  # likewise for berth_sim
 
 if [ "$check" -eq 1 ]; then
   bad=0

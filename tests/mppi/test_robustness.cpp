@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 using namespace berth;
 using namespace berth::mppi;
 
@@ -142,4 +144,91 @@ TEST(Controller, HoldAllocationLeavesAFailedThrusterAtItsStuckValue) {
   const auto r = c.compute({0, 0, 0, 0.2, 0.1, 0.0}, {}, DockEstimate{}, 0);
   EXPECT_EQ(r.thrusts[3], 0.0);
   EXPECT_NE(r.thrusts[2], 0.0);
+}
+
+namespace {
+loop::RealismResult runWithFailure(const VesselState& start, int thruster, double stuck, bool tell, double seconds) {
+  loop::Realism re;
+  re.failed = thruster;
+  re.stuck = stuck;
+  re.fail_time = 15.0;  // mid-approach (a front run docks at ~28 s)
+  re.tell_controller = tell;
+  return loop::runRealism(robustConfig(), start, loop::defaultDock(), seconds, re);
+}
+const VesselState kFrontStart{5.0, -6.0, 0.3, 0, 0, 0};
+const VesselState kBehindStart{15.0, -5.0, M_PI, 0, 0, 0};
+}  // namespace
+
+// The port surge thruster jams at -3 N (astern) at 15 s. Told (the rollouts hold it there), MPPI
+// re-allocates to the other three and docks; not told, the vessel hangs ~0.6 m off the berth.
+TEST(ClosedLoop, ThreeThrustersDockWhenTheStuckOneIsHeldInTheRollouts) {
+  const auto told = runWithFailure(kFrontStart, 1, -3.0, true, 80.0);
+  EXPECT_FALSE(told.contact);
+  EXPECT_TRUE(told.docked) << "error " << told.pos_err << " m";
+  const auto untold = runWithFailure(kFrontStart, 1, -3.0, false, 80.0);
+  EXPECT_FALSE(untold.contact);
+  EXPECT_FALSE(untold.docked);
+  EXPECT_GT(untold.pos_err, 0.2);
+}
+
+TEST(ClosedLoop, ThreeThrustersDockFromTheFrontWithOneStuckAtZero) {
+  const auto r = runWithFailure(kFrontStart, 0, 0.0, true, 80.0);
+  EXPECT_FALSE(r.contact);
+  EXPECT_TRUE(r.docked) << "error " << r.pos_err << " m";
+}
+
+// From behind, losing the starboard surge thruster while going round the dock: the vessel does
+// not reach the berth in 150 s, but it never touches a wall (it stops outside).
+TEST(ClosedLoop, ThreeThrustersFromBehindNeverTouchAWall) {
+  const auto r = runWithFailure(kBehindStart, 0, 0.0, true, 150.0);
+  EXPECT_FALSE(r.contact);
+}
+
+// Moderate-like plant (model mismatch, 2x lag, 0.1 s + 0.1 s delays, 2 cm / 0.3 deg noise, bias,
+// dead-band, gain errors, current): with the delays compensated the vessel docks.
+TEST(ClosedLoop, DocksWithDelaysCompensatedUnderMismatchAndNoise) {
+  loop::Realism re;
+  re.seed = 3;
+  re.mass_factor = 1.15, re.damping_factor = 0.85, re.lag_factor = 2.0;
+  re.command_latency = re.odom_delay = 0.1;
+  re.sigma_pos = 0.02, re.sigma_psi = 0.3 * M_PI / 180.0;
+  re.bias_x = 0.015, re.bias_y = -0.01, re.bias_psi = 0.2 * M_PI / 180.0;
+  re.force_x = 0.6, re.force_y = -0.4;
+  re.deadband = 0.1;
+  re.gain = {1.04, 0.97, 1.02, 0.96};
+  re.dock_sigma_pos = 0.015, re.dock_sigma_psi = 0.1 * M_PI / 180.0;
+  const auto cfg = robustConfig({"latency.odometry_delay=0.1", "latency.command_latency=0.1", "filter.enabled=true"});
+  const auto r = loop::runRealism(cfg, kFrontStart, loop::defaultDock(), 90.0, re);
+  EXPECT_FALSE(r.contact);
+  EXPECT_TRUE(r.docked) << "error " << r.pos_err << " m, speed " << r.speed;
+  EXPECT_LT(r.docked_time, 40.0);
+}
+
+TEST(StateFilter, AveragesWhiteNoiseWithoutLagAndRejectsAJump) {
+  StateFilterSettings s;
+  s.enabled = true;
+  StateFilter f(s);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.02);
+  double se_raw = 0.0, se_f = 0.0;
+  const int steps = 600;
+  for (int k = 0; k < steps; ++k) {  // moving at 0.1 m/s along x at heading 0
+    const double t = 0.1 * k;
+    const VesselState truth{0.1 * t, 1.0, 0.0, 0.1, 0.0, 0.0};
+    VesselState m = truth;
+    m.x += n(rng), m.y += n(rng);
+    const VesselState e = f.update(m, k == 0 ? 0.0 : 0.1);
+    if (k > 100) {
+      se_raw += std::pow(m.x - truth.x, 2) + std::pow(m.y - truth.y, 2);
+      se_f += std::pow(e.x - truth.x, 2) + std::pow(e.y - truth.y, 2);
+    }
+  }
+  EXPECT_LT(std::sqrt(se_f / se_raw), 0.3);  // ~ sqrt(dt / 2 tau) = 0.16
+  // A 0.5 m multipath jump for 2 s is not followed; a persistent offset is, after the timeout.
+  const VesselState at{6.0, 1.0, 0.0, 0.0, 0.0, 0.0};
+  for (int k = 0; k < 20; ++k) EXPECT_NEAR(f.update({6.5, 1.0, 0.0, 0, 0, 0}, 0.1).x, at.x, 0.05);
+  for (int k = 0; k < 20; ++k) f.update(at, 0.1);
+  VesselState e{};
+  for (int k = 0; k < 40; ++k) e = f.update({6.5, 1.0, 0.0, 0, 0, 0}, 0.1);
+  EXPECT_NEAR(e.x, 6.5, 1e-9);
 }

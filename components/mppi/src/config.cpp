@@ -88,6 +88,21 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   lt.command_latency = p.declareDouble("latency.command_latency", 0.0, 0.0, 2.0,
                                        "command sent -> the thrusters act on it (s)");
   lt.substeps = int(p.declareInt("latency.substeps", 10, 1, 1000, "integration steps per control period of the prediction"));
+  auto& f = c.filter;
+  f.enabled = p.declareBool("filter.enabled", false,
+                            "complementary filter of the odometry's position and heading with its velocities");
+  f.position_time_constant = p.declareDouble("filter.position_time_constant", 2.0, 0.01, 100.0,
+                                             "position pulled to each measurement with this time constant (s)");
+  f.heading_time_constant = p.declareDouble("filter.heading_time_constant", 2.0, 0.01, 100.0,
+                                            "heading pulled to each measurement with this time constant (s)");
+  f.gate = p.declareDouble("filter.gate", 0.15, 0.001, 100.0, "position innovation not followed beyond (m)");
+  f.heading_gate = p.declareDouble("filter.heading_gate", 0.1, 0.001, 3.2, "heading innovation not followed beyond (rad)");
+  f.gate_timeout = p.declareDouble("filter.gate_timeout", 3.0, 0.0, 600.0,
+                                   "an innovation beyond the gate this long restarts the filter (s)");
+  f.dock_time_constant = p.declareDouble("filter.dock_time_constant", 0.0, 0.0, 600.0,
+                                         "dock estimate averaged with this time constant (s); 0: each estimate as is");
+  f.dock_gate = p.declareDouble("filter.dock_gate", 0.3, 0.001, 100.0,
+                                "a dock estimate this far from the average restarts it (m)");
   c.critics = makeCritics(p, c.profile);
   if (o.smoothing && (o.smoothing_window % 2 == 0 || o.smoothing_order >= o.smoothing_window)) {
     throw params::ParameterError("mppi.smoothing: window must be odd and larger than the order");

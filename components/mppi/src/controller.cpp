@@ -18,7 +18,9 @@ Controller::Controller(ControllerConfig config, const VesselParams& vessel, cons
       observer_({config_.supervisor.disturbance_observer, config_.supervisor.observer_time_constant,
                  config_.supervisor.observer_max_force, 2.0, 10},
                 vessel, layout),
-      latency_(config_.latency, vessel, layout, config_.optimizer.dt) {}
+      latency_(config_.latency, vessel, layout, config_.optimizer.dt),
+      filter_(config_.filter),
+      dock_filter_(config_.filter) {}
 
 void Controller::setThrusterHealth(const ThrusterHealth& health) {
   health_ = health;
@@ -50,6 +52,8 @@ PredictedState Controller::prepare(const VesselState& measured, const Thrusts& a
 void Controller::reset() {
   observer_.reset();
   latency_fresh_ = true;
+  filter_.reset();
+  dock_filter_.reset();
   prev_actual_ = {};
   explore_end_ = -1;
   was_exploring_ = false;
@@ -120,14 +124,18 @@ bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, Do
   return true;
 }
 
-ControlResult Controller::compute(const VesselState& measured, const Thrusts& actual_measured,
-                                  const DockEstimate& dock, std::uint64_t cycle) {
+ControlResult Controller::compute(const VesselState& raw, const Thrusts& actual_measured,
+                                  const DockEstimate& raw_dock, std::uint64_t cycle) {
   const auto t0 = std::chrono::steady_clock::now();
   ControlResult res;
+  const double since = have_command_ ? double(cycle - last_cycle_) * config_.optimizer.dt : 0.0;
   if (!have_command_) {
     last_command_ = actual_measured;
     have_command_ = true;
   }
+  last_cycle_ = cycle;
+  const VesselState measured = filter_.update(raw, since);
+  const DockEstimate dock = dock_filter_.update(raw_dock, since);
   const auto& sv = config_.supervisor;
   const PredictedState start = prepare(measured, actual_measured, cycle);
   const VesselState& state = start.state;

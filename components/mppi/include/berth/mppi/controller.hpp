@@ -21,6 +21,7 @@
 #include "berth/mppi/optimizer.hpp"
 #include "berth/mppi/tools/disturbance_observer.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
+#include "berth/mppi/tools/state_filter.hpp"
 #include "berth/mppi/models/thruster_health.hpp"
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
@@ -71,6 +72,9 @@ class Controller {
   Optimizer optimizer_;
   DisturbanceObserver observer_;
   LatencyCompensator latency_;
+  StateFilter filter_;
+  DockFilter dock_filter_;
+  std::uint64_t last_cycle_ = 0;
   bool latency_fresh_ = true;
   ThrusterHealth health_;
   VesselState predicted_{};

@@ -6,6 +6,7 @@
 
 #include "berth/core/parameters.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
+#include "berth/mppi/tools/state_filter.hpp"
 
 #include <array>
 #include <memory>
@@ -62,7 +63,8 @@ struct ControllerConfig {
   Profile profile = Profile::kBerth;
   OptimizerSettings optimizer;
   SupervisorSettings supervisor;
-  LatencySettings latency;  ///< known delays the rollouts start after (0: start at the measurement)
+  LatencySettings latency;
+  StateFilterSettings filter;  ///< navigation and dock-estimate filtering (off by default)  ///< known delays the rollouts start after (0: start at the measurement)
   std::vector<std::shared_ptr<const Critic>> critics;  ///< initialised, read-only cost terms
 };
 

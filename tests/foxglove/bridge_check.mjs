@@ -27,7 +27,7 @@ const nowNs = () => BigInt(Math.round((performance.timeOrigin + performance.now(
 
 // --- the main client: schemas, decoding, values, latency -----------------------------------
 const main = { channels: [], schemaErrors: [], readers: new Map(), subTopic: new Map(), samples: {},
-               failures: [], latencyMs: {}, nearDock: 0, lastEpisode: null, serverInfo: null, ready: false };
+               failures: [], latencyMs: {}, nearDock: 0, pathsWithPoses: 0, lastEpisode: null, serverInfo: null, ready: false };
 for (const t of WANTED) { main.samples[t] = 0; main.latencyMs[t] = []; }
 
 function checkSample(topic, m) {
@@ -42,7 +42,7 @@ function checkSample(topic, m) {
     if (m.detected && Math.hypot(m.center.x - TRUE_DOCK[0], m.center.y - TRUE_DOCK[1]) < 0.5) main.nearDock++;
   } else if (topic === "/mppi/path") {
     if (m.header.frame_id !== "map") fail(`frame_id '${m.header.frame_id}'`);
-    if (m.poses.length === 0) fail("no poses");
+    if (m.poses.length > 0) main.pathsWithPoses++;  // empty while idle (before the start, after docking)
   } else if (topic === "/episode") {
     main.lastEpisode = m;
   }
@@ -189,6 +189,7 @@ function verdict() {
         `${main.channels.length} channels, every schema parses with @foxglove/rosmsg ${main.schemaErrors.join("; ")}`);
   for (const t of WANTED.slice(0, 4)) check(main.samples[t] >= 20, `${t}: ${main.samples[t]} samples decoded (>= 20)`);
   check(main.failures.length === 0, `decoded values as expected ${main.failures.slice(0, 5).join("; ")}`);
+  check(main.pathsWithPoses >= 20, `${main.pathsWithPoses} /mppi/path samples with poses (>= 20)`);
   check(main.nearDock >= 5, `${main.nearDock} detections within 0.5 m of the true dock (10, -5)`);
   check(!main.closed, "main client still connected");
   const lp = layoutProblems();

@@ -118,6 +118,15 @@ if [ "$record" -eq 1 ] && [ "$realtime" -eq 0 ]; then sim_cmd+=(--param lockstep
 # Realism: the preset goes to the simulator only; perception and the controller are not told the
 # sensor's model or its errors (perception takes each LaserScan's geometry from the message).
 if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
+# With realism the controller is told what a team knows of its own boat (docs/controller.md,
+# "Robustness"): the navigation delay and the command latency of the preset (measured on the
+# bench), and it turns on its state filter and the faster disturbance observer with feed-forward.
+if [ "$realism" != none ]; then
+  delay=0.1; [ "$realism" = harsh ] && delay=0.2
+  mppi_cmd+=(--param "latency.odometry_delay=$delay" --param "latency.command_latency=$delay"
+             --param filter.enabled=true --param supervisor.observer_feedforward=true
+             --param supervisor.observer_time_constant=0.15)
+fi
 # Extra controller keys from the environment (e.g. BERTH_MPPI_PARAMS="latency.odometry_delay=0.1"),
 # for experiments and campaigns: each word becomes a --param of berth_mppi.
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done

@@ -58,3 +58,27 @@ TEST(MppiProcess, DocksFromFrontWithTrueDockPose) {
   o.with_perception = false;
   expectDockedWithinTargets(runDocking("mppi_true_dock", o));
 }
+
+// Issue #13: docking in an imperfect world. The controller is told what run_docking.sh tells it
+// with --realism (the preset's delays; state filter; fast observer with feed-forward).
+namespace {
+std::vector<std::string> robustMppiArgs(const std::string& delay) {
+  return {"--param", "latency.odometry_delay=" + delay, "--param", "latency.command_latency=" + delay,
+          "--param", "filter.enabled=true", "--param", "supervisor.observer_feedforward=true",
+          "--param", "supervisor.observer_time_constant=0.15"};
+}
+void expectDockedNoContact(const DockingRun& r) {
+  ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
+  EXPECT_EQ(r.str("outcome"), "docked") << diagnostics(r);
+  EXPECT_LE(r.num("position_error"), 0.10) << diagnostics(r);  // Berth's test, against the truth
+  EXPECT_LE(r.num("angle_error_deg"), 2.0) << diagnostics(r);
+  EXPECT_GT(r.num("min_clearance"), 0.0) << diagnostics(r);
+}
+}  // namespace
+
+TEST(Docking, ModerateRealismFront) {
+  DockingOptions o{{"--scenario", "front", "--seed", "1", "--param", "realism.preset=moderate", "--param",
+                    "disturbance.preset=current_wind"},
+                   robustMppiArgs("0.1")};
+  expectDockedNoContact(runDocking("docking_moderate_front", o));
+}

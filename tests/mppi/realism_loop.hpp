@@ -22,6 +22,7 @@ struct Realism {
   double sigma_pos = 0.0, sigma_psi = 0.0;         ///< white odometry noise (m, rad)
   double bias_x = 0.0, bias_y = 0.0, bias_psi = 0.0;
   double force_x = 0.0, force_y = 0.0;             ///< N, world frame
+  double gust_sigma = 0.0, gust_time_constant = 5.0;  ///< Gauss-Markov gusts per world axis (N, s)
   int failed = -1;                                 ///< thruster that fails (-1: none)
   double fail_time = 0.0, stuck = 0.0;
   double report_delay = 0.3;
@@ -56,6 +57,8 @@ inline RealismResult runRealism(const ControllerConfig& cfg, VesselState s, cons
   std::deque<std::pair<double, VesselState>> odom;  // (delivery time, measurement)
   Thrusts acting{};
   DockEstimate seen = dock;
+  double gx = re.gust_sigma * n01(rng), gy = re.gust_sigma * n01(rng);
+  const double ga = std::exp(-0.01 / re.gust_time_constant), gb = re.gust_sigma * std::sqrt(1.0 - ga * ga);
   RealismResult r;
   double hold_start = -1.0;
   const int steps = int(std::lround(seconds / 0.01));
@@ -98,10 +101,11 @@ inline RealismResult runRealism(const ControllerConfig& cfg, VesselState s, cons
     for (int j = 0; j < 4; ++j) drive[j] = std::abs(acting[j]) < re.deadband ? 0.0 : acting[j] * re.gain[j];
     plant_layout.updateActual(actual, drive, 0.01);
     if (re.failed >= 0 && t >= re.fail_time) actual[std::size_t(re.failed)] = re.stuck;
-    const double c = std::cos(s.psi), sn = std::sin(s.psi);
+    gx = ga * gx + gb * n01(rng);
+    gy = ga * gy + gb * n01(rng);
+    const double c = std::cos(s.psi), sn = std::sin(s.psi), wx = re.force_x + gx, wy = re.force_y + gy;
     const BodyForce f = plant_layout.toBodyForce(actual);
-    vesselStepRk4(plant, s, BodyForce{f.X + c * re.force_x + sn * re.force_y, f.Y + c * re.force_y - sn * re.force_x, f.N},
-                  0.01);
+    vesselStepRk4(plant, s, BodyForce{f.X + c * wx + sn * wy, f.Y + c * wy - sn * wx, f.N}, 0.01);
     if (hullTouchesWalls({s.x, s.y, s.psi}, fp, dock.walls)) r.contact = true;
     r.pos_err = std::hypot(s.x - dock.dock.x, s.y - dock.dock.y);
     r.head_err_deg = std::abs(radToDeg(wrapAngle(s.psi - dock.dock.psi)));

@@ -26,6 +26,7 @@ berth::mppi::loop::Realism presetRealism(const std::string& p, std::uint32_t see
   const double bp = p == "harsh" ? 0.05 : 0.02, bh = (p == "harsh" ? 0.5 : 0.2) * M_PI / 180.0;
   r.bias_x = bp * n(g), r.bias_y = bp * n(g), r.bias_psi = bh * n(g);
   r.force_x = 0.6, r.force_y = -0.4;
+  r.gust_sigma = 0.5;
   r.deadband = p == "harsh" ? 0.3 : 0.1;
   const double ge = p == "harsh" ? 0.1 : 0.05;
   for (auto& gj : r.gain) gj = 1.0 + ge * u(g);
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   int seeds = 3;
   double seconds = 90.0;
   int fail = -1, tell = 1;
-  double stuck = 0.0, fail_time = 15.0, dock_sigma = -1.0, deadband = -1.0, odom_sigma = -1.0, delay = -1.0;
+  double stuck = 0.0, fail_time = 15.0, dock_sigma = -1.0, deadband = -1.0, gust = -1.0, odom_sigma = -1.0, delay = -1.0;
   std::vector<std::string> overrides{"mppi.threads=2"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     else if (k == "tell") tell = std::atoi(v.c_str());
     else if (k == "dock_sigma") dock_sigma = std::atof(v.c_str());
     else if (k == "odom_sigma") odom_sigma = std::atof(v.c_str());
+    else if (k == "gust") gust = std::atof(v.c_str());
     else if (k == "deadband") deadband = std::atof(v.c_str());
     else if (k == "delay") delay = std::atof(v.c_str());
     else overrides.push_back(a);
@@ -73,6 +75,7 @@ int main(int argc, char** argv) {
     re.tell_controller = tell != 0;
     if (dock_sigma >= 0.0) re.dock_sigma_pos = dock_sigma;
     if (odom_sigma >= 0.0) re.sigma_pos = odom_sigma;
+    if (gust >= 0.0) re.gust_sigma = gust;
     if (deadband >= 0.0) re.deadband = deadband;
     if (delay >= 0.0) re.odom_delay = re.command_latency = delay;
     const auto r = berth::mppi::loop::runRealism(cfg, s0, berth::mppi::loop::defaultDock(), seconds, re);

@@ -76,6 +76,8 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
                                               "disturbance estimate low-pass time constant (s)");
   sv.observer_max_force = p.declareDouble("supervisor.observer_max_force", 5.0, 0.0, 100.0,
                                           "disturbance estimate clamp (N)");
+  sv.observer_feedforward = p.declareBool("supervisor.observer_feedforward", false,
+                                          "add the allocation of each change of the disturbance estimate to the warm start");
   sv.hold_gain_surge = p.declareDouble("supervisor.hold_gain_surge", 20.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_sway = p.declareDouble("supervisor.hold_gain_sway", 30.0, 0.0, 1e4, "N per m/s");
   sv.hold_gain_yaw = p.declareDouble("supervisor.hold_gain_yaw", 4.0, 0.0, 1e4, "N m per rad/s");

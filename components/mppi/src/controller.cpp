@@ -78,15 +78,31 @@ Thrusts Controller::holdCommand(const VesselState& s, double yaw_rate) const {
   // Damp the translation to zero and track the yaw rate (damping feed-forward + P).
   const Eigen::Vector3d tau(-sv.hold_gain_surge * s.u, -sv.hold_gain_sway * s.v,
                             vessel_.d33 * yaw_rate + sv.hold_gain_yaw * (yaw_rate - s.r));
+  return health_.apply(rateLimited(allocate(tau, true)));
+}
+
+Thrusts Controller::allocate(const Eigen::Vector3d& tau, bool with_stuck) const {
   Eigen::Matrix<double, 3, 4> b = layout_.allocationMatrix();
   Eigen::Vector3d rest = tau;
   for (int j = 0; j < 4; ++j) {  // a failed thruster's stuck thrust is given; the others make the rest
     if (!health_.failed[j]) continue;
-    rest -= b.col(j) * health_.stuck[j];
+    if (with_stuck) rest -= b.col(j) * health_.stuck[j];
     b.col(j).setZero();
   }
   const Eigen::Vector4d f = b.transpose() * (b * b.transpose()).ldlt().solve(rest);  // least-norm allocation
-  return health_.apply(rateLimited({f[0], f[1], f[2], f[3]}));
+  return {f[0], f[1], f[2], f[3]};
+}
+
+void Controller::feedForwardDisturbance(double psi) {
+  const double dfx = observer_.fx() - ff_fx_, dfy = observer_.fy() - ff_fy_, dn = observer_.n() - ff_n_;
+  ff_fx_ = observer_.fx();
+  ff_fy_ = observer_.fy();
+  ff_n_ = observer_.n();
+  if (!config_.supervisor.observer_feedforward) return;
+  const double c = std::cos(psi), s = std::sin(psi);
+  // The change of the world-frame estimate in the body frame, countered by the thrusters.
+  const Eigen::Vector3d tau(-(c * dfx + s * dfy), -(c * dfy - s * dfx), -dn);
+  optimizer_.addToNominal(allocate(tau, false));
 }
 
 bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
@@ -175,7 +191,12 @@ ControlResult Controller::compute(const VesselState& raw, const Thrusts& actual_
 void Controller::fillDocking(const VesselState& state, const Thrusts& actual_thrust, const DockEstimate& dock,
                              std::uint64_t cycle, ControlResult& res) {
   const auto& sv = config_.supervisor;
-  if (!was_docking_) optimizer_.reset(last_command_);  // no stale warm start after a pause
+  if (!was_docking_) {
+    optimizer_.reset(last_command_);  // no stale warm start after a pause
+    ff_fx_ = observer_.fx(), ff_fy_ = observer_.fy(), ff_n_ = observer_.n();  // in last_command_ already
+  } else {
+    feedForwardDisturbance(state.psi);
+  }
   was_docking_ = true;
   if (!latched_) {
     const double de = std::hypot(state.x - dock.entry.x(), state.y - dock.entry.y());

@@ -96,6 +96,15 @@ void Optimizer::setThrusterHealth(const ThrusterHealth& health) {
   }
 }
 
+void Optimizer::addToNominal(const Thrusts& delta) {
+  for (int t = 0; t < t_; ++t) {
+    for (int j = 0; j < 4; ++j) {
+      float& u = nominal_[std::size_t(t) * 4 + j];
+      if (!health_.failed[j]) u = clampT(u + float(delta[j]), act_.f_min[j], act_.f_max[j]);
+    }
+  }
+}
+
 Thrusts Optimizer::firstCommand() const {
   return {nominal_[0], nominal_[1], nominal_[2], nominal_[3]};
 }

@@ -26,6 +26,8 @@
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
 
@@ -59,6 +61,10 @@ class Controller {
   /// The explore goal for the walls seen without a dock estimate; false when there are none.
   bool vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal);
   Thrusts holdCommand(const VesselState& state, double yaw_rate) const;
+  /// Least-norm thrusts for a body force over the healthy thrusters (the failed ones' stuck thrust given).
+  Thrusts allocate(const Eigen::Vector3d& tau, bool with_stuck) const;
+  /// Feeds the change of the disturbance estimate forward into the warm start.
+  void feedForwardDisturbance(double psi);
   Thrusts rateLimited(const Thrusts& command) const;
   /// Disturbance estimate and the state/thrust the rollouts start from (latency compensated).
   PredictedState prepare(const VesselState& measured, const Thrusts& actual_thrust, std::uint64_t cycle);
@@ -78,6 +84,7 @@ class Controller {
   bool latency_fresh_ = true;
   ThrusterHealth health_;
   VesselState predicted_{};
+  double ff_fx_ = 0.0, ff_fy_ = 0.0, ff_n_ = 0.0;  ///< estimate already fed forward
   Thrusts prev_actual_{};
   bool latched_ = false;
   bool have_command_ = false;

@@ -64,6 +64,10 @@ class Optimizer {
   void setThrusterHealth(const ThrusterHealth& health);
   const ThrusterHealth& thrusterHealth() const { return health_; }
 
+  /// Adds `delta` to every step of the nominal sequence (e.g. the allocation of a change of the
+  /// disturbance estimate, so the warm start already counters it); failed thrusters stay stuck.
+  void addToNominal(const Thrusts& delta);
+
   /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
   void reset(const Thrusts& fill);
 

@@ -52,6 +52,7 @@ struct SupervisorSettings {
   bool disturbance_observer = true;      ///< estimate current/wind and feed it to the rollouts
   double observer_time_constant = 1.0;   ///< s
   double observer_max_force = 5.0;       ///< N
+  bool observer_feedforward = false;     ///< shift the warm start by the allocation of each change of the estimate
   double hold_gain_surge = 20.0;   ///< N per m/s
   double hold_gain_sway = 30.0;    ///< N per m/s
   double hold_gain_yaw = 4.0;      ///< N m per rad/s

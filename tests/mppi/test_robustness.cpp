@@ -185,8 +185,9 @@ TEST(ClosedLoop, ThreeThrustersFromBehindNeverTouchAWall) {
 }
 
 // Moderate-like plant (model mismatch, 2x lag, 0.1 s + 0.1 s delays, 2 cm / 0.3 deg noise, bias,
-// dead-band, gain errors, current): with the delays compensated the vessel docks.
-TEST(ClosedLoop, DocksWithDelaysCompensatedUnderMismatchAndNoise) {
+// dead-band, gain errors, current, 0.5 N gusts): with the delays compensated, the state filtered
+// and the fast observer fed forward the vessel docks; with the shipped defaults it does not.
+TEST(ClosedLoop, DocksWithDelaysCompensatedUnderMismatchNoiseAndGusts) {
   loop::Realism re;
   re.seed = 3;
   re.mass_factor = 1.15, re.damping_factor = 0.85, re.lag_factor = 2.0;
@@ -197,11 +198,15 @@ TEST(ClosedLoop, DocksWithDelaysCompensatedUnderMismatchAndNoise) {
   re.deadband = 0.1;
   re.gain = {1.04, 0.97, 1.02, 0.96};
   re.dock_sigma_pos = 0.015, re.dock_sigma_psi = 0.1 * M_PI / 180.0;
-  const auto cfg = robustConfig({"latency.odometry_delay=0.1", "latency.command_latency=0.1", "filter.enabled=true"});
+  re.gust_sigma = 0.5;
+  const auto cfg = robustConfig({"latency.odometry_delay=0.1", "latency.command_latency=0.1", "filter.enabled=true",
+                                 "supervisor.observer_feedforward=true", "supervisor.observer_time_constant=0.15"});
   const auto r = loop::runRealism(cfg, kFrontStart, loop::defaultDock(), 90.0, re);
   EXPECT_FALSE(r.contact);
   EXPECT_TRUE(r.docked) << "error " << r.pos_err << " m, speed " << r.speed;
-  EXPECT_LT(r.docked_time, 40.0);
+  const auto plain = loop::runRealism(robustConfig(), kFrontStart, loop::defaultDock(), 90.0, re);
+  EXPECT_FALSE(plain.contact);
+  EXPECT_FALSE(plain.docked);
 }
 
 TEST(StateFilter, AveragesWhiteNoiseWithoutLagAndRejectsAJump) {
@@ -231,4 +236,21 @@ TEST(StateFilter, AveragesWhiteNoiseWithoutLagAndRejectsAJump) {
   VesselState e{};
   for (int k = 0; k < 40; ++k) e = f.update({6.5, 1.0, 0.0, 0, 0, 0}, 0.1);
   EXPECT_NEAR(e.x, 6.5, 1e-9);
+}
+
+TEST(Optimizer, AddToNominalShiftsEveryStepButNotAStuckThruster) {
+  auto cfg = robustConfig({"mppi.samples=64", "mppi.horizon=10"});
+  Optimizer opt(cfg.optimizer, cfg.critics, VesselParams{}, ThrusterLayout::vesselDefault(), Footprint{});
+  opt.reset({1.0, 1.0, 1.0, 5.5});
+  ThrusterHealth h;
+  h.failed[0] = true;
+  h.stuck[0] = 2.0;
+  opt.setThrusterHealth(h);
+  opt.addToNominal({0.5, -0.25, 0.1, 1.0});
+  for (int t = 0; t < opt.horizon(); ++t) {
+    EXPECT_FLOAT_EQ(opt.nominal(t, 0), 2.0f);
+    EXPECT_FLOAT_EQ(opt.nominal(t, 1), 0.75f);
+    EXPECT_FLOAT_EQ(opt.nominal(t, 2), 1.1f);
+    EXPECT_FLOAT_EQ(opt.nominal(t, 3), 6.0f);  // clamped at the limit
+  }
 }

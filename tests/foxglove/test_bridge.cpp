@@ -6,10 +6,18 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 using namespace berth::testing;
@@ -101,4 +109,44 @@ TEST(FoxgloveBridge, BusyPortIsAnErrorNamingIt) {
   const int second = procs.start("second", {"berth_foxglove", "--domain", std::to_string(domain.id()), "--port", port});
   EXPECT_EQ(procs.waitExit(second, 10s).value_or(-1), 1) << procs.log(second);
   EXPECT_NE(procs.log(second).find("cannot listen on 127.0.0.1:" + port), std::string::npos) << procs.log(second);
+}
+
+namespace {
+
+/// The nice value of every thread of process `pid` (field 19 of /proc/PID/task/TID/stat).
+std::vector<int> threadNiceValues(int pid) {
+  std::vector<int> out;
+  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    std::ifstream f(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::istringstream rest(stat.substr(stat.rfind(')') + 2));  // after "pid (comm) "
+    std::string field;
+    for (int k = 3; k <= 19 && rest >> field; ++k) {
+    }
+    out.push_back(std::stoi(field));
+  }
+  return out;
+}
+
+}  // namespace
+
+// The bridge is a viewer: every one of its threads (DDS, server) runs below the components'
+// priority (process.nice, default 10), so under CPU contention the control loop wins.
+TEST(FoxgloveBridge, EveryThreadRunsBelowTheControlLoopsPriority) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("foxglove_nice"));
+  int fox = -1;
+  ASSERT_FALSE(startBridge(procs, domain, fox).empty()) << procs.log(fox);
+  const std::vector<int> nice = threadNiceValues(procs.pid(fox));
+  ASSERT_GE(nice.size(), 3u);  // main, server and DDS threads
+  for (const int n : nice) EXPECT_GE(n, 10);
+  int plain = -1;
+  DomainLease domain2;
+  plain = procs.start("plain", {"berth_foxglove", "--domain", std::to_string(domain2.id()), "--port", "0",
+                                "--param", "process.nice=0"});
+  ASSERT_TRUE(procs.waitForLog(plain, "ready: ws://", 10s)) << procs.log(plain);
+  errno = 0;
+  const int own = getpriority(PRIO_PROCESS, 0);  // process.nice=0 leaves the priority it was started with
+  for (const int n : threadNiceValues(procs.pid(plain))) EXPECT_EQ(n, own);
 }

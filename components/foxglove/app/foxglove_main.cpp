@@ -10,9 +10,13 @@
 #include "berth/record/raw_cdr.hpp"
 #include "berth/record/topics.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <mutex>
 
@@ -152,9 +156,25 @@ void reportStatus(bd::Diagnostics& diag, const bf::ServerStats& s, std::uint64_t
                   {"dds_hop_ms_median_p99", lat}});
 }
 
+// The bridge is a viewer: under CPU contention the control loop must win. A higher nice value,
+// set before any thread is created (Linux threads inherit it from their creator), makes every
+// thread of the bridge (DDS, server) yield to the components. Needs no privilege.
+void lowerPriority(int nice_value) {
+  if (nice_value == 0) return;
+  errno = 0;
+  const int before = getpriority(PRIO_PROCESS, 0);
+  if (setpriority(PRIO_PROCESS, 0, std::max(before, nice_value)) != 0) {
+    bd::logLine(kNode, "WARN", std::string("process.nice: setpriority failed (") + std::strerror(errno) +
+                                   "): the bridge competes with the control loop at its own priority");
+  }
+}
+
 int run(berth::ComponentContext& ctx) {
   const bf::ServerOptions options = serverOptions(ctx);
+  const int nice_value = static_cast<int>(ctx.params().declareInt(
+      "process.nice", 10, 0, 19, "CPU priority below the components' (nice value; 0: unchanged)"));
   ctx.finishParameters();
+  lowerPriority(nice_value);
   if (bf::classifyAddress(options.address) != bf::AddressKind::kLoopback) {
     bd::logLine(kNode, "WARN", "listening on " + options.address + ", not loopback: anyone who reaches this port "
                                    "can watch every topic (the protocol has no authentication)");

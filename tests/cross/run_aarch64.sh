@@ -22,9 +22,10 @@ deps=$build/arm64-deps
 tests=(berth_core_tests test_sim_lidar test_sim_collision test_sim_episode test_sim_simulator
   test_sim_scenarios berth_mppi_tests)
 # qemu-user emulates the float SIMD through softfloat: the MPPI rollouts run ~200x slower than
-# natively. The three 60-140 s closed-loop runs (0.7-3.3 s natively, 5-20 min each under qemu)
-# are left to the native stages; the cross-architecture comparison below runs a 5 s closed loop.
-skip_under_qemu='^ClosedLoop\.(PointToPointInOpenWaterConvergesAndStops|DocksFromTheFront|DocksFromBehindGoingAroundTheDock)$'
+# natively. The closed-loop runs (ClosedLoop.*: 0.7-4 s each natively, 1.5-20 min each under
+# qemu) are left to the native stages; the cross-architecture comparison below runs a 5 s closed
+# loop.
+skip_under_qemu='^ClosedLoop\.'
 
 fail() { berth_log "aarch64: $*"; exit 1; }
 t0=$SECONDS

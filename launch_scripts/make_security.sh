@@ -42,12 +42,12 @@ fi
 COMMON_PUB=(ros_discovery_info rt/diagnostics rt/rosout)
 pub_topics() {
   case "$1" in
-    berth_sim) echo rt/clock rt/scan rt/odom rt/tf rt/tf_static rt/episode ;;
+    berth_sim) echo rt/clock rt/scan rt/odom rt/tf rt/tf_static rt/episode rt/thruster_status ;;
     berth_perception) echo "rt/dock/*" ;;
     berth_mppi) echo rt/cmd_thrust "rt/mppi/*" ;;
     berth_record) echo "" ;;
     # berth_play replays a bag: everything but the safety-critical actuation topic.
-    berth_play) echo rt/clock rt/scan rt/odom rt/tf rt/tf_static rt/episode "rt/dock/*" "rt/mppi/*" ;;
+    berth_play) echo rt/clock rt/scan rt/odom rt/tf rt/tf_static rt/episode rt/thruster_status "rt/dock/*" "rt/mppi/*" ;;
     # The test identity: authenticated, may read everything, may write only its own namespace.
     berth_test) echo "rt/berth_test/*" ;;
   esac

@@ -69,11 +69,12 @@ SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
 # run the same Berth code with other timing or scenes, and run in the normal build.
 BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
 # What those tests need, and nothing else, is built with ASan: the executables ctest runs for
-# them (read from ctest's own test list, so a new unit test cannot be forgotten here) and the
-# component processes the multi-process tests start.
+# them (read from the normal build's ctest list — GoogleTest cases are discovered only once their
+# executable is built — so a new unit test cannot be forgotten here) and the component processes
+# the multi-process tests start.
 BERTH_ASAN_PROCESSES=(berth_sim berth_perception berth_mppi berth_record berth_play berth_detect berth_test_controller
   berth_bench_dds)
-asan_test_executables() {  # asan_test_executables BUILD_DIR: target names of the tests' commands
+asan_test_executables() {  # asan_test_executables BUILT_DIR: target names of the tests' commands
   local dir=$1
   ctest_commands() {
     (cd "$dir" && ctest --show-only=json-v1 "$@") | "$BERTH_PYTHON" -c '
@@ -94,7 +95,8 @@ asan_build() {
   cmake -S "$BERTH_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
     -DBERTH_SANITIZE=ON -DBERTH_BUILD_BENCHMARKS=OFF >/dev/null || return 1
   local tests
-  tests=$(asan_test_executables "$dir") && [ -n "$tests" ] || { berth_log "no test executables found in $dir"; return 1; }
+  tests=$(asan_test_executables "$BERTH_BUILD") && [ -n "$tests" ] ||
+    { berth_log "no test executables found in $BERTH_BUILD's ctest list"; return 1; }
   berth_log "ASan targets: ${BERTH_ASAN_PROCESSES[*]} $(echo $tests)"
   # shellcheck disable=SC2086  # a list of target names
   cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_PROCESSES[@]}" $tests

@@ -92,7 +92,8 @@ TEST(BadSamples, ComponentsRejectOrClampAndKeepRunning) {
   EXPECT_NE(sim_log.find("rejected a ThrustCommand with non-finite thrust"), std::string::npos) << tail(sim_log);
   EXPECT_NE(sim_log.find("clamped a ThrustCommand with thrust outside the thrusters' limits"), std::string::npos);
   EXPECT_NE(sim_log.find("rejected a ThrustCommand stamped"), std::string::npos);
-  EXPECT_NE(perc_log.find("rejected scan with 10 ranges: expected 3600"), std::string::npos) << tail(perc_log);
+  // A 10-ray scan is a (sparse) valid scan now that perception takes the geometry from each
+  // LaserScan; the optional ray-count check is PerceptionProcess.MalformedScanIsAnswered...'s.
   EXPECT_NE(perc_log.find("angle_increment"), std::string::npos) << tail(perc_log);
   EXPECT_NE(perc_log.find("dropped a scan stamped"), std::string::npos) << tail(perc_log);
   EXPECT_NE(perc_log.find("ignored an Odometry sample with a non-finite pose"), std::string::npos);

@@ -102,3 +102,13 @@ if(BERTH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# One target that builds a chosen set: `cmake --build DIR --target berth_suite` with
+# -DBERTH_SUITE_TARGETS="a;b;c". CMake's Makefiles build several --target goals one after another
+# (.NOTPARALLEL), and a unity target is often a single batch: the CI's sanitizer, fuzz and cross
+# stages built on one core. Dependencies of one target are built in parallel.
+set(BERTH_SUITE_TARGETS "" CACHE STRING "targets the berth_suite target builds (CI's partial builds)")
+if(BERTH_SUITE_TARGETS)
+  add_custom_target(berth_suite)
+  add_dependencies(berth_suite ${BERTH_SUITE_TARGETS})
+endif()

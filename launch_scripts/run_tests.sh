@@ -98,8 +98,11 @@ asan_build() {
   tests=$(asan_test_executables "$BERTH_BUILD") && [ -n "$tests" ] ||
     { berth_log "no test executables found in $BERTH_BUILD's ctest list"; return 1; }
   berth_log "ASan targets: ${BERTH_ASAN_PROCESSES[*]} $(echo $tests)"
-  # shellcheck disable=SC2086  # a list of target names
-  cmake --build "$dir" -j "$BERTH_JOBS" --target "${BERTH_ASAN_PROCESSES[@]}" $tests
+  # One target depending on them all (berth_suite): several --target goals would build one by one.
+  local suite
+  suite=$(echo "${BERTH_ASAN_PROCESSES[*]} $tests" | tr -s ' \n' ';')
+  cmake -S "$BERTH_ROOT" -B "$dir" "-DBERTH_SUITE_TARGETS=${suite%;}" >/dev/null &&
+    cmake --build "$dir" -j "$BERTH_JOBS" --target berth_suite
 }
 asan_test() {
   # halt_on_error/abort_on_error: the first report fails the process, hence the test (child

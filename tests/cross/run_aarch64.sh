@@ -80,7 +80,10 @@ cmake -S "$BERTH_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=Release \
   -DBERTH_LIBRARIES_ONLY=ON -DBERTH_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; fail "cmake configure failed"; }
 berth_log "aarch64: building ${tests[*]} (-j$jobs)"
-cmake --build "$build" -j "$jobs" --target "${tests[@]}" berth_cross_trajectory || fail "build failed"
+# One target depending on them all (berth_suite): several --target goals would build one by one.
+suite=$(printf '%s;' "${tests[@]}" berth_cross_trajectory)
+cmake -S "$BERTH_ROOT" -B "$build" "-DBERTH_SUITE_TARGETS=${suite%;}" >/dev/null || fail "configure failed"
+cmake --build "$build" -j "$jobs" --target berth_suite || fail "build failed"
 berth_log "aarch64: built ($(elapsed) since the start)"
 
 # Every binary must really be aarch64 (a host library or compiler slipping in shows here).

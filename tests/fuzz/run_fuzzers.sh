@@ -47,7 +47,11 @@ if [ "$do_build" -eq 1 ]; then
     "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-unknown-warning-option" \
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" >"$build/cmake.log" 2>&1 ||
     { cat "$build/cmake.log" >&2; exit 1; }
-  cmake --build "$build" -j "${BERTH_JOBS:-$(nproc)}" --target "${targets[@]/#/fuzz_}"
+  # One target depending on them all: several --target goals would build one after another.
+  suite=$(printf 'fuzz_%s;' "${targets[@]}")
+  cmake -S "$ROOT" -B "$build" "-DBERTH_SUITE_TARGETS=${suite%;}" >>"$build/cmake.log" 2>&1 ||
+    { cat "$build/cmake.log" >&2; exit 1; }
+  cmake --build "$build" -j "${BERTH_JOBS:-$(nproc)}" --target berth_suite
   log "build: $((SECONDS - t0)) s"
 fi
 

@@ -36,6 +36,22 @@ void mcapExpectFixedRecord(const std::string& path, const std::vector<std::uint8
                                   ", length " + std::to_string(len) + ")");
   }
 }
+/// A Message record's body (the rest of `content`); its channel must be one of `channels` (a
+/// map keyed by channel id), else McapError at `at` in `file`.
+template <class ChannelMap>
+Message mcapDecodeMessage(In& content, const ChannelMap& channels, const std::string& file, std::uint64_t at) {
+  Message m;
+  m.channel_id = content.u16();
+  m.sequence = content.u32();
+  m.log_time = content.u64();
+  m.publish_time = content.u64();
+  m.data.assign(content.here(), content.here() + content.left());
+  if (!channels.count(m.channel_id)) {
+    throw McapError(file, at, "message on channel " + std::to_string(m.channel_id) + ", which the summary lacks");
+  }
+  return m;
+}
+
 }  // namespace
 
 Reader::Reader(const std::string& path) : path_(path) {
@@ -144,16 +160,7 @@ void Reader::scanDataSection(std::uint64_t start) {
       if (!known) throw McapError(path_, r.start, "a chunk that no ChunkIndex of the summary names");
       ++indexed;
     } else if (r.opcode == kMessage) {
-      Message m;
-      m.channel_id = r.content.u16();
-      m.sequence = r.content.u32();
-      m.log_time = r.content.u64();
-      m.publish_time = r.content.u64();
-      m.data.assign(r.content.here(), r.content.here() + r.content.left());
-      if (!channels_.count(m.channel_id)) {
-        throw McapError(path_, r.start, "message on channel " + std::to_string(m.channel_id) + ", which the summary lacks");
-      }
-      messages_.push_back(std::move(m));
+      messages_.push_back(mcapDecodeMessage(r.content, channels_, path_, r.start));
     } else if (r.opcode == kHeader || r.opcode == kFooter || r.opcode == kDataEnd) {
       throw McapError(path_, r.start, "record opcode " + std::to_string(r.opcode) + " inside the data section");
     }
@@ -204,16 +211,7 @@ std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> re
         throw McapError(in.file(), r.start, "channel " + std::to_string(c.id) + " differs from the summary's copy");
       }
     } else if (r.opcode == kMessage) {
-      Message m;
-      m.channel_id = r.content.u16();
-      m.sequence = r.content.u32();
-      m.log_time = r.content.u64();
-      m.publish_time = r.content.u64();
-      m.data.assign(r.content.here(), r.content.here() + r.content.left());
-      if (!channels.count(m.channel_id)) {
-        throw McapError(in.file(), r.start, "message on channel " + std::to_string(m.channel_id) +
-                                                ", which the summary lacks");
-      }
+      Message m = mcapDecodeMessage(r.content, channels, in.file(), r.start);
       if (m.log_time < ci.message_start_time || m.log_time > ci.message_end_time) {
         throw McapError(in.file(), r.start, "message log_time " + std::to_string(m.log_time) +
                                                 " outside the chunk's [message_start_time, message_end_time]");

@@ -156,9 +156,15 @@ std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGr
     return {};
   }
   for (int i = 0; i < 200 && sub->matched() == 0; ++i) std::this_thread::sleep_for(50ms);
+  // The bag is of a lockstep run, recorded faster than real time: paced by its /clock it plays
+  // at the simulated pace (5 Hz scans), which the perception (it answers the newest scan) keeps up
+  // with; played at its receive times, a loaded machine's burst of scans would be thinned.
+  const auto play_start = std::chrono::steady_clock::now();
   const int play = procs.start(name + "_play", {"berth_play", "--domain", d, "--bag", bag, "--topics", "/scan,/odom",
-                                                "--wait-s", "10"});
+                                                "--wait-s", "10", "--pace-by-clock"});
   EXPECT_EQ(procs.waitExit(play, 60s).value_or(-1), 0) << procs.log(play);
+  EXPECT_GE(std::chrono::steady_clock::now() - play_start, 2500ms)
+      << "a 3 s episode paced by its /clock plays for at least 2.5 s";
   for (int i = 0; i < 100; ++i) {
     {
       std::lock_guard<std::mutex> l(m);
@@ -485,4 +491,14 @@ TEST(Ros2Bag, RecordRejectsBadUsage) {
   const int p = procs.start("nobag", {"berth_play", "--domain", "0", "--bag", procs.logDir() + "/none"});
   EXPECT_EQ(procs.waitExit(p, 10s).value_or(-1), 1) << procs.log(p);
   EXPECT_NE(procs.log(p).find("no metadata.yaml"), std::string::npos) << procs.log(p);
+  for (const auto& [args, expected] :
+       {std::pair{std::vector<std::string>{"--rate", "0"}, "--rate: expected a number in (0, 1000]"},
+        {{"--rate", "2", "--fast"}, "--rate: not with --fast"},
+        {{"--fast", "--pace-by-clock"}, "--fast and --pace-by-clock: give one of them"}}) {
+    std::vector<std::string> argv = {"berth_play", "--domain", "0", "--bag", procs.logDir() + "/none"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const int b = procs.start("badplay", argv);
+    EXPECT_EQ(procs.waitExit(b, 10s).value_or(-1), 2) << procs.log(b);
+    EXPECT_NE(procs.log(b).find(expected), std::string::npos) << procs.log(b);
+  }
 }

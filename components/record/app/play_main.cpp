@@ -1,5 +1,7 @@
 // berth_play: republishes a rosbag2 bag (MCAP or sqlite3, told by metadata.yaml; from berth_record
-// or ros2 bag record) with its original timing, or as fast as possible with --fast, so the
+// or ros2 bag record) with its original timing (x --rate), with the timing of the bag's /clock
+// (--pace-by-clock: a lockstep run, recorded faster than real time, plays at its simulated pace),
+// or as fast as possible with --fast, so the
 // perception and the controller can be re-run on recorded data (--topics
 // /scan,/odom,/clock,/tf,/tf_static leaves their outputs out). Samples go back on the wire byte
 // for byte; each topic's QoS is the one the bag says its publishers offered.
@@ -11,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -84,17 +87,59 @@ void waitForSubscribers(const Writers& writers, double wait_s) {
   }
 }
 
-// Writes every message of a played topic, with the recorded timing unless `fast`; returns how
-// many were written (a shutdown signal stops early).
-std::uint64_t playMessages(const std::vector<br::BagMessage>& messages, const Writers& writers, bool fast) {
+enum class Pace { kFast, kReceiveTime, kClock };
+
+// rosgraph_msgs/Clock's time in ns from its CDR bytes (4-byte encapsulation, int32 sec, uint32
+// nanosec, little or big endian as the header says); nullopt when too short.
+std::optional<std::int64_t> clockNs(const std::vector<std::uint8_t>& d) {
+  if (d.size() < 12) return std::nullopt;
+  const bool little = d[1] == 0x01 || d[1] == 0x03;
+  auto u32 = [&](std::size_t o) {
+    return little ? std::uint32_t(d[o]) | std::uint32_t(d[o + 1]) << 8 | std::uint32_t(d[o + 2]) << 16 |
+                        std::uint32_t(d[o + 3]) << 24
+                  : std::uint32_t(d[o + 3]) | std::uint32_t(d[o + 2]) << 8 | std::uint32_t(d[o + 1]) << 16 |
+                        std::uint32_t(d[o]) << 24;
+  };
+  return std::int64_t(static_cast<std::int32_t>(u32(4))) * 1000000000 + std::int64_t(u32(8));
+}
+
+// When each message is due, in ns after the first: its receive time, or (kClock) the newest /clock
+// time at or before it in bag order, both divided by `rate`.
+std::vector<std::int64_t> dueTimes(const std::vector<br::BagMessage>& messages, Pace pace, double rate,
+                                   std::optional<std::int64_t> clock_topic) {
+  std::vector<std::int64_t> due(messages.size(), 0);
+  if (pace == Pace::kFast || messages.empty()) return due;
+  std::optional<std::int64_t> clock0, clock_now;
+  const std::int64_t t0 = messages.front().timestamp_ns;
+  for (std::size_t i = 0; i < messages.size(); ++i) {
+    std::int64_t offset = messages[i].timestamp_ns - t0;
+    if (pace == Pace::kClock) {
+      if (messages[i].topic_id == clock_topic) {
+        if (const auto c = clockNs(messages[i].data)) {
+          if (!clock0 || *c < *clock0) clock0 = *c;  // time going back (a new episode) restarts the pace
+          clock_now = std::max(*c, clock_now.value_or(*c));
+        }
+      }
+      offset = clock_now ? *clock_now - *clock0 : 0;
+    }
+    due[i] = static_cast<std::int64_t>(static_cast<double>(offset) / rate);
+    if (i > 0) due[i] = std::max(due[i], due[i - 1]);
+  }
+  return due;
+}
+
+// Writes every message of a played topic at its due time (dueTimes); returns how many were
+// written (a shutdown signal stops early).
+std::uint64_t playMessages(const std::vector<br::BagMessage>& messages, const std::vector<std::int64_t>& due_ns,
+                           const Writers& writers, bool fast) {
   std::uint64_t played = 0;
   const auto start = Clock::now();
-  const std::int64_t t0 = messages.empty() ? 0 : messages.front().timestamp_ns;
-  for (const auto& m : messages) {
+  for (std::size_t i = 0; i < messages.size(); ++i) {
+    const auto& m = messages[i];
     auto it = writers.find(m.topic_id);
     if (it == writers.end()) continue;
     if (!fast) {
-      const auto due = start + std::chrono::nanoseconds(m.timestamp_ns - t0);
+      const auto due = start + std::chrono::nanoseconds(due_ns[i]);
       const auto now = Clock::now();
       if (due > now && bd::ShutdownSignal::waitFor(std::chrono::duration_cast<std::chrono::milliseconds>(due - now))) {
         break;
@@ -127,6 +172,11 @@ int run(berth::ComponentContext& ctx) {
   if (!dir) throw berth::cli::UsageError("--bag DIR is required");
   const int domain = berth::cli::resolveDomainId(cl);
   const bool fast = cl.has("--fast");
+  const bool by_clock = cl.has("--pace-by-clock");
+  if (fast && by_clock) throw berth::cli::UsageError("--fast and --pace-by-clock: give one of them");
+  const double rate = cl.number("--rate").value_or(1.0);
+  if (!(rate > 0.0 && rate <= 1000.0)) throw berth::cli::UsageError("--rate: expected a number in (0, 1000]");
+  if (fast && cl.has("--rate")) throw berth::cli::UsageError("--rate: not with --fast");
   const double wait_s = cl.number("--wait-s").value_or(2.0);
   const std::set<std::string> only = cl.value("--topics") ? topicList(*cl.value("--topics")) : std::set<std::string>{};
   bd::ShutdownSignal::install();
@@ -135,10 +185,19 @@ int run(berth::ComponentContext& ctx) {
   bd::Participant part(domain, kNode);
   const Writers writers = createWriters(part, bag, only);
   const auto messages = bag.messages();
+  std::optional<std::int64_t> clock_topic;
+  for (const auto& t : bag.topics()) {
+    if (t.name == "/clock" && t.type == "rosgraph_msgs/msg/Clock") clock_topic = t.id;
+  }
+  if (by_clock && !clock_topic) {
+    throw berth::cli::UsageError("--pace-by-clock: the bag " + *dir + " has no /clock topic of rosgraph_msgs/msg/Clock");
+  }
+  const Pace pace = fast ? Pace::kFast : by_clock ? Pace::kClock : Pace::kReceiveTime;
+  const auto due_ns = dueTimes(messages, pace, rate, clock_topic);
   bd::logLine(kNode, "INFO", "ready: " + std::to_string(messages.size()) + " messages on " +
                                  std::to_string(writers.size()) + " topics from " + *dir);
   waitForSubscribers(writers, wait_s);
-  const std::uint64_t played = playMessages(messages, writers, fast);
+  const std::uint64_t played = playMessages(messages, due_ns, writers, fast);
   waitForAcknowledgments(writers, wait_s);
   bd::logLine(kNode, "INFO", "played " + std::to_string(played) + " messages");
   for (const auto& [id, w] : writers) part.deleteWriter(w);
@@ -158,6 +217,10 @@ int main(int argc, char** argv) {
         cl.addOption("--bag", "DIR", "bag folder (with metadata.yaml)");
         cl.addOption("--domain", "N", "DDS domain id (default: ROS_DOMAIN_ID, else 0)");
         cl.addSwitch("--fast", "publish as fast as possible instead of with the recorded timing");
+        cl.addOption("--rate", "R", "play R times as fast as recorded (default 1)");
+        cl.addSwitch("--pace-by-clock",
+                     "time the playback by the bag's /clock (sim time) instead of the receive times: a lockstep "
+                     "run's bag plays at its simulated pace");
         cl.addOption("--topics", "T1,T2", "play only these topics (default: all)");
         cl.addOption("--wait-s", "S", "wait up to S seconds for every topic to have a subscriber (default 2)");
       },

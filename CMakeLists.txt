@@ -79,6 +79,7 @@ add_compile_definitions(BERTH_CONFIG_DIR="${BERTH_CONFIG_DIR}")
 #   components/mppi     berth_mppi_lib + berth_mppi
 #   idl/, components/common  the generated types and berth_dds, the one DDS layer
 #   components/record   berth_record / berth_play (rosbag2)
+#   components/identify berth_identify_lib + berth_identify (bags), berth_excite (the manoeuvre)
 add_subdirectory(components/core)
 if(NOT BERTH_LIBRARIES_ONLY)
   add_subdirectory(idl)
@@ -92,6 +93,9 @@ add_subdirectory(components/mppi)
 if(NOT BERTH_LIBRARIES_ONLY)
   add_subdirectory(components/record)
   add_subdirectory(components/foxglove)
+endif()
+if(NOT BERTH_LIBRARIES_ONLY)  # Ceres, like the perception: not in the libraries-only cross build
+  add_subdirectory(components/identify)  # after record: berth_identify reads bags with berth_bag
 endif()
 
 if(BERTH_BUILD_TESTS OR BERTH_BUILD_BENCHMARKS)

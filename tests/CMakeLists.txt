@@ -21,6 +21,7 @@ add_subdirectory(sim)
 if(NOT BERTH_LIBRARIES_ONLY)
   add_subdirectory(perception)
   add_subdirectory(record)  # berth_bag (components/record is not part of the libraries-only build)
+  add_subdirectory(identify)  # berth_identify_lib (Ceres), and the identification loop on the simulator
 endif()
 add_subdirectory(mppi)
 # The x86-64 / aarch64 comparison tool (tests/cross/run_aarch64.sh), in both builds: the normal

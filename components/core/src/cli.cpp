@@ -22,7 +22,10 @@ void CommandLine::addSwitch(const std::string& name, const std::string& help) {
 }
 
 void CommandLine::addComponentFlags(const std::string& default_params) {
-  addOption("--params-file", "FILE", "ROS 2 parameter file (default " + default_params + ")");
+  addOption("--params-file", "FILE",
+            "ROS 2 parameter file (default " + default_params +
+                "); repeatable: later files override earlier ones (e.g. the defaults, then an identified model)",
+            true);
   addOption("--param", "KEY=VALUE", "override one parameter (repeatable)", true);
   addOption("--domain", "N", "DDS domain id (default: $ROS_DOMAIN_ID, else 0)");
   addSwitch("--help", "print this help and the parameters, then exit");

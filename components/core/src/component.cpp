@@ -46,11 +46,9 @@ int runComponent(int argc, char** argv, const ComponentInfo& info,
     params::Parameters p(info.node_name);
     int domain = 0;
     if (info.takes_params) {
-      if (auto f = cl.value("--params-file")) {
-        p.loadFile(*f);
-      } else if (std::filesystem::exists(default_file)) {
-        p.loadFile(default_file);
-      }
+      const auto files = cl.values("--params-file");  // in order: a later file overrides an earlier one
+      if (files.empty() && std::filesystem::exists(default_file)) p.loadFile(default_file);
+      for (const auto& f : files) p.loadFile(f);
       for (const auto& o : cl.values("--param")) p.setOverride(o);
       domain = cli::resolveDomainId(cl);
     }

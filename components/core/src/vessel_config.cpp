@@ -20,8 +20,15 @@ VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const s
   c.footprint.length = p.declareDouble(prefix + "vessel.length", c.footprint.length, 0.01, 100.0, "hull length (m)");
   c.footprint.beam = p.declareDouble(prefix + "vessel.beam", c.footprint.beam, 0.01, 100.0, "hull beam (m)");
 
+  c.thrusters = thrusterLayoutFromParameters(p, prefix, c.thrusters);
+  return c;
+}
+
+ThrusterLayout thrusterLayoutFromParameters(params::Parameters& p, const std::string& prefix,
+                                            const ThrusterLayout& defaults) {
+  ThrusterLayout l = defaults;
   for (int i = 0; i < kThrusterCount; ++i) {
-    ThrusterSpec& t = c.thrusters.thrusters[static_cast<std::size_t>(i)];
+    ThrusterSpec& t = l.thrusters[static_cast<std::size_t>(i)];
     const std::string k = prefix + "thrusters.t" + std::to_string(i) + ".";
     t.x = p.declareDouble(k + "x", t.x, -100.0, 100.0, t.name + ": position along base_link x (m)");
     t.y = p.declareDouble(k + "y", t.y, -100.0, 100.0, t.name + ": position along base_link y (m)");
@@ -33,8 +40,7 @@ VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const s
     t.rate_limit =
         p.declareDouble(k + "rate_limit", t.rate_limit, 0.0, 1e6, t.name + ": max |df/dt| (N/s), 0 = unlimited");
   }
-
-  return c;
+  return l;
 }
 
 }  // namespace berth

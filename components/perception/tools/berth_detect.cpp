@@ -141,8 +141,9 @@ int main(int argc, char** argv) {
   try {
     cl.parse(argc, argv);
     params::Parameters p("berth_perception");
-    const std::string pfile = cl.value("--params-file").value_or(default_params);
-    if (cl.has("--params-file") || std::filesystem::exists(pfile)) p.loadFile(pfile);
+    const auto files = cl.values("--params-file");  // in order: a later file overrides an earlier one
+    if (files.empty() && std::filesystem::exists(default_params)) p.loadFile(default_params);
+    for (const auto& f : files) p.loadFile(f);
     for (const auto& a : cl.values("--param")) p.setOverride(a);
     const DetectorConfig cfg = detectorConfigFromParameters(p);
     if (cl.has("--help")) {

@@ -27,4 +27,9 @@ struct VesselModelConfig {
 VesselModelConfig vesselModelConfigFromParameters(params::Parameters& p, const std::string& prefix,
                                                   const VesselModelConfig& defaults);
 
+/// The thruster part alone, `<prefix>thrusters.t<i>.*` (the tools that need the geometry but
+/// not the hull: berth_identify, berth_excite).
+ThrusterLayout thrusterLayoutFromParameters(params::Parameters& p, const std::string& prefix,
+                                            const ThrusterLayout& defaults = ThrusterLayout::vesselDefault());
+
 }  // namespace berth

@@ -6,6 +6,7 @@
 // a length field never allocates more than the bytes present.
 #pragma once
 
+#include "berth/core/cdr_reader.hpp"
 #include "berth/core/geometry.hpp"
 #include "berth/perception/scan_json.hpp"
 
@@ -16,10 +17,7 @@
 
 namespace berth::perception {
 
-class CdrDecodeError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using berth::CdrDecodeError;  // berth/core/cdr_reader.hpp: one CDR cursor for every bag tool
 
 /// A LaserScan: header stamp (s), frame id and the sweep (range_min/max, angles, ranges).
 struct StampedScan {

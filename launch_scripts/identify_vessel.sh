@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# System identification on the simulator, end to end: berth_sim (with any vessel.* values) is
+# driven by berth_excite through a seeded, bounded excitation (multi-level PRBS on surge, sway
+# and yaw, in open water away from the dock), berth_record records it (MCAP), berth_identify fits
+# the model, and a plot shows measured against predicted velocities. Installs what is missing
+# and builds first. Writes DIR/{bag/, identified_sim.yaml, identified_mppi.yaml, report.txt,
+# identification.json, prediction.csv, identification.png}; exits 0 when the fit succeeded.
+#
+#   launch_scripts/identify_vessel.sh [--sim-params FILE] [--seed N] [--duration S] [--noise]
+#       [--out DIR] [--domain N] [--no-build] [--no-plot] [--quiet]
+#   --sim-params: a berth_sim parameter file with the vessel to identify (loaded after
+#   config/berth_sim.yaml; default: Berth's own vessel); the report compares the fit with it
+#   --noise: odometry noise as a GNSS/INS gives it (sigma 2 cm, 0.3 deg, 2 cm/s, 0.3 deg/s)
+#   --duration: seconds of excitation (default 120)
+# On a real boat the same manoeuvre is berth_excite on open water (docs/identification.md).
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/common.sh"
+
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+need() { [ -n "${2:-}" ] || { echo "identify_vessel.sh: $1 needs a value" >&2; usage; }; }
+
+sim_params="" seed=1 duration=120 noise=0 out="" domain="" build=1 plot=1 quiet=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --sim-params) need --sim-params "${2:-}"; sim_params=$2; shift 2 ;;
+    --seed) need --seed "${2:-}"; seed=$2; shift 2 ;;
+    --duration) need --duration "${2:-}"; duration=$2; shift 2 ;;
+    --noise) noise=1; shift ;;
+    --out) need --out "${2:-}"; out=$2; shift 2 ;;
+    --domain) need --domain "${2:-}"; domain=$2; shift 2 ;;
+    --no-build) build=0; shift ;;
+    --no-plot) plot=0; shift ;;
+    --quiet) quiet=1; shift ;;
+    -h|--help) usage ;;
+    *) echo "identify_vessel.sh: unknown option '$1'" >&2; usage ;;
+  esac
+done
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "identify_vessel.sh: --seed '$seed': expected a non-negative integer" >&2; exit 2; }
+[[ "$duration" =~ ^[0-9]+$ && "$duration" -ge 10 && "$duration" -le 3600 ]] ||
+  { echo "identify_vessel.sh: --duration '$duration': expected whole seconds in [10, 3600]" >&2; exit 2; }
+if [ -n "$sim_params" ] && [ ! -f "$sim_params" ]; then
+  echo "identify_vessel.sh: --sim-params '$sim_params': no such file" >&2; exit 2
+fi
+if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
+  echo "identify_vessel.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
+fi
+out=${out:-$BERTH_ROOT/runs/identify-seed$seed}
+[ -n "$sim_params" ] && sim_params=$(cd "$(dirname "$sim_params")" && pwd)/$(basename "$sim_params")
+
+if [ "$build" -eq 1 ]; then
+  berth_install_deps
+  berth_build >/dev/null
+fi
+BIN=$BERTH_BUILD/bin
+for b in berth_sim berth_excite berth_record berth_identify; do
+  [ -x "$BIN/$b" ] || { echo "identify_vessel.sh: $BIN/$b missing: build first (drop --no-build)" >&2; exit 1; }
+done
+
+if [ -z "$domain" ]; then  # a private DDS domain, held by a lock file (as run_docking.sh)
+  for d in $(seq 1 99); do
+    exec {lockfd}>"/tmp/berth-run-domain-$d.lock"
+    if flock -n "$lockfd"; then domain=$d; break; fi
+    exec {lockfd}>&-
+  done
+  [ -n "$domain" ] || { echo "identify_vessel.sh: no free DDS domain in 1..99" >&2; exit 1; }
+fi
+
+# The simulator: the vessel to identify, open water 40 m from the dock, no perception in the
+# lockstep, the recorder as an extra reader, the episode as long as the excitation.
+sim_files=(--params-file "$BERTH_ROOT/config/berth_sim.yaml")
+[ -n "$sim_params" ] && sim_files+=(--params-file "$sim_params")
+sim_cmd=("$BIN/berth_sim" --domain "$domain" --seed "$seed" --out "$out/sim" "${sim_files[@]}" --start "-30,25,0"
+         --param lockstep.require_perception=false --param lockstep.extra_readers=1
+         --param "episode.max_time=$((duration + 1))" --param linger_s=0.2)
+if [ "$noise" -eq 1 ]; then
+  sim_cmd+=(--param odometry.position_sigma=0.02 --param odometry.heading_sigma=0.005236
+            --param odometry.velocity_sigma=0.02 --param odometry.yaw_rate_sigma=0.005236)
+fi
+excite_cmd=("$BIN/berth_excite" --domain "$domain" --param "excite.seed=$seed" --param "excite.duration_s=$duration"
+            --wait-readers 2)
+identify_cmd=("$BIN/berth_identify" --bag "$out/bag" --out "$out")
+if [ -n "$sim_params" ]; then
+  # The thruster geometry is the user's input: here the simulated vessel's own thrusters.*.
+  excite_cmd+=(--thrusters-from "$sim_params")
+  identify_cmd+=(--thrusters-from "$sim_params" --truth "$sim_params")
+fi
+
+rm -rf "$out"
+mkdir -p "$out"
+pids=()
+cleanup() {
+  trap - EXIT INT TERM
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for _ in $(seq 1 30); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  pids=()
+}
+trap cleanup EXIT
+trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
+launch() {
+  local name=$1; shift
+  if [ "$quiet" -eq 1 ]; then "$@" >"$out/$name.log" 2>&1 &
+  else "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 & fi
+  pids+=($!)
+}
+
+berth_log "identification: domain $domain, seed $seed, ${duration} s excitation${sim_params:+, vessel from $sim_params}$([ "$noise" -eq 1 ] && echo ', odometry noise') -> $out"
+launch record "$BIN/berth_record" --domain "$domain" --out "$out/bag"
+for _ in $(seq 1 100); do grep -q "ready" "$out/record.log" 2>/dev/null && break; sleep 0.1; done
+launch excite "${excite_cmd[@]}"
+start_s=$(date +%s)
+set +e
+"${sim_cmd[@]}" >"$out/sim.log" 2>&1
+sim_rc=$?
+set -e
+berth_log "simulated ${duration} s in $(( $(date +%s) - start_s )) s wall (simulator exit $sim_rc)"
+sleep 0.5  # the recorder writes the last samples
+cleanup
+[ -f "$out/bag/metadata.yaml" ] || { echo "identify_vessel.sh: no bag was written; see $out/record.log" >&2; exit 1; }
+grep -q '"outcome": *"collision"' "$out/sim/result.json" 2>/dev/null &&
+  berth_log "warning: the vessel collided during the excitation (see $out/sim/result.json)"
+
+set +e
+"${identify_cmd[@]}"
+rc=$?
+set -e
+[ "$rc" -eq 0 ] || { echo "identify_vessel.sh: berth_identify failed (exit $rc)" >&2; exit "$rc"; }
+if [ "$plot" -eq 1 ]; then
+  "$BERTH_PYTHON" "$HERE/plot_identification.py" "$out" >/dev/null ||
+    berth_log "plot failed (see above); results are in $out"
+  echo "  plot                 $out/identification.png"
+fi
+echo "  parameter files      $out/identified_sim.yaml (berth_sim), $out/identified_mppi.yaml (berth_mppi)"

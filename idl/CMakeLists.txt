@@ -34,6 +34,7 @@ set(berth_idl_names
   rosgraph_msgs/msg/Clock.idl
   sensor_msgs/msg/CompressedImage.idl
   sensor_msgs/msg/LaserScan.idl
+  std_msgs/msg/Bool.idl
   std_msgs/msg/ColorRGBA.idl
   std_msgs/msg/Header.idl
   tf2_msgs/msg/TFMessage.idl

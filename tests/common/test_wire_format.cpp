@@ -90,6 +90,7 @@ TEST(WireFormat, RegisteredTypeNamesAreRos2) {
   EXPECT_EQ(typeName<builtin_interfaces::msg::Duration>(), "builtin_interfaces::msg::dds_::Duration_");
   EXPECT_EQ(typeName<std_msgs::msg::Header>(), "std_msgs::msg::dds_::Header_");
   EXPECT_EQ(typeName<std_msgs::msg::ColorRGBA>(), "std_msgs::msg::dds_::ColorRGBA_");
+  EXPECT_EQ(typeName<std_msgs::msg::Bool>(), "std_msgs::msg::dds_::Bool_");
   EXPECT_EQ(typeName<geometry_msgs::msg::Point>(), "geometry_msgs::msg::dds_::Point_");
   EXPECT_EQ(typeName<geometry_msgs::msg::Quaternion>(), "geometry_msgs::msg::dds_::Quaternion_");
   EXPECT_EQ(typeName<geometry_msgs::msg::Pose>(), "geometry_msgs::msg::dds_::Pose_");
@@ -140,6 +141,9 @@ TEST(WireFormat, HeaderAndColor) {
   c.b(0.3f);
   c.a(1.0f);
   expectBytes(c, Cdr().put(0.1f).put(0.2f).put(0.3f).put(1.0f));
+  std_msgs::msg::Bool b;  // /estop
+  b.data(true);
+  expectBytes(b, Cdr().put<std::uint8_t>(1));
 }
 
 TEST(WireFormat, GeometryTypes) {

@@ -31,6 +31,7 @@
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/LaserScanPubSubTypes.h"
+#include "std_msgs/msg/BoolPubSubTypes.h"
 #include "std_msgs/msg/ColorRGBAPubSubTypes.h"
 #include "std_msgs/msg/HeaderPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
@@ -77,6 +78,7 @@ BERTH_TYPE_SUPPORT(rmw_dds_common, ParticipantEntitiesInfo)
 BERTH_TYPE_SUPPORT(rosgraph_msgs, Clock)
 BERTH_TYPE_SUPPORT(sensor_msgs, CompressedImage)
 BERTH_TYPE_SUPPORT(sensor_msgs, LaserScan)
+BERTH_TYPE_SUPPORT(std_msgs, Bool)
 BERTH_TYPE_SUPPORT(std_msgs, ColorRGBA)
 BERTH_TYPE_SUPPORT(std_msgs, Header)
 BERTH_TYPE_SUPPORT(tf2_msgs, TFMessage)

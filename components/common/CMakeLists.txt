@@ -4,6 +4,7 @@
 add_library(berth_dds STATIC
   src/dds.cpp
   src/diagnostics.cpp
+  src/estop.cpp
   src/graph.cpp
   src/security.cpp
   src/shm_ports.cpp)

@@ -179,6 +179,34 @@ TEST(Controller, IgnoresAStaleEstimate) {
   EXPECT_EQ(c.compute({0, 0, 0, 0, 0, 0}, {}, dock, 1).mode, ControlMode::kDocking);
 }
 
+// After an emergency stop (berth_mppi does not run the controller while /estop is engaged and the
+// thrusters are stopped): resume() keeps the entrance latch but starts from the actual thrust, not
+// from the command before the stop; reset() forgets the latch.
+TEST(Controller, ResumeAfterAStopKeepsTheLatchAndStartsFromTheActualThrust) {
+  Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
+  const auto dock = loop::defaultDock();
+  // At the entry, aligned: latched. Then drifting out fast: the controller pushes hard.
+  ControlResult r = c.compute({8.0, -5.0, 0.0, 0.0, 0.0, 0.0}, {}, dock, 0);
+  ASSERT_TRUE(c.entranceLatched());
+  Thrusts actual{};
+  for (std::uint64_t k = 1; k <= 20; ++k) {
+    r = c.compute({7.8, -5.0, 0.0, -0.5, 0.0, 0.0}, actual, dock, k);
+    actual = r.thrusts;
+  }
+  const double step = c.config().optimizer.thrust_rate_limit * c.config().optimizer.dt;
+  double largest = 0.0;
+  for (double f : r.thrusts) largest = std::max(largest, std::abs(f));
+  ASSERT_GT(largest, step + 0.5) << "the command before the stop must be far from zero for this test to bite";
+
+  c.resume();  // the stop is released 10 s later; the thrusters were at zero meanwhile
+  EXPECT_TRUE(c.entranceLatched());
+  r = c.compute({7.8, -5.0, 0.0, 0.0, 0.0, 0.0}, Thrusts{}, dock, 120);
+  EXPECT_EQ(r.mode, ControlMode::kDocking);
+  for (double f : r.thrusts) EXPECT_LE(std::abs(f), step + 1e-9);  // rate-limited from zero, not from before
+  c.reset();
+  EXPECT_FALSE(c.entranceLatched());
+}
+
 TEST(Controller, ReturnsTrajectoriesForVisualisation) {
   Controller c(berthConfig(), VesselParams{}, ThrusterLayout::paperDefault());
   const auto r = c.compute({5.0, -6.0, 0.3, 0, 0, 0}, {}, loop::defaultDock(), 0);

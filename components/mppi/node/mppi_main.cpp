@@ -9,6 +9,8 @@
 // /thruster_status (the drives' fault reports) tells the controller which thruster is stuck and
 // at what thrust; a report is used from the first cycle `faults.report_delay` after its stamp, so
 // in lockstep the cycle that first sees a fault does not depend on DDS arrival order.
+// /estop (std_msgs/Bool, latched) stops it at once: while engaged every control step is answered
+// with zero thrust (estop_gate.hpp).
 #include "berth/core/component.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
@@ -16,6 +18,7 @@
 #include "berth/mppi/controller.hpp"
 #include "berth/core/vessel_config.hpp"
 #include "berth/core/dock.hpp"
+#include "estop_gate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -119,6 +122,7 @@ class MppiNode {
     diag_ = std::make_unique<bd::Diagnostics>(part_);
     odom_peer_ = diag_->addPeer("/odom", nc_.diag_stale_s);
     if (!true_dock_) det_peer_ = diag_->addPeer("/dock/detection", nc_.diag_stale_s);
+    estop_ = std::make_unique<berth::mppi_node::EstopGate>(part_, *diag_, kNode);
     cmd_pub_ = part_.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault,
                                                               bd::writerOptions(rt ? bd::seconds(0.5) : none));
     path_pub_ = part_.publisher<nav_msgs::msg::Path>("/mppi/path", bd::QosProfile::kDefault, bd::writerOptions());
@@ -198,6 +202,7 @@ class MppiNode {
     odom_sub_.reset();
     det_sub_.reset();
     status_sub_.reset();
+    estop_.reset();
   }
 
  private:
@@ -335,21 +340,29 @@ class MppiNode {
       return;
     }
     last_step_ = step;
+    namespace C = berth_msgs::msg::ThrustCommand_Constants;
+    using Gate = berth::mppi_node::EstopGate::Step;
+    const Gate gate = estop_->at(t);
+    if (gate == Gate::kStopped) {
+      const berth::Thrusts zero{};
+      model_.thrusters.updateActual(actual_, zero, nc_.control_period);  // the drives stop
+      publishCommand(o, static_cast<std::uint64_t>(step), zero, C::MODE_IDLE, 0.0, 0.0);
+      return;
+    }
+    if (gate == Gate::kResume) controller_.resume();
     const Pose2 pose = bd::fromPose(o.pose().pose());
     berth::VesselState s{pose.x, pose.y, pose.psi, o.twist().twist().linear().x(), o.twist().twist().linear().y(),
                       o.twist().twist().angular().z()};
     if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.psi) || !std::isfinite(s.u) ||
         !std::isfinite(s.v) || !std::isfinite(s.r)) {
       bad_odom_.warn("odometry at t = " + fmt(t, 2) + " s has non-finite values; answering zero thrust");
-      publishCommand(o, static_cast<std::uint64_t>(step), {}, berth_msgs::msg::ThrustCommand_Constants::MODE_IDLE, 0.0,
-                     0.0);
+      publishCommand(o, static_cast<std::uint64_t>(step), {}, C::MODE_IDLE, 0.0, 0.0);
       return;
     }
     const bm::DockEstimate est = estimateAt(t);
     updateHealth(t);
     const bm::ControlResult r = controller_.compute(s, actual_, est, static_cast<std::uint64_t>(step));
     model_.thrusters.updateActual(actual_, r.thrusts, nc_.control_period);
-    namespace C = berth_msgs::msg::ThrustCommand_Constants;
     const std::uint8_t mode = r.mode == bm::ControlMode::kDocking ? C::MODE_DOCKING
                               : r.mode == bm::ControlMode::kHold   ? C::MODE_HOLD
                                                                    : C::MODE_SEARCH;  // search or explore
@@ -455,6 +468,7 @@ class MppiNode {
   bool estimate_stale_ = false;
   bd::PeerTopic* odom_peer_ = nullptr;
   bd::PeerTopic* det_peer_ = nullptr;
+  std::unique_ptr<berth::mppi_node::EstopGate> estop_;  // reset in the destructor, before the diagnostics
   std::unique_ptr<bd::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };
 

@@ -50,14 +50,18 @@ PredictedState Controller::prepare(const VesselState& measured, const Thrusts& a
 }
 
 void Controller::reset() {
+  resume();
+  dock_filter_.reset();
+  explore_end_ = -1;
+  latched_ = false;
+}
+
+void Controller::resume() {
   observer_.reset();
   latency_fresh_ = true;
   filter_.reset();
-  dock_filter_.reset();
   prev_actual_ = {};
-  explore_end_ = -1;
   was_exploring_ = false;
-  latched_ = false;
   have_command_ = false;
   was_docking_ = false;
   last_command_ = {};

@@ -44,6 +44,12 @@ class Controller {
 
   /// Forgets the entrance latch, the warm start and the last command.
   void reset();
+  /// After a pause in which compute() was not called and the thrusters were stopped (an
+  /// emergency stop): forgets the warm start and the last command (the next cycle starts from the
+  /// actual thrust it is given) and what depends on consecutive cycles (disturbance observer,
+  /// state filter, latency prediction); keeps the entrance latch, the dock averaging, the
+  /// explore choice and the thruster health.
+  void resume();
 
   /// The drives' health (e.g. from /thruster_status): a failed thruster is held at its stuck value
   /// in the rollouts, in the hold allocation and in the latency prediction. Kept across reset().

@@ -76,8 +76,11 @@ int SimNode::runLockstep() {
         bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + formatFixed(stamp, 2) + " s");
       }
     }
-    const Thrusts cmd = lockstepCommand();
+    // The controller is still waited for while the e-stop holds (it answers zero thrust), so the
+    // stop costs no missed deadline; the relay zeroes whatever it answered.
+    const Thrusts answer = lockstepCommand();
     if (bd::ShutdownSignal::requested()) continue;
+    const Thrusts cmd = estopCuts(cc_.control_period) ? Thrusts{} : answer;
     sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
     files_.addTrajectoryRow(sim_);
     advanceControlPeriod(cmd);
@@ -148,7 +151,7 @@ int SimNode::runRealtime() {
     if (k % schedule_.steps_per_odom == 0) publishOdomAndClock();
     double scan_stamp = 0.0;
     if (sim_.lidarRealism() ? scanDue(false, scan_stamp) : k % steps_per_scan == 0) publishScan(scan_stamp);
-    const Thrusts cmd = realtimeThrust(last_recorded_step);
+    const Thrusts cmd = realtimeThrust(last_recorded_step, estopCuts(dt));
     if (k % schedule_.steps_per_control == 0) {
       sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
       files_.addTrajectoryRow(sim_);
@@ -163,16 +166,26 @@ int SimNode::runRealtime() {
   return 0;
 }
 
-Thrusts SimNode::realtimeThrust(std::uint64_t& last_recorded_step) {
+bool SimNode::estopCuts(double dt) {
+  const bool was = estop_.engaged();
+  estop_.cut(topics_.estopEngaged(), sim_.time(), dt);
+  sim_.episode().setEstopTime(estop_.engagedTime());
+  if (estop_.engaged() != was) topics_.setEstopDiagnostics(estop_.engaged(), estop_.engagedTime(), estop_.engagements());
+  return estop_.engaged();
+}
+
+Thrusts SimNode::realtimeThrust(std::uint64_t& last_recorded_step, bool stopped) {
   using Verdict = RealtimeCommand::Verdict;
   const RealtimeCommand c = inbox_.takeRealtime(sim_.time(), cc_.watchdog_s, launch_.rate_factor);
   switch (c.verdict) {
-    case Verdict::kCurrent:
+    case Verdict::kCurrent: {
+      const Thrusts applied = stopped ? Thrusts{} : c.thrust;
       if (c.step != last_recorded_step) {
-        sim_.recordControlStep(c.thrust);
+        sim_.recordControlStep(applied);
         last_recorded_step = c.step;
       }
-      return c.thrust;
+      return applied;
+    }
     case Verdict::kLate:
       ++missed_;
       ++late_commands_;
@@ -268,6 +281,9 @@ FaultCounts SimNode::faultCounts() const {
   return {missed_.load(), late_commands_.load(), dropped_scans_.load(), inbox_.rejected(), inbox_.clamped()};
 }
 
-void SimNode::updateDiagnostics() { topics_.setEpisodeDiagnostics(faultCounts(), sim_time_.load(), launch_.realtime); }
+void SimNode::updateDiagnostics() {
+  topics_.setEpisodeDiagnostics(faultCounts(), sim_time_.load(), launch_.realtime);
+  topics_.setEstopDiagnostics(estop_.engaged(), estop_.engagedTime(), estop_.engagements());
+}
 
 }  // namespace berth::sim_app

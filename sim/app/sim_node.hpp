@@ -1,6 +1,7 @@
 // SimNode: the simulator component's stepping loop. Lockstep: sim time advances a control step
 // once the controller (and, at scan steps, the perception) answered; real time: sim time follows
-// the wall clock and stale, late or future commands give zero thrust. Publishes through
+// the wall clock and stale, late or future commands give zero thrust. Either way an engaged
+// /estop cuts the thrust to zero whatever the command (estop_relay.hpp). Publishes through
 // SimTopics, gathers the EpisodeFiles, and at the end writes them and logs the outcome.
 #pragma once
 
@@ -8,6 +9,7 @@
 #include "berth/sim/simulator.hpp"
 #include "command_inbox.hpp"
 #include "episode_files.hpp"
+#include "estop_relay.hpp"
 #include "sim_config.hpp"
 #include "sim_topics.hpp"
 
@@ -38,8 +40,12 @@ class SimNode {
   int runRealtime();
   /// Advances one control period under `cmd`, publishing odometry at its rate in between.
   void advanceControlPeriod(const Thrusts& cmd);
-  /// Real time: the thrust to apply now; zero (with the miss counted) without a current command.
-  Thrusts realtimeThrust(std::uint64_t& last_recorded_step);
+  /// Real time: the thrust to apply now; zero (with the miss counted) without a current command,
+  /// zero while `stopped` (the e-stop; the command is judged all the same).
+  Thrusts realtimeThrust(std::uint64_t& last_recorded_step, bool stopped);
+  /// The e-stop relay over the next `dt` of sim time: whether the thrust is cut (logs, counts and
+  /// reports a change).
+  bool estopCuts(double dt);
   /// Every 10 s of sim time a progress line (lockstep adds the heading error).
   void logProgress(double& next_progress_t) const;
   int finish(int rc);
@@ -80,6 +86,7 @@ class SimNode {
   std::mt19937_64 drop_rng_;
   std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
   bool last_scan_dropped_ = false;
+  EstopRelay estop_;
   RateLimitedWarning late_cmd_warning_, future_cmd_warning_;
   std::atomic<std::uint64_t> missed_{0}, late_commands_{0}, dropped_scans_{0};
   std::uint64_t control_step_ = 0;

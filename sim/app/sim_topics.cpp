@@ -103,6 +103,7 @@ SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::
       bd::readerOptions());
   cmd_peer_->bind(*cmd_sub_);
   det_peer_->bind(*det_sub_);
+  estop_ = std::make_unique<bd::EstopSubscription>(part_);
 }
 
 SimTopics::~SimTopics() {
@@ -113,6 +114,7 @@ SimTopics::~SimTopics() {
   if (diag_) diag_->stop();
   cmd_sub_.reset();
   det_sub_.reset();
+  estop_.reset();
 }
 
 bool SimTopics::peersMatched(bool require_perception, int extra_readers) const {
@@ -206,6 +208,14 @@ void SimTopics::setEpisodeDiagnostics(const FaultCounts& faults, double sim_time
                     {"clamped_commands", std::to_string(faults.clamped_commands)},
                     {"sim_time", formatFixed(sim_time, 2)},
                     {"mode", realtime ? "realtime" : "lockstep"}});
+}
+
+void SimTopics::setEstopDiagnostics(bool engaged, double engaged_time, std::uint64_t engagements) {
+  diag_->setStatus("estop", engaged ? bd::diag_level::kWarn : bd::diag_level::kOk,
+                   engaged ? "engaged: zero thrust applied, whatever /cmd_thrust says" : "released",
+                   {{"engaged", engaged ? "true" : "false"},
+                    {"engaged_time_s", formatFixed(engaged_time, 2)},
+                    {"engagements", std::to_string(engagements)}});
 }
 
 }  // namespace berth::sim_app

@@ -1,11 +1,12 @@
 // SimTopics: the simulator component's DDS side. Owns the participant, the writers of /clock,
 // /scan, /odom, /tf, /tf_static, /thruster_status and the latched /episode, the readers of /cmd_thrust and
-// /dock/detection (feeding a CommandInbox) and /diagnostics; turns the simulator's state into
-// the ROS 2 messages it publishes.
+// /dock/detection (feeding a CommandInbox), of /estop (the emergency stop) and /diagnostics;
+// turns the simulator's state into the ROS 2 messages it publishes.
 #pragma once
 
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"
+#include "berth/common/estop.hpp"
 #include "berth/sim/simulator.hpp"
 #include "command_inbox.hpp"
 #include "fault_counts.hpp"
@@ -43,7 +44,12 @@ class SimTopics {
   void publishEpisode(const sim::EpisodeMonitor& episode, double t, std::uint64_t step,
                       std::uint64_t missed_deadlines);
 
+  /// Whether the last /estop sample engaged the emergency stop.
+  bool estopEngaged() const { return estop_->engaged(); }
+
   void setEpisodeDiagnostics(const FaultCounts& faults, double sim_time, bool realtime);
+  /// The status "berth_sim: estop": engaged (WARN) or released, the engaged sim time.
+  void setEstopDiagnostics(bool engaged, double engaged_time, std::uint64_t engagements);
   void startDiagnostics() { diag_->start(); }
   void stopDiagnostics() { diag_->stop(); }
 
@@ -57,6 +63,7 @@ class SimTopics {
   std::unique_ptr<dds::Publisher<berth_msgs::msg::ThrusterStatus>> thruster_pub_;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::ThrustCommand>> cmd_sub_;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
+  std::unique_ptr<dds::EstopSubscription> estop_;
   dds::PeerTopic* cmd_peer_ = nullptr;
   dds::PeerTopic* det_peer_ = nullptr;
   sensor_msgs::msg::LaserScan scan_msg_;  ///< the LiDAR's fixed fields, filled once

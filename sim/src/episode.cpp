@@ -38,6 +38,7 @@ void EpisodeMonitor::reset(const VesselState& start, double t0) {
   have_command_ = false;
   smooth_sum_ = 0.0;
   smooth_samples_ = missed_deadlines_ = 0;
+  estop_time_ = 0.0;
   speed_window_.assign(static_cast<std::size_t>(std::max(1.0, std::ceil(config_.hold_time / dt_))), 0.0);
   speed_next_ = speed_count_ = 0;
 }
@@ -153,6 +154,7 @@ EpisodeMetrics EpisodeMonitor::metrics() const {
   m.thrust_smoothness = smooth_samples_ > 0 ? smooth_sum_ / static_cast<double>(smooth_samples_) : 0.0;
   m.seed_success = withinTolerances(last_, config_.seed_success);
   m.missed_deadlines = missed_deadlines_;
+  m.estop_time = estop_time_;
   return m;
 }
 
@@ -177,6 +179,7 @@ std::string EpisodeMetrics::toJson() const {
       .number("control_effort", control_effort)
       .number("thrust_smoothness", thrust_smoothness)
       .boolean("seed_success", seed_success)
+      .number("estop_time", estop_time, 3)
       .integer("missed_deadlines", missed_deadlines);
   return w.str();
 }

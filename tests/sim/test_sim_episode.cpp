@@ -152,12 +152,15 @@ TEST(Episode, JsonHasTheNamesAndNullForNonFinite) {
        {"outcome", "sim_time", "position_error", "angle_error_deg", "final_speed", "final_yaw_rate", "total_time",
         "path_length", "path_efficiency", "mean_jerk", "lateral_deviation", "velocity_stability", "min_clearance",
         "time_in_warning", "time_in_critical", "control_effort", "thrust_smoothness", "seed_success",
-        "missed_deadlines"}) {
+        "estop_time", "missed_deadlines"}) {
     EXPECT_NE(j.find(std::string("\"") + key + "\":"), std::string::npos) << key;
   }
   EXPECT_NE(j.find("\"path_efficiency\":null"), std::string::npos) << j;
   EXPECT_NE(j.find("\"missed_deadlines\":3"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"estop_time\":0.000,"), std::string::npos) << j;
   EXPECT_EQ(j.front(), '{');
   EXPECT_EQ(j.back(), '}');
   EXPECT_EQ(j, r.m.metrics().toJson());
+  r.m.setEstopTime(2.5);
+  EXPECT_NE(r.m.metrics().toJson().find("\"estop_time\":2.500,"), std::string::npos);
 }

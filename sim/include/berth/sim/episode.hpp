@@ -63,6 +63,7 @@ struct EpisodeMetrics {
   double min_clearance = 0.0, time_in_warning = 0.0, time_in_critical = 0.0;
   double control_effort = 0.0, thrust_smoothness = 0.0;
   bool seed_success = false;
+  double estop_time = 0.0;  ///< sim time (s) the emergency stop held the thrusters at zero (set by the component)
   std::int64_t missed_deadlines = 0;
 
   /// One JSON object, fixed precision (identical metrics -> identical bytes), non-finite -> null.
@@ -81,6 +82,7 @@ class EpisodeMonitor {
   void recordControlStep(const Thrusts& command);
   void abort(const std::string& reason);
   void setMissedDeadlines(std::int64_t n) { missed_deadlines_ = n; }
+  void setEstopTime(double seconds) { estop_time_ = seconds; }
 
   EpisodeOutcome outcome() const { return outcome_; }
   bool finished() const { return outcome_ != EpisodeOutcome::running; }
@@ -109,6 +111,7 @@ class EpisodeMonitor {
   bool have_command_ = false;
   double smooth_sum_ = 0.0;
   std::int64_t smooth_samples_ = 0, missed_deadlines_ = 0;
+  double estop_time_ = 0.0;
   std::vector<double> speed_window_;  // ring buffer over the last hold_time
   std::size_t speed_next_ = 0, speed_count_ = 0;
 };

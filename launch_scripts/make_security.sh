@@ -9,7 +9,8 @@
 #                                         liveliness, metadata and data encrypted, RTPS signed,
 #                                         read and write access control on every topic
 #   OUT_DIR/<node>/key.pem, cert.pem      identity of berth_sim, berth_perception, berth_mppi,
-#                                         berth_record, berth_play, berth_test (subject CN=<node>)
+#                                         berth_record, berth_play, berth_test, berth_operator
+#                                         (subject CN=<node>)
 #   OUT_DIR/<node>/permissions.xml, .p7s  what the node may publish/subscribe (default DENY)
 #
 # The .p7s files are the XML documents signed with `openssl smime` by the CA; Fast DDS reads
@@ -30,10 +31,11 @@ done
 [ -n "$out" ] || usage
 command -v openssl >/dev/null || { echo "make_security.sh: openssl is missing (apt-get install openssl)" >&2; exit 1; }
 
-NODES=(berth_sim berth_perception berth_mppi berth_record berth_play berth_test)
+NODES=(berth_sim berth_perception berth_mppi berth_record berth_play berth_test berth_operator)
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-if [ "$force" -eq 0 ] && [ -f "$out/governance.p7s" ] && [ -f "$out/berth_test/permissions.p7s" ]; then
+# Complete = the last identity's permissions exist (material made before an identity was added is remade).
+if [ "$force" -eq 0 ] && [ -f "$out/governance.p7s" ] && [ -f "$out/${NODES[-1]}/permissions.p7s" ]; then
   echo "[berth] security material in $out is complete (use --force to recreate)" >&2
   exit 0
 fi
@@ -48,8 +50,12 @@ pub_topics() {
     berth_record) echo "" ;;
     # berth_play replays a bag: everything but the safety-critical actuation topic.
     berth_play) echo rt/clock rt/scan rt/odom rt/tf rt/tf_static rt/episode rt/thruster_status "rt/dock/*" "rt/mppi/*" ;;
-    # The test identity: authenticated, may read everything, may write only its own namespace.
-    berth_test) echo "rt/berth_test/*" ;;
+    # The test identity: authenticated, may read everything, may write only its own namespace
+    # and the emergency stop.
+    berth_test) echo "rt/berth_test/*" rt/estop ;;
+    # A person's station (ros2 topic pub, a button node): the emergency stop only. berth_mppi and
+    # berth_sim, which obey it, subscribe (every identity may subscribe to every topic).
+    berth_operator) echo rt/estop ;;
   esac
 }
 

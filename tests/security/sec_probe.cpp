@@ -8,6 +8,9 @@
 //                         "received thrust TAG N" for every tag seen and "received thrust total N"
 //         write-scan      publish /scan at 20 Hz
 //         write-thrust    publish /cmd_thrust at 20 Hz with header.frame_id = TAG
+//         listen-estop    count /estop samples (latched reader) by value, print "received estop
+//                         true N" and "received estop false M"
+//         write-estop     publish /estop (latched QoS) at 20 Hz, data = (TAG == "true")
 // Prints "ready" once its endpoint exists. Exit 0; 3 when the endpoint cannot be created
 // (e.g. access control forbids it: "create failed: ..."); 1 on any other error.
 #include "berth/common/dds.hpp"
@@ -60,12 +63,25 @@ int main(int argc, char** argv) {
         total += k;
       }
       std::cout << "received thrust total " << total << std::endl;
-    } else if (mode == "write-scan" || mode == "write-thrust") {
+    } else if (mode == "listen-estop") {
+      std::atomic<int> on{0}, off{0};
+      auto sub = part.subscribe<std_msgs::msg::Bool>("/estop", bd::QosProfile::kLatched,
+                                                     [&](const std_msgs::msg::Bool& b, const auto&) {
+                                                       (b.data() ? on : off).fetch_add(1);
+                                                     });
+      std::cout << "ready" << std::endl;
+      std::this_thread::sleep_until(end);
+      std::cout << "received estop true " << on.load() << std::endl;
+      std::cout << "received estop false " << off.load() << std::endl;
+    } else if (mode == "write-scan" || mode == "write-thrust" || mode == "write-estop") {
       std::unique_ptr<bd::Publisher<sensor_msgs::msg::LaserScan>> scan;
       std::unique_ptr<bd::Publisher<berth_msgs::msg::ThrustCommand>> thrust;
+      std::unique_ptr<bd::Publisher<std_msgs::msg::Bool>> estop;
       try {
         if (mode == "write-scan") {
           scan = part.publisher<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData);
+        } else if (mode == "write-estop") {
+          estop = part.publisher<std_msgs::msg::Bool>("/estop", bd::QosProfile::kLatched);
         } else {
           thrust = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault);
         }
@@ -82,6 +98,11 @@ int main(int argc, char** argv) {
           s.ranges(std::vector<float>(360, 5.0f));
           if (scan->publish(s)) ++published;
           max_matched = std::max(max_matched, scan->matched());
+        } else if (estop) {
+          std_msgs::msg::Bool b;
+          b.data(tag == "true");
+          if (estop->publish(b)) ++published;
+          max_matched = std::max(max_matched, estop->matched());
         } else {
           berth_msgs::msg::ThrustCommand c;
           c.header().frame_id(tag);

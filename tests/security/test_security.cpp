@@ -2,6 +2,7 @@
 // permissions of launch_scripts/make_security.sh,
 //   - a participant without a certificate sees no data and cannot inject thrust;
 //   - a participant with a valid certificate but no permission for /cmd_thrust cannot write it;
+//   - only the operator (and test) identity may write the emergency stop /estop;
 //   - the secure pipeline (sim + perception + mppi) docks.
 // Every negative check has a positive control in the same run (an authorised peer does get
 // through), so a broken set-up cannot pass by silence.
@@ -132,6 +133,32 @@ TEST_F(Security, CertifiedParticipantWithoutPermissionCannotWriteThrust) {
   EXPECT_GT(reported(procs.log(sim), "received thrust mppi"), 20) << "positive control:\n" << procs.log(sim);
   EXPECT_EQ(reported(procs.log(sim), "received thrust berth_test"), -1) << procs.log(sim);
   EXPECT_EQ(reported(procs.log(sim), "received thrust perception"), -1) << procs.log(sim);
+}
+
+// /estop: the operator's station (berth_operator) may engage the stop that berth_sim and
+// berth_mppi obey; a component that has no business stopping the boat (berth_perception) and a
+// participant without a certificate may not release it. The operator writes `true`, the others
+// `false`: the listener (berth_sim's identity) must see only `true`.
+TEST_F(Security, OnlyTheOperatorIdentityCanWriteTheEstop) {
+  DomainLease domain;
+  const std::string d = std::to_string(domain.id());
+  ProcessGroup procs(testOutputDir("security_estop"));
+  const int sim = procs.start("secure_estop_listener", probe(d, "berth_sim", "listen-estop", 7), secureEnv());
+  ASSERT_TRUE(procs.waitForLog(sim, "ready", 20s)) << procs.log(sim);
+  const int intruder = procs.start("plain_writer", probe(d, "berth_intruder", "write-estop", 6, "false"));
+  const int perc = procs.start("perception_writer", probe(d, "berth_perception", "write-estop", 6, "false"),
+                               secureEnv());
+  const int op = procs.start("operator_writer", probe(d, "berth_operator", "write-estop", 6, "true"), secureEnv());
+  ASSERT_EQ(procs.waitExit(sim, 30s).value_or(-1), 0) << procs.log(sim);
+  ASSERT_EQ(procs.waitExit(intruder, 30s).value_or(-1), 0) << procs.log(intruder);
+  const auto perc_rc = procs.waitExit(perc, 30s);
+  ASSERT_TRUE(perc_rc.has_value());
+  EXPECT_TRUE(*perc_rc == 3 || *perc_rc == 0) << procs.log(perc);  // refused at creation, or never delivered
+  ASSERT_EQ(procs.waitExit(op, 30s).value_or(-1), 0) << procs.log(op);
+  EXPECT_GT(reported(procs.log(sim), "received estop true"), 20) << "positive control:\n" << procs.log(sim)
+                                                                 << procs.log(op);
+  EXPECT_EQ(reported(procs.log(sim), "received estop false"), 0) << procs.log(sim);
+  EXPECT_EQ(reported(procs.log(intruder), "matched"), 0) << procs.log(intruder);
 }
 
 TEST_F(Security, SecurePipelineDocksFront) {

@@ -152,8 +152,8 @@ TEST(Estop, LateJoinerGetsTheLatchedStateAndAVolatileWriterIsObeyedToo) {
   std::this_thread::sleep_for(300ms);              // time for the second reader's copies
   EXPECT_EQ(estop.samples(), 3u) << "each sample arrives through both readers and must count once";
 
-  // `ros2 topic pub /estop std_msgs/msg/Bool "{data: true}"` without QoS flags: volatile. The
-  // latched reader cannot match it (it requests more durability than offered); the other does.
+  // A publisher with a node's default QoS (volatile): the latched reader cannot match it (it
+  // requests more durability than offered); the other does.
   auto plain = operator_part.publisher<std_msgs::msg::Bool>(bd::kEstopTopic, bd::QosProfile::kDefault);
   ASSERT_TRUE(waitUntil([&] { return plain->matched() >= 1; }, 10s));
   ASSERT_TRUE(plain->publish(estopMsg(true)));

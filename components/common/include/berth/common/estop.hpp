@@ -6,9 +6,9 @@
 //   - latched (reliable, transient local, keep last 1): the QoS the stop is published with
 //     (`ros2 topic pub --once /estop std_msgs/msg/Bool "{data: true}" --qos-durability
 //     transient_local --qos-reliability reliable`); a late joiner receives the current state;
-//   - best effort, volatile: matches every other writer, e.g. `ros2 topic pub` with its default
-//     QoS (volatile), which the latched reader refuses (a reader may not request more
-//     durability than the writer offers).
+//   - best effort, volatile: matches every other writer, e.g. a node's default (volatile) or a
+//     best-effort publisher, which the latched reader refuses (a reader may not request more
+//     durability or reliability than the writer offers).
 // A writer matched by both delivers each sample twice; a sample is applied only when its
 // sequence number is above the last one applied from the same writer (not the source time
 // stamp: a writer's clock may jump). Between writers the

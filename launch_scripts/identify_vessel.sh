@@ -7,26 +7,28 @@
 # identification.json, prediction.csv, identification.png}; exits 0 when the fit succeeded.
 #
 #   launch_scripts/identify_vessel.sh [--sim-params FILE] [--seed N] [--duration S] [--noise]
-#       [--out DIR] [--domain N] [--no-build] [--no-plot] [--quiet]
+#       [--axes surge,sway,yaw] [--out DIR] [--domain N] [--no-build] [--no-plot] [--quiet]
 #   --sim-params: a berth_sim parameter file with the vessel to identify (loaded after
 #   config/berth_sim.yaml; default: Berth's own vessel); the report compares the fit with it
 #   --noise: odometry noise as a GNSS/INS gives it (sigma 2 cm, 0.3 deg, 2 cm/s, 0.3 deg/s)
 #   --duration: seconds of excitation (default 120)
+#   --axes: the axes excited (default all three; berth_identify needs all three and says so)
 # On a real boat the same manoeuvre is berth_excite on open water (docs/identification.md).
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "identify_vessel.sh: $1 needs a value" >&2; usage; }; }
 
-sim_params="" seed=1 duration=120 noise=0 out="" domain="" build=1 plot=1 quiet=0
+sim_params="" seed=1 duration=120 noise=0 axes=surge,sway,yaw out="" domain="" build=1 plot=1 quiet=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --sim-params) need --sim-params "${2:-}"; sim_params=$2; shift 2 ;;
     --seed) need --seed "${2:-}"; seed=$2; shift 2 ;;
     --duration) need --duration "${2:-}"; duration=$2; shift 2 ;;
     --noise) noise=1; shift ;;
+    --axes) need --axes "${2:-}"; axes=$2; shift 2 ;;
     --out) need --out "${2:-}"; out=$2; shift 2 ;;
     --domain) need --domain "${2:-}"; domain=$2; shift 2 ;;
     --no-build) build=0; shift ;;
@@ -45,6 +47,15 @@ fi
 if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
   echo "identify_vessel.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
 fi
+axis_params=()
+IFS=, read -ra axis_list <<<"$axes"
+for a in "${axis_list[@]}"; do
+  case "$a" in surge|sway|yaw) ;; *) echo "identify_vessel.sh: --axes '$axes': expected a list of surge, sway, yaw" >&2; exit 2 ;; esac
+done
+for a in surge sway yaw; do
+  on=false; [[ ",$axes," == *",$a,"* ]] && on=true
+  axis_params+=(--param "excite.$a=$on")
+done
 out=${out:-$BERTH_ROOT/runs/identify-seed$seed}
 [ -n "$sim_params" ] && sim_params=$(cd "$(dirname "$sim_params")" && pwd)/$(basename "$sim_params")
 
@@ -78,7 +89,7 @@ if [ "$noise" -eq 1 ]; then
             --param odometry.velocity_sigma=0.02 --param odometry.yaw_rate_sigma=0.005236)
 fi
 excite_cmd=("$BIN/berth_excite" --domain "$domain" --param "excite.seed=$seed" --param "excite.duration_s=$duration"
-            --wait-readers 2)
+            "${axis_params[@]}" --wait-readers 2)
 identify_cmd=("$BIN/berth_identify" --bag "$out/bag" --out "$out")
 if [ -n "$sim_params" ]; then
   # The thruster geometry is the user's input: here the simulated vessel's own thrusters.*.

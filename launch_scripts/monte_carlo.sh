@@ -5,16 +5,18 @@
 #
 #   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind] [--runs N] [--jobs J]
 #       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
-#       [--out DIR] [--no-build] [--realism none|moderate|harsh]
+#       [--out DIR] [--no-build] [--realism none|moderate|harsh] [--sim-params F] [--mppi-params F]
+#   --sim-params / --mppi-params: extra parameter files for every run (as run_docking.sh), e.g. a
+#   vessel of your own and the model berth_identify found for it
 #   --realism: the simulator's realism preset (docs/realism.md); moderate defaults the
 #   disturbance to current_wind, harsh to waves (as run_docking.sh)
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
-scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance="" world=paper seed0=1000 out="" build=1 realism=none
+scenario=all runs=10 jobs=$BERTH_JOBS profile=berth disturbance="" world=paper seed0=1000 out="" build=1 realism=none sim_params="" mppi_params=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -27,6 +29,10 @@ while [ $# -gt 0 ]; do
     --out) need --out "${2:-}"; out=$2; shift 2 ;;
     --no-build) build=0; shift ;;
     --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
+    --sim-params) need --sim-params "${2:-}"; sim_params=$(realpath -e "$2") ||
+      { echo "monte_carlo.sh: --sim-params '$2': no such file" >&2; exit 2; }; shift 2 ;;
+    --mppi-params) need --mppi-params "${2:-}"; mppi_params=$(realpath -e "$2") ||
+      { echo "monte_carlo.sh: --mppi-params '$2': no such file" >&2; exit 2; }; shift 2 ;;
     -h|--help) usage ;;
     *) echo "monte_carlo.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -62,11 +68,12 @@ run_one() {
   local region=$1 seed=$2
   local dir=$out/$region/seed$seed
   "$HERE/run_docking.sh" --no-build --no-plot --quiet --scenario "$region" --seed "$seed" --profile "$profile" \
-    --disturbance "$disturbance" --world "$world" --realism "$realism" --out "$dir" >/dev/null 2>&1 || true
+    --disturbance "$disturbance" --world "$world" --realism "$realism" --out "$dir" \
+    ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} >/dev/null 2>&1 || true
   echo "$region $seed" >>"$out/done.txt"
 }
 export -f run_one
-export HERE out profile disturbance world realism
+export HERE out profile disturbance world realism sim_params mppi_params
 : >"$out/done.txt"
 start=$(date +%s)
 xargs -P "$jobs" -L 1 bash -c 'run_one "$0" "$1"' <"$joblist" &

@@ -8,6 +8,9 @@
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
+#       [--sim-params FILE] [--mppi-params FILE]
+#   --sim-params / --mppi-params: a parameter file loaded after the defaults (e.g. a vessel of
+#   your own for the simulator, and the model berth_identify found for the controller)
 #   --foxglove: also start berth_foxglove, the Foxglove WebSocket bridge, on ws://localhost:PORT
 #   (default 8765; docs/foxglove.md); with --realtime the docking plays at wall speed to watch live
 #   --realism: the simulator's realism preset (docs/realism.md): model mismatch, navigation and
@@ -20,11 +23,11 @@ set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
-out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove=""
+out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove="" sim_params="" mppi_params_extra=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -43,6 +46,8 @@ while [ $# -gt 0 ]; do
     --secure) secure=1; shift ;;
     --check) check=1; shift ;;
     --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
+    --sim-params) need --sim-params "${2:-}"; sim_params=$2; shift 2 ;;
+    --mppi-params) need --mppi-params "${2:-}"; mppi_params_extra=$2; shift 2 ;;
     --foxglove)  # an optional PORT
       if [[ "${2:-}" =~ ^[0-9]+$ ]]; then foxglove=$2; shift 2; else foxglove=8765; shift; fi ;;
     -h|--help) usage ;;
@@ -74,6 +79,9 @@ fi
 if [ -n "$domain" ] && ! [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 232 ]]; then
   echo "run_docking.sh: --domain '$domain': expected an integer in [0, 232]" >&2; exit 2
 fi
+for f in "$sim_params" "$mppi_params_extra"; do
+  if [ -n "$f" ] && [ ! -f "$f" ]; then echo "run_docking.sh: parameter file '$f': no such file" >&2; exit 2; fi
+done
 out=${out:-$BERTH_ROOT/runs/${scenario:-start}-$profile-seed$seed}
 
 if [ "$build" -eq 1 ]; then
@@ -108,8 +116,10 @@ mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
 sim_cmd=("$BIN/berth_sim" --domain "$domain" --seed "$seed" --out "$out" --param "disturbance.preset=$disturbance"
          --param "world.preset=$world")
 if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario "$scenario"); fi
+[ -n "$sim_params" ] && sim_cmd+=(--params-file "$BERTH_ROOT/config/berth_sim.yaml" --params-file "$sim_params")
 perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
+[ -n "$mppi_params_extra" ] && mppi_cmd+=(--params-file "$mppi_params_extra")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
 foxglove_cmd=("$BIN/berth_foxglove" --domain "$domain" --port "${foxglove:-8765}")
 if [ "$realtime" -eq 1 ]; then sim_cmd+=(--realtime); mppi_cmd+=(--param sync.lockstep=false); fi

@@ -37,6 +37,12 @@ LAYERS = {
     "sim/app": {"core", "sim", "common", "msgs"},
     "components/perception/node": {"core", "perception", "common", "msgs"},
     "components/mppi/node": {"core", "mppi", "common", "msgs"},
+    "components/identify/include": {"core", "identify"},
+    "components/identify/src": {"core", "identify"},
+    # berth_identify reads bags through berth_bag (DDS-free; checked on its binary)
+    "components/identify/tools": {"core", "identify", "record"},
+    "components/identify/node": {"core", "identify", "common", "msgs"},
+    "components/identify/bench": {"core", "identify"},
 }
 # component binary -> namespaces of other libraries it must not contain
 BINARIES = {
@@ -45,6 +51,8 @@ BINARIES = {
     "berth_mppi": ("berth::sim::", "berth::perception::"),
     "berth_foxglove": ("berth::sim::", "berth::perception::", "berth::mppi::"),
     "berth_detect": ("berth::sim::", "berth::mppi::", "berth::dds::", "eprosima::"),
+    "berth_identify": ("berth::sim::", "berth::perception::", "berth::mppi::", "berth::dds::", "eprosima::"),
+    "berth_excite": ("berth::sim::", "berth::perception::", "berth::mppi::"),
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 MSG_PACKAGES = re.compile(r"^[a-z0-9_]+_msgs/msg/|^(builtin_interfaces|rmw_dds_common)/msg/")

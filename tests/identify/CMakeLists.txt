@@ -3,3 +3,19 @@ add_executable(berth_identify_tests test_identify.cpp)
 target_link_libraries(berth_identify_tests PRIVATE berth_identify_lib GTest::gtest_main)
 target_compile_options(berth_identify_tests PRIVATE ${BERTH_WARNINGS})
 gtest_discover_tests(berth_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" TIMEOUT 600)
+
+# The loop on the simulator through the launch scripts (processes over real Fast DDS): record ->
+# identify -> compare with the truth -> dock with the identified model; and the refusals.
+if(NOT BERTH_LIBRARIES_ONLY)
+  find_program(BERTH_IDENTIFY_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+  foreach(mode loop bad)
+    set(name IdentifyLoop.SimulatorRecordIdentifyDock)
+    if(mode STREQUAL "bad")
+      set(name IdentifyLoop.RefusesWhatCannotIdentifyTheModel)
+    endif()
+    add_test(NAME ${name} COMMAND ${BERTH_IDENTIFY_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_identify_loop.py ${mode}
+             ${CMAKE_BINARY_DIR}/test-output/identify_${mode})
+    set_tests_properties(${name} PROPERTIES LABELS "integration" TIMEOUT 300
+                         ENVIRONMENT "BERTH_BUILD=${CMAKE_BINARY_DIR}")
+  endforeach()
+endif()

@@ -101,6 +101,10 @@ fdds::DataWriterQos writerQos(QosProfile p, const EndpointOptions& o) {
   // the next heartbeat. Fast DDS's default period is 3 s: longer than a lockstep answer may take
   // (lockstep.timeout_s, 2 s) and 30 control steps. 100 ms keeps repairs inside one step.
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+  if (o.keep_all && q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS) {
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(10, 0);
+  }
   return q;
 }
 

@@ -35,6 +35,8 @@ int run(berth::ComponentContext& ctx) {
   ec.radius = p.declareDouble("excite.radius", ec.radius, 0.5, 1000.0, "safe area around the start (m)");
   ec.max_speed = p.declareDouble("excite.max_speed", ec.max_speed, 0.05, 20.0, "speed limit (m/s)");
   ec.max_yaw_rate = p.declareDouble("excite.max_yaw_rate", ec.max_yaw_rate, 0.05, 10.0, "yaw-rate limit (rad/s)");
+  ec.axes = {p.declareBool("excite.surge", true, "excite surge"), p.declareBool("excite.sway", true, "excite sway"),
+             p.declareBool("excite.yaw", true, "excite yaw")};
   const double period = p.declareDouble("control.period", 0.1, 0.01, 1.0, "control step (s), as berth_sim's");
   berth::ThrusterLayout layout = berth::thrusterLayoutFromParameters(p, "");
   ctx.finishParameters();

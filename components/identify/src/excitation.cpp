@@ -54,7 +54,7 @@ Thrusts Excitation::command(double t, const VesselState& s) {
   for (std::size_t axis = 0; axis < 3; ++axis) {
     if (t + 1e-9 >= until_[axis]) {
       const auto k = static_cast<std::size_t>(rng_.uniform() * 7.0);
-      level_[axis] = kLevels[std::min<std::size_t>(k, 6)] * cfg_.amplitude * limit_[axis];
+      level_[axis] = cfg_.axes[axis] ? kLevels[std::min<std::size_t>(k, 6)] * cfg_.amplitude * limit_[axis] : 0.0;
       until_[axis] = t + rng_.uniform(cfg_.min_hold_s, cfg_.max_hold_s);
     }
   }

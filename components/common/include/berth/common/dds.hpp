@@ -56,6 +56,11 @@ const char* toString(QosProfile p);
 struct EndpointOptions {
   std::chrono::nanoseconds deadline{0};        ///< 0: infinite
   std::chrono::nanoseconds liveliness_lease{0};  ///< 0: infinite (AUTOMATIC liveliness)
+  /// Writers of reliable profiles: keep every sample until each reader acknowledged it (KEEP_ALL;
+  /// write() waits up to 10 s when 5000 are unacknowledged) instead of the profile's keep-last
+  /// depth. For a lockstep simulator whose recorder must lose nothing however far behind it is;
+  /// history is not part of QoS matching, so peers see the same profile.
+  bool keep_all = false;
 };
 
 eprosima::fastdds::dds::DataWriterQos writerQos(QosProfile p, const EndpointOptions& o = {});

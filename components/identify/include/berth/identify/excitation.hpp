@@ -26,6 +26,7 @@ struct ExcitationConfig {
   double max_speed = 1.0;      ///< m/s
   double max_yaw_rate = 1.0;   ///< rad/s: beyond it the yaw moment that would turn faster is cut
   double return_gain = 0.5;    ///< fraction of the axis force per metre beyond the radius
+  std::array<bool, 3> axes{true, true, true};  ///< surge, sway, yaw: which are excited (one at a time on a real boat)
 };
 
 class Excitation {

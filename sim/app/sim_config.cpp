@@ -20,7 +20,8 @@ SimComponentConfig componentConfig(params::Parameters& p) {
                                        "wait for a DockDetection answering each scan (false: controller only)");
   c.extra_readers = static_cast<int>(p.declareInt(
       "lockstep.extra_readers", 0, 0, 64,
-      "further readers of /scan and /odom (e.g. berth_record) to wait for at start-up, so they miss no sample"));
+      "further readers of /scan and /odom (e.g. berth_record) to wait for at start-up; with any, the reliable "
+      "writers (/odom, /tf, /thruster_status) also keep every sample until acknowledged, so they miss none"));
   c.watchdog_s = p.declareDouble("realtime.watchdog_s", 0.5, 0.01, 10.0,
                                  "real-time mode: a command older than this (s) is dropped, thrust zero");
   c.linger_s = p.declareDouble("linger_s", 1.0, 0.0, 60.0, "keep the final /episode published this long (s)");

@@ -11,7 +11,8 @@ namespace bd = berth::dds;
 SimNode::SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch)
     : sim_(std::move(sc)), cc_(cc), launch_(std::move(launch)),
       inbox_(sim_.config().thrusters, cc_.max_future_s, sim_time_),
-      topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, sim_.lidarTimeIncrement(), inbox_),
+      topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, sim_.lidarTimeIncrement(), inbox_,
+              !launch_.realtime && cc_.extra_readers > 0),
       schedule_(stepSchedule(cc_, sim_.config())), drop_rng_(sim_.config().seed ^ 0x5ca9d509ULL) {
   updateDiagnostics();
   topics_.startDiagnostics();

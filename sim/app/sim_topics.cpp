@@ -72,7 +72,7 @@ std::uint8_t episodeState(sim::EpisodeOutcome outcome) {
 }  // namespace
 
 SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar,
-                     double scan_time_increment, CommandInbox& inbox)
+                     double scan_time_increment, CommandInbox& inbox, bool lossless)
     : part_(domain, kNode), scan_msg_(scanTemplate(lidar, scan_time_increment)) {
   const auto odom_deadline = realtime ? bd::seconds(0.5) : std::chrono::nanoseconds{0};
   const auto scan_deadline = realtime ? bd::seconds(1.0) : std::chrono::nanoseconds{0};
@@ -82,13 +82,17 @@ SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::
   clock_pub_ = part_.publisher<rosgraph_msgs::msg::Clock>("/clock", bd::QosProfile::kClock, bd::writerOptions());
   scan_pub_ = part_.publisher<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData,
                                                           bd::writerOptions(scan_deadline));
-  odom_pub_ = part_.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault,
-                                                      bd::writerOptions(odom_deadline));
-  tf_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf", bd::QosProfile::kDefault, bd::writerOptions());
+  auto reliable = [lossless](std::chrono::nanoseconds deadline) {
+    bd::EndpointOptions o = bd::writerOptions(deadline);
+    o.keep_all = lossless;
+    return o;
+  };
+  odom_pub_ = part_.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault, reliable(odom_deadline));
+  tf_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf", bd::QosProfile::kDefault, reliable({}));
   tf_static_pub_ = part_.publisher<tf2_msgs::msg::TFMessage>("/tf_static", bd::QosProfile::kLatched);
   episode_pub_ = part_.publisher<berth_msgs::msg::EpisodeStatus>("/episode", bd::QosProfile::kLatched);
   thruster_pub_ = part_.publisher<berth_msgs::msg::ThrusterStatus>("/thruster_status", bd::QosProfile::kDefault,
-                                                                   bd::writerOptions());
+                                                                   reliable({}));
   cmd_sub_ = part_.subscribe<berth_msgs::msg::ThrustCommand>(
       "/cmd_thrust", bd::QosProfile::kDefault, [this, &inbox](const berth_msgs::msg::ThrustCommand& c, const auto&) {
         cmd_peer_->touch();

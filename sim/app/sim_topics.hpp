@@ -22,8 +22,10 @@ class SimTopics {
   /// Real time offers deadlines on /odom and /scan; lockstep none (sim time may stall there).
   /// Diagnostics are set up but not started (startDiagnostics()).
   /// `scan_time_increment`: LaserScan.time_increment (s between rays; 0 for an instantaneous scan).
+  /// `lossless`: the reliable writers keep every sample until acknowledged (lockstep with
+  /// lockstep.extra_readers: a recorder gets every /odom however far the lockstep runs ahead).
   SimTopics(int domain, bool realtime, double diag_stale_s, const sim::LidarSpec& lidar, double scan_time_increment,
-            CommandInbox& inbox);
+            CommandInbox& inbox, bool lossless = false);
   ~SimTopics();
   SimTopics(const SimTopics&) = delete;
   SimTopics& operator=(const SimTopics&) = delete;

@@ -5,3 +5,10 @@ target_link_libraries(test_integration_estop PRIVATE berth_test_harness berth_dd
 target_compile_options(test_integration_estop PRIVATE ${BERTH_WARNINGS})
 add_dependencies(test_integration_estop berth_sim berth_perception berth_mppi berth_test_controller)
 gtest_discover_tests(test_integration_estop PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# berth_mppi on odometry off the control grid (a GNSS/INS at its own rate and phase).
+add_executable(test_integration_mppi_grid test_mppi_grid.cpp)
+target_link_libraries(test_integration_mppi_grid PRIVATE berth_test_harness berth_dds GTest::gtest_main)
+target_compile_options(test_integration_mppi_grid PRIVATE ${BERTH_WARNINGS})
+add_dependencies(test_integration_mppi_grid berth_mppi)
+gtest_discover_tests(test_integration_mppi_grid PROPERTIES LABELS "integration" TIMEOUT 120)

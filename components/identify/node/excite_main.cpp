@@ -1,11 +1,14 @@
-// berth_excite: the identification manoeuvre as a controller. Answers every control step seen on
-// /odom (step = round(t / control.period), lockstep with berth_sim, or at the odometry rate on a
-// real boat) with the seeded excitation of berth/identify/excitation.hpp on /cmd_thrust, for
-// excite.duration_s of odometry time; then zero thrust until it is stopped. Thruster geometry and
+// berth_excite: the identification manoeuvre as a controller. Answers the first /odom sample of
+// every control step (berth/core/control_grid.hpp: on the tick in lockstep with berth_sim, just
+// after it from a real boat's odometry) with the seeded excitation of berth/identify/excitation.hpp on /cmd_thrust, for
+// excite.duration_s of odometry time; then zero thrust until it is stopped; zero thrust while
+// /estop is engaged. Thruster geometry and
 // limits: thrusters.t<i>.* (the same keys as berth_sim). docs/identification.md.
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
+#include "berth/common/estop.hpp"
 #include "berth/core/component.hpp"
+#include "berth/core/control_grid.hpp"
 #include "berth/core/parameters.hpp"
 #include "berth/core/vessel_config.hpp"
 #include "berth/identify/excitation.hpp"
@@ -58,14 +61,19 @@ int run(berth::ComponentContext& ctx) {
     }
     if (bd::ShutdownSignal::waitFor(std::chrono::milliseconds(100))) return 0;
   }
+  // /estop stops the manoeuvre at once (zero thrust while engaged; docs/controller.md).
+  bd::EstopSubscription estop(part, [](bool engaged) {
+    bd::logLine(kNode, engaged ? "WARN" : "INFO", engaged ? "estop engaged: zero thrust" : "estop released");
+  });
   std::int64_t last = -1;
   double t_start = -1.0;
   std::atomic<bool> done{false};
   auto sub = part.subscribe<nav_msgs::msg::Odometry>(
       "/odom", bd::QosProfile::kDefault, [&](const nav_msgs::msg::Odometry& o, const auto&) {
         const double t = bd::fromTimeMsg(o.header().stamp());
-        const auto step = static_cast<std::int64_t>(std::llround(t / period));
-        if (!std::isfinite(t) || std::abs(t - static_cast<double>(step) * period) > 1e-6 || step <= last) return;
+        if (!std::isfinite(t)) return;
+        const std::int64_t step = berth::controlStepOf(t, period);
+        if (step <= last) return;
         last = step;
         if (t_start < 0.0) t_start = t;
         berth::VesselState s{o.pose().pose().position().x(), o.pose().pose().position().y(),
@@ -73,7 +81,9 @@ int run(berth::ComponentContext& ctx) {
                              o.twist().twist().linear().x(), o.twist().twist().linear().y(),
                              o.twist().twist().angular().z()};
         berth::Thrusts f{};
-        if (t - t_start < duration) {
+        if (estop.engaged()) {
+          f = {};
+        } else if (t - t_start < duration) {
           f = excitation.command(t, s);
         } else if (!done.exchange(true)) {
           bd::logLine(kNode, "INFO", "excitation done after " + std::to_string(duration) + " s: zero thrust");

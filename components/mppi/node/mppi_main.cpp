@@ -2,7 +2,9 @@
 // /dock/detection; publishes /cmd_thrust (the 4 thrusts and the control step they answer),
 // /mppi/path (the optimal rollout) and /mppi/rollouts (sampled rollouts coloured by cost).
 //
-// A control cycle runs for each odometry sample on the control grid (t = step * period). In
+// A control cycle runs for the first odometry sample at or after each tick of the control grid
+// (t = step * period, berth/core/control_grid.hpp: on the tick from berth_sim, just after it
+// from a GNSS/INS publishing at its own rate and phase). In
 // lockstep (sync.lockstep, default) a cycle at a scan time first waits for the detection of that
 // scan, so the command never depends on which message arrived first: same seed, same bytes.
 // The controller's own rollout model of the actual thrusts (lag) is advanced from its commands.
@@ -12,6 +14,7 @@
 // /estop (std_msgs/Bool, latched) stops it at once: while engaged every control step is answered
 // with zero thrust (estop_gate.hpp).
 #include "berth/core/component.hpp"
+#include "berth/core/control_grid.hpp"
 #include "berth/common/conversions.hpp"
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"
@@ -322,8 +325,7 @@ class MppiNode {
 
   void cycle(const nav_msgs::msg::Odometry& o) {
     const double t = bd::fromTimeMsg(o.header().stamp());
-    const auto step = static_cast<std::int64_t>(std::llround(t / nc_.control_period));
-    if (std::abs(t - static_cast<double>(step) * nc_.control_period) > 1e-6) return;  // between control ticks
+    const std::int64_t step = berth::controlStepOf(t, nc_.control_period);
     if (step < last_step_ || fresh_episode_) {
       controller_.reset();
       controller_.setThrusterHealth({});

@@ -14,7 +14,8 @@
 #         -DBERTH_SANITIZE_THREAD=ON (ThreadSanitizer) in build-tsan/, stopping at the first
 #         report: the one piece of lock-free code in Berth is the rollouts' thread pool;
 #   fuzz  tests/fuzz/run_fuzzers.sh: the five libFuzzer targets (clang), one per core, for
-#         BERTH_FUZZ_SECONDS (default here 40: three rounds on two cores, 2 min) each.
+#         BERTH_FUZZ_SECONDS (default here 25: three rounds on two cores, 80 s; a smoke run for every
+#         change; run_fuzzers.sh --seconds N fuzzes longer) each.
 # Every stage runs even if an earlier one failed; the exit code is non-zero if any failed.
 # Stage timings are printed at the end and written to build/test-stages.txt.
 source "$(dirname "$0")/common.sh"
@@ -139,7 +140,7 @@ tsan_test() {
 }
 stage tsan tsan_test
 stage aarch64 bash "$BERTH_ROOT/tests/cross/run_aarch64.sh"
-stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-40}"
+stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-25}"
 
 {
   echo "stage        time     result"

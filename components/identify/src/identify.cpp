@@ -1,10 +1,12 @@
 // The identification (identify.hpp): equation-error guess, then Ceres multiple shooting.
-// The only unit of berth_identify_lib that includes Ceres.
+// The only unit of berth_identify_lib that includes Ceres. It is compiled for the architecture's
+// baseline, as Debian's Ceres is (components/identify/CMakeLists.txt), while berth_core may be
+// built with -march=native: so no Eigen type whose alignment depends on the flags crosses into
+// or out of this file (the allocation matrix is rebuilt here as plain doubles; the small least
+// squares of the first guess is solved by hand).
 #include "berth/identify/identify.hpp"
 
 #include <ceres/ceres.h>
-
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <chrono>
@@ -79,8 +81,23 @@ class LagTrack {
   std::array<T, kThrusterCount> f_;
 };
 
+// tau = B f as plain doubles (berth/core/thrusters.hpp: X = f cos a, Y = f sin a,
+// N = x f sin a - y f cos a).
+struct Allocation {
+  double b[3][kThrusterCount];
+  explicit Allocation(const ThrusterLayout& l) {
+    for (int j = 0; j < kThrusterCount; ++j) {
+      const auto& t = l.thrusters[static_cast<std::size_t>(j)];
+      b[0][j] = std::cos(t.angle);
+      b[1][j] = std::sin(t.angle);
+      b[2][j] = t.x * std::sin(t.angle) - t.y * std::cos(t.angle);
+    }
+  }
+  double operator()(int row, int col) const { return b[row][col]; }
+};
+
 template <class T>
-BodyForceT<T> bodyForce(const Eigen::Matrix<double, 3, kThrusterCount>& B, const std::array<T, kThrusterCount>& f) {
+BodyForceT<T> bodyForce(const Allocation& B, const std::array<T, kThrusterCount>& f) {
   BodyForceT<T> tau{T(0.0), T(0.0), T(0.0)};
   for (int j = 0; j < kThrusterCount; ++j) {
     tau.X += B(0, j) * f[j];
@@ -93,7 +110,7 @@ BodyForceT<T> bodyForce(const Eigen::Matrix<double, 3, kThrusterCount>& B, const
 // One step of the velocity dynamics (the one vessel model, berth/core/vessel_model.hpp) from t
 // to t + h, the thrust from the lag track; RK4 with the force at t, t + h/2 and t + h.
 template <class T>
-void stepVelocity(const ModelParams<T>& p, T nu[3], LagTrack<T>& lag, const Eigen::Matrix<double, 3, kThrusterCount>& B,
+void stepVelocity(const ModelParams<T>& p, T nu[3], LagTrack<T>& lag, const Allocation& B,
                   double t, double h) {
   VesselStateT<T> s{T(0.0), T(0.0), T(0.0), nu[0], nu[1], nu[2]};
   const BodyForceT<T> f0 = bodyForce(B, lag.at(t));
@@ -125,7 +142,7 @@ ModelParams<T> modelFrom(const T* th) {
 struct WindowResidual {
   const Recording* rec;
   const std::vector<CommandSample>* cmds;
-  Eigen::Matrix<double, 3, kThrusterCount> B;
+  Allocation B;
   std::size_t first, last;  // odom sample range [first, last]
   std::array<double, 3> weight;
 
@@ -172,7 +189,7 @@ std::string fmtd(double v, int digits = 3) {
 // The forces (X, Y, N) at the odometry times with a given lag, for the checks and the guess.
 std::vector<BodyForce> forcesAt(const Recording& rec, const std::vector<CommandSample>& cmds,
                                 const ThrusterLayout& layout, double tau) {
-  const auto B = layout.allocationMatrix();
+  const Allocation B(layout);
   LagTrack<double> lag(cmds, rec.odom.front().t - kHistoryS, tau);
   std::vector<BodyForce> f;
   f.reserve(rec.odom.size());
@@ -208,25 +225,50 @@ std::array<double, 9> equationErrorGuess(const Recording& rec, const std::vector
     rows.push_back({u * r, vd, 0, 0, v, 0, 0, q * std::abs(v) * v, 0, f[i].Y});
     rows.push_back({-u * v, u * v, rd, 0, 0, r, 0, 0, q * std::abs(r) * r, f[i].N});
   }
-  Eigen::MatrixXd A(static_cast<Eigen::Index>(rows.size()), 9);
-  Eigen::VectorXd b(static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (int c = 0; c < 9; ++c) A(static_cast<Eigen::Index>(i), c) = rows[i][static_cast<std::size_t>(c)];
-    b(static_cast<Eigen::Index>(i)) = rows[i][9];
-  }
-  // Rows of one axis share units; scale each axis to unit force variance so none dominates.
+  // Rows of one axis share units; scale each axis to unit force RMS so none dominates. Then the
+  // normal equations (9 x 9), solved by Gaussian elimination with partial pivoting; a column
+  // the data leaves empty (e.g. quadratic damping held) gets 0.
+  double scale[3] = {1.0, 1.0, 1.0};
   for (int axis = 0; axis < 3; ++axis) {
     double ss = 0.0;
-    for (Eigen::Index i = axis; i < b.size(); i += 3) ss += b(i) * b(i);
-    const double s = ss > 0.0 ? 1.0 / std::sqrt(ss / (static_cast<double>(b.size()) / 3.0)) : 1.0;
-    for (Eigen::Index i = axis; i < b.size(); i += 3) {
-      A.row(i) *= s;
-      b(i) *= s;
+    std::size_t n = 0;
+    for (std::size_t i = static_cast<std::size_t>(axis); i < rows.size(); i += 3, ++n) ss += rows[i][9] * rows[i][9];
+    if (ss > 0.0 && n > 0) scale[axis] = 1.0 / std::sqrt(ss / static_cast<double>(n));
+  }
+  double N[9][10] = {};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double w = scale[i % 3] * scale[i % 3];
+    for (int r = 0; r < 9; ++r) {
+      for (int c = 0; c < 10; ++c) N[r][c] += w * rows[i][static_cast<std::size_t>(r)] * rows[i][static_cast<std::size_t>(c)];
     }
   }
-  const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
+  // Gauss-Jordan: each pivot clears its column from every other row, so at the end a pivot row
+  // holds only its own column among the pivot columns (empty columns keep x = 0).
+  double x[9] = {};
+  double largest = 0.0;
+  for (int r = 0; r < 9; ++r) largest = std::max(largest, std::abs(N[r][r]));
+  bool used[9] = {};
+  int pivot_of[9];
+  for (int c = 0; c < 9; ++c) {
+    pivot_of[c] = -1;
+    int piv = -1;
+    for (int r = 0; r < 9; ++r) {
+      if (!used[r] && (piv < 0 || std::abs(N[r][c]) > std::abs(N[piv][c]))) piv = r;
+    }
+    if (piv < 0 || std::abs(N[piv][c]) <= 1e-12 * largest) continue;  // an empty column
+    used[piv] = true;
+    pivot_of[c] = piv;
+    for (int r = 0; r < 9; ++r) {
+      if (r == piv || N[r][c] == 0.0) continue;
+      const double ratio = N[r][c] / N[piv][c];
+      for (int col = 0; col < 10; ++col) N[r][col] -= ratio * N[piv][col];
+    }
+  }
+  for (int c = 0; c < 9; ++c) {
+    if (pivot_of[c] >= 0) x[c] = N[pivot_of[c]][9] / N[pivot_of[c]][c];
+  }
   std::array<double, 9> out{};
-  for (int c = 0; c < 9; ++c) out[static_cast<std::size_t>(c)] = std::isfinite(x(c)) ? x(c) : 0.0;
+  for (int c = 0; c < 9; ++c) out[static_cast<std::size_t>(c)] = std::isfinite(x[c]) ? x[c] : 0.0;
   return out;
 }
 
@@ -257,7 +299,7 @@ void checkInput(const Recording& rec, const IdentifyOptions& opt) {
 // Each axis must be driven (its force varies) and must move.
 void checkExcitation(const Recording& rec, const std::vector<BodyForce>& f, std::size_t end,
                      const ThrusterLayout& layout, const IdentifyOptions& opt) {
-  const auto B = layout.allocationMatrix();
+  const Allocation B(layout);
   for (int axis = 0; axis < 3; ++axis) {
     double range = 0.0;
     for (int j = 0; j < kThrusterCount; ++j) {
@@ -314,7 +356,7 @@ std::vector<VelocitySample> predictFreeRun(const Recording& rec, const ThrusterL
                                            const VesselParams& vessel, double tau, std::size_t first,
                                            std::size_t last) {
   const auto cmds = saturatedCommands(rec.commands, thrusters, rec.odom.front().t - kHistoryS);
-  const auto B = thrusters.allocationMatrix();
+  const Allocation B(thrusters);
   const ModelParams<double> p{vessel.m11, vessel.m22, vessel.m33,  vessel.d11, vessel.d22,
                               vessel.d33, vessel.d11q, vessel.d22q, vessel.d33q};
   LagTrack<double> lag(cmds, cmds.front().t, std::max(tau, 1e-6));
@@ -384,7 +426,7 @@ IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrust
   nu0.reserve(windows.size());
   for (const auto& [a, b] : windows) {
     nu0.push_back({o[a].u, o[a].v, o[a].r});
-    auto* fn = new WindowResidual{&rec, &cmds, thrusters.allocationMatrix(), a, b, weight};
+    auto* fn = new WindowResidual{&rec, &cmds, Allocation(thrusters), a, b, weight};
     auto* cost = new ceres::AutoDiffCostFunction<WindowResidual, ceres::DYNAMIC, kParameterCount, 3>(
         fn, static_cast<int>(3 * (b - a + 1)));
     problem.AddResidualBlock(cost, new ceres::HuberLoss(opt.huber_delta), theta.data(), nu0.back().data());
@@ -395,7 +437,9 @@ IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrust
   problem.SetParameterLowerBound(theta.data(), 9, 1e-3);
   problem.SetParameterUpperBound(theta.data(), 9, kMaxTimeConstant);
   std::vector<int> fixed;
-  if (!opt.fit_quadratic_damping) fixed.insert(fixed.end(), {6, 7, 8});
+  if (!opt.fit_quadratic_damping) {
+    for (int i = 6; i < 9; ++i) fixed.push_back(i);
+  }
   if (!opt.fit_time_constant) fixed.push_back(9);
   if (!fixed.empty()) problem.SetManifold(theta.data(), new ceres::SubsetManifold(kParameterCount, fixed));
 
@@ -471,7 +515,7 @@ IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrust
   if (split + 2 < n) {
     double su = 0, sv = 0, sr = 0, fu = 0, fv = 0, fr = 0, vu = 0, vv = 0, vr = 0;
     std::size_t n1 = 0, nf = 0;
-    const auto B = thrusters.allocationMatrix();
+    const Allocation B(thrusters);
     const ModelParams<double> p{theta[0], theta[1], theta[2], theta[3], theta[4],
                                 theta[5], theta[6], theta[7], theta[8]};
     LagTrack<double> lag(cmds, o[split].t - kHistoryS, res.time_constant);

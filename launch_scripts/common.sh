@@ -47,5 +47,37 @@ berth_build() {
   cmake --build "$BERTH_BUILD" -j "$BERTH_JOBS"
 }
 
+# A private DDS domain for a launch script's run: prints the first free one of 1..99 and keeps it
+# held by a lock file on file descriptor BERTH_DOMAIN_FD for as long as the script runs (call it
+# as `berth_lock_domain NAME` in the script's shell, not in a $(...) subshell: the lock must stay).
+berth_lock_domain() {
+  local d
+  BERTH_DOMAIN=""
+  for d in $(seq 1 99); do
+    exec {BERTH_DOMAIN_FD}>"/tmp/berth-run-domain-$d.lock"
+    if flock -n "$BERTH_DOMAIN_FD"; then BERTH_DOMAIN=$d; return 0; fi
+    exec {BERTH_DOMAIN_FD}>&-
+  done
+  echo "$1: no free DDS domain in 1..99" >&2
+  exit 1
+}
+
+# The processes a launch script started (append each pid to BERTH_PIDS); berth_stop_all stops
+# them: SIGTERM, up to 3 s for them to exit, then SIGKILL, and reaps them.
+BERTH_PIDS=()
+berth_stop_all() {
+  local p alive
+  for p in "${BERTH_PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for _ in $(seq 1 30); do
+    alive=0
+    for p in "${BERTH_PIDS[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && break
+    sleep 0.1
+  done
+  for p in "${BERTH_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  BERTH_PIDS=()
+}
+
 # Debian's matplotlib lives under /usr/bin/python3, not a python3 earlier on PATH.
 BERTH_PYTHON=/usr/bin/python3

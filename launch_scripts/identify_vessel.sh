@@ -69,12 +69,8 @@ for b in berth_sim berth_excite berth_record berth_identify; do
 done
 
 if [ -z "$domain" ]; then  # a private DDS domain, held by a lock file (as run_docking.sh)
-  for d in $(seq 1 99); do
-    exec {lockfd}>"/tmp/berth-run-domain-$d.lock"
-    if flock -n "$lockfd"; then domain=$d; break; fi
-    exec {lockfd}>&-
-  done
-  [ -n "$domain" ] || { echo "identify_vessel.sh: no free DDS domain in 1..99" >&2; exit 1; }
+  berth_lock_domain identify_vessel.sh
+  domain=$BERTH_DOMAIN
 fi
 
 # The simulator: the vessel to identify, open water 40 m from the dock, no perception in the
@@ -99,19 +95,9 @@ fi
 
 rm -rf "$out"
 mkdir -p "$out"
-pids=()
 cleanup() {
   trap - EXIT INT TERM
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for _ in $(seq 1 30); do
-    alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ "$alive" -eq 0 ] && break
-    sleep 0.1
-  done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  pids=()
+  berth_stop_all
 }
 trap cleanup EXIT
 trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
@@ -119,7 +105,7 @@ launch() {
   local name=$1; shift
   if [ "$quiet" -eq 1 ]; then "$@" >"$out/$name.log" 2>&1 &
   else "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 & fi
-  pids+=($!)
+  BERTH_PIDS+=($!)
 }
 
 berth_log "identification: domain $domain, seed $seed, ${duration} s excitation${sim_params:+, vessel from $sim_params}$([ "$noise" -eq 1 ] && echo ', odometry noise') -> $out"

@@ -101,12 +101,8 @@ fi
 
 # A private DDS domain: the one given, else the first free one of 1..99 (held by a lock file).
 if [ -z "$domain" ]; then
-  for d in $(seq 1 99); do
-    exec {lockfd}>"/tmp/berth-run-domain-$d.lock"
-    if flock -n "$lockfd"; then domain=$d; break; fi
-    exec {lockfd}>&-
-  done
-  [ -n "$domain" ] || { echo "run_docking.sh: no free DDS domain in 1..99" >&2; exit 1; }
+  berth_lock_domain run_docking.sh
+  domain=$BERTH_DOMAIN
 fi
 
 mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
@@ -154,18 +150,9 @@ fi
 rm -rf "$out"
 mkdir -p "$out"
 
-pids=()
 cleanup() {
   trap - EXIT INT TERM
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for _ in $(seq 1 30); do
-    alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ "$alive" -eq 0 ] && break
-    sleep 0.1
-  done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
+  berth_stop_all
 }
 trap cleanup EXIT
 trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
@@ -178,7 +165,7 @@ launch() {
   else
     "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 &
   fi
-  pids+=($!)
+  BERTH_PIDS+=($!)
 }
 
 berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world, realism $realism -> $out"
@@ -193,7 +180,7 @@ if [ -n "$foxglove" ]; then
 fi
 "${sim_cmd[@]}" > >(tee "$out/sim.log" | { if [ "$quiet" -eq 1 ]; then cat >/dev/null; else sed -u "s/^/[sim] /"; fi; }) 2>&1 &
 sim_pid=$!
-pids+=($sim_pid)
+BERTH_PIDS+=($sim_pid)
 set +e
 wait "$sim_pid"
 sim_rc=$?

@@ -9,6 +9,7 @@ set(berth_msg_names
   berth_msgs/msg/DockDetection.msg
   berth_msgs/msg/EpisodeStatus.msg
   berth_msgs/msg/ThrustCommand.msg
+  berth_msgs/msg/ThrusterStatus.msg
   berth_msgs/msg/WallSegment.msg
   builtin_interfaces/msg/Duration.msg
   builtin_interfaces/msg/Time.msg
@@ -27,6 +28,7 @@ set(berth_msg_names
   rosgraph_msgs/msg/Clock.msg
   sensor_msgs/msg/CompressedImage.msg
   sensor_msgs/msg/LaserScan.msg
+  std_msgs/msg/Bool.msg
   std_msgs/msg/ColorRGBA.msg
   std_msgs/msg/Header.msg
   tf2_msgs/msg/TFMessage.msg

@@ -31,6 +31,8 @@ const FIRST_FIELD = {
   "berth_msgs/msg/DockDetection": "std_msgs/Header header",
   "visualization_msgs/msg/MarkerArray": "Marker[] markers",
   "nav_msgs/msg/Path": "std_msgs/Header header",
+  "berth_msgs/msg/ThrusterStatus": "uint8 FAULT_NONE=0",
+  "std_msgs/msg/Bool": "bool data",
 };
 
 // metadata.yaml (rosbag2 v5 as berth_record writes it): storage file and per-topic counts.

@@ -157,14 +157,15 @@ std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGr
   }
   for (int i = 0; i < 200 && sub->matched() == 0; ++i) std::this_thread::sleep_for(50ms);
   // The bag is of a lockstep run, recorded faster than real time: paced by its /clock it plays
-  // at the simulated pace (5 Hz scans), which the perception (it answers the newest scan) keeps up
-  // with; played at its receive times, a loaded machine's burst of scans would be thinned.
+  // at the simulated pace, here at half of it (2.5 Hz scans), which the perception (it answers
+  // the newest scan) keeps up with also beside other tests on 2 cores; played at its receive
+  // times, a burst of scans would be thinned.
   const auto play_start = std::chrono::steady_clock::now();
   const int play = procs.start(name + "_play", {"berth_play", "--domain", d, "--bag", bag, "--topics", "/scan,/odom",
-                                                "--wait-s", "10", "--pace-by-clock"});
+                                                "--wait-s", "10", "--pace-by-clock", "--rate", "0.5"});
   EXPECT_EQ(procs.waitExit(play, 60s).value_or(-1), 0) << procs.log(play);
-  EXPECT_GE(std::chrono::steady_clock::now() - play_start, 2500ms)
-      << "a 3 s episode paced by its /clock plays for at least 2.5 s";
+  EXPECT_GE(std::chrono::steady_clock::now() - play_start, 5000ms)
+      << "a 3 s episode paced by its /clock at rate 0.5 plays for at least 5 s";
   for (int i = 0; i < 100; ++i) {
     {
       std::lock_guard<std::mutex> l(m);

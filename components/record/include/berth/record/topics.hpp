@@ -29,6 +29,8 @@ inline const std::vector<BerthTopic>& berthTopics() {
       {"/dock/markers", "visualization_msgs/msg/MarkerArray", QosProfile::kDefault},
       {"/mppi/path", "nav_msgs/msg/Path", QosProfile::kDefault},
       {"/mppi/rollouts", "visualization_msgs/msg/MarkerArray", QosProfile::kDefault},
+      {"/thruster_status", "berth_msgs/msg/ThrusterStatus", QosProfile::kDefault},  // the drives' reports
+      {"/estop", "std_msgs/msg/Bool", QosProfile::kLatched},                        // the emergency stop
   };
   return topics;
 }

@@ -79,5 +79,27 @@ berth_stop_all() {
   BERTH_PIDS=()
 }
 
+# The launch scripts' process handling, set up once the output folder exists: on exit, interrupt
+# or termination every started process is stopped; berth_launch NAME CMD... starts one in the
+# background with its log kept whole in $out/NAME.log (and, unless $quiet is 1, prefixed with
+# [NAME] on the terminal). Uses the caller's $out and $quiet.
+berth_cleanup() {
+  trap - EXIT INT TERM
+  berth_stop_all
+}
+berth_trap_cleanup() {
+  trap berth_cleanup EXIT
+  trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
+}
+berth_launch() {
+  local name=$1; shift
+  if [ "${quiet:-0}" -eq 1 ]; then
+    "$@" >"$out/$name.log" 2>&1 &
+  else
+    "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 &
+  fi
+  BERTH_PIDS+=($!)
+}
+
 # Debian's matplotlib lives under /usr/bin/python3, not a python3 earlier on PATH.
 BERTH_PYTHON=/usr/bin/python3

@@ -95,23 +95,12 @@ fi
 
 rm -rf "$out"
 mkdir -p "$out"
-cleanup() {
-  trap - EXIT INT TERM
-  berth_stop_all
-}
-trap cleanup EXIT
-trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
-launch() {
-  local name=$1; shift
-  if [ "$quiet" -eq 1 ]; then "$@" >"$out/$name.log" 2>&1 &
-  else "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 & fi
-  BERTH_PIDS+=($!)
-}
+berth_trap_cleanup  # common.sh: every started process is stopped on exit
 
 berth_log "identification: domain $domain, seed $seed, ${duration} s excitation${sim_params:+, vessel from $sim_params}$([ "$noise" -eq 1 ] && echo ', odometry noise') -> $out"
-launch record "$BIN/berth_record" --domain "$domain" --out "$out/bag"
+berth_launch record "$BIN/berth_record" --domain "$domain" --out "$out/bag"
 for _ in $(seq 1 100); do grep -q "ready" "$out/record.log" 2>/dev/null && break; sleep 0.1; done
-launch excite "${excite_cmd[@]}"
+berth_launch excite "${excite_cmd[@]}"
 start_s=$(date +%s)
 set +e
 "${sim_cmd[@]}" >"$out/sim.log" 2>&1
@@ -119,7 +108,7 @@ sim_rc=$?
 set -e
 berth_log "simulated ${duration} s in $(( $(date +%s) - start_s )) s wall (simulator exit $sim_rc)"
 sleep 0.5  # the recorder writes the last samples
-cleanup
+berth_cleanup
 [ -f "$out/bag/metadata.yaml" ] || { echo "identify_vessel.sh: no bag was written; see $out/record.log" >&2; exit 1; }
 grep -q '"outcome": *"collision"' "$out/sim/result.json" 2>/dev/null &&
   berth_log "warning: the vessel collided during the excitation (see $out/sim/result.json)"

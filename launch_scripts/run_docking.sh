@@ -150,30 +150,15 @@ fi
 rm -rf "$out"
 mkdir -p "$out"
 
-cleanup() {
-  trap - EXIT INT TERM
-  berth_stop_all
-}
-trap cleanup EXIT
-trap 'echo "[berth] interrupted" >&2; exit 130' INT TERM
-
-# Each component's log: prefixed on the terminal, and kept whole in DIR/<name>.log.
-launch() {
-  local name=$1; shift
-  if [ "$quiet" -eq 1 ]; then
-    "$@" >"$out/$name.log" 2>&1 &
-  else
-    "$@" > >(tee "$out/$name.log" | sed -u "s/^/[$name] /") 2>&1 &
-  fi
-  BERTH_PIDS+=($!)
-}
+# Each component's log: prefixed on the terminal, and kept whole in DIR/<name>.log (common.sh).
+berth_trap_cleanup
 
 berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world, realism $realism -> $out"
-launch perception "${perception_cmd[@]}"
-launch mppi "${mppi_cmd[@]}"
-if [ "$record" -eq 1 ]; then launch record "${record_cmd[@]}"; fi
+berth_launch perception "${perception_cmd[@]}"
+berth_launch mppi "${mppi_cmd[@]}"
+if [ "$record" -eq 1 ]; then berth_launch record "${record_cmd[@]}"; fi
 if [ -n "$foxglove" ]; then
-  launch foxglove "${foxglove_cmd[@]}"
+  berth_launch foxglove "${foxglove_cmd[@]}"
   for _ in $(seq 1 50); do grep -q "ready: ws://" "$out/foxglove.log" 2>/dev/null && break; sleep 0.1; done
   grep -q "ready: ws://" "$out/foxglove.log" || { echo "run_docking.sh: berth_foxglove did not start; see $out/foxglove.log" >&2; exit 1; }
   berth_log "Foxglove: open connection -> Foxglove WebSocket -> ws://localhost:$foxglove (layout: config/foxglove_layout.json)"
@@ -185,7 +170,7 @@ set +e
 wait "$sim_pid"
 sim_rc=$?
 set -e
-cleanup
+berth_cleanup
 
 if [ ! -f "$out/result.json" ]; then
   echo "run_docking.sh: the simulator wrote no result (exit code $sim_rc); see $out/sim.log" >&2

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -32,6 +33,20 @@ std::string readTextFile(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+std::vector<std::vector<double>> csvRows(const std::string& csv) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::istringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) r.push_back(std::strtod(cell.c_str(), nullptr));
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 DomainLease::DomainLease() {

@@ -70,5 +70,7 @@ std::string testOutputDir(const std::string& name);
 
 /// The whole file as text ("" when it cannot be read).
 std::string readTextFile(const std::string& path);
+/// Rows of a CSV with one header line (e.g. trajectory.csv) as numbers, the header skipped.
+std::vector<std::vector<double>> csvRows(const std::string& csv);
 
 }  // namespace berth::testing

@@ -50,21 +50,6 @@ double loggedTime(const std::string& log, const std::string& what) {
   return std::stod(m[1]);
 }
 
-/// Rows of trajectory.csv as numbers (header skipped).
-std::vector<std::vector<double>> csvRows(const std::string& csv) {
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::istringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) r.push_back(std::strtod(cell.c_str(), nullptr));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 double jsonNumber(const std::string& json, const std::string& key) {
   std::smatch m;
   if (!std::regex_search(json, m, std::regex("\"" + key + "\":\\s*(-?[0-9.eE+-]+)"))) return std::nan("");

@@ -112,22 +112,6 @@ inline std::vector<std::string> rtSimArgs(int domain, const std::string& out, co
   return a;
 }
 
-/// Rows of trajectory.csv as numbers (header skipped).
-inline std::vector<std::vector<double>> csvRows(const std::string& csv) {
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::istringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) r.push_back(std::strtod(cell.c_str(), nullptr));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 /// True when every number in the CSV is finite (no "nan"/"inf" text either).
 inline bool allFinite(const std::string& csv) {
   if (csv.find("nan") != std::string::npos || csv.find("inf") != std::string::npos) return false;

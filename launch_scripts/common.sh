@@ -13,6 +13,7 @@ BERTH_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev libzstd-dev libboost-dev cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
   clang libclang-rt-14-dev llvm openssl iproute2
+  slurmctld slurmd slurm-client munge
 )
 
 berth_log() { echo "[berth] $*" >&2; }

@@ -36,4 +36,5 @@ if(NOT BERTH_LIBRARIES_ONLY)  # the multi-process tests and the fuzzers
   add_subdirectory(fuzz)
   add_subdirectory(reliability)
   add_subdirectory(docs)
+  add_subdirectory(campaign)  # monte_carlo.sh on the local and a single-node Slurm backend
 endif()

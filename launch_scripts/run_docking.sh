@@ -8,7 +8,11 @@
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
-#       [--sim-params FILE] [--mppi-params FILE]
+#       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE]
+#   --episodes FILE: several lockstep episodes, a line `SCENARIO SEED OUT_DIR` each, run one after
+#   the other by the same three processes (the simulator restarts sim time at 0 for each, and the
+#   perception and the controller reset on it: each episode's files are those of a fresh run with
+#   its seed); --out DIR then holds the components' logs. Campaigns use it (monte_carlo.sh)
 #   --sim-params / --mppi-params: a parameter file loaded after the defaults (e.g. a vessel of
 #   your own for the simulator, and the model berth_identify found for the controller)
 #   --foxglove: also start berth_foxglove, the Foxglove WebSocket bridge, on ws://localhost:PORT
@@ -23,16 +27,17 @@ set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
-out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove="" sim_params="" mppi_params_extra=""
+out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove="" sim_params="" mppi_params_extra="" episodes="" seed_given=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
     --start) need --start "${2:-}"; start=$2; shift 2 ;;
-    --seed) need --seed "${2:-}"; seed=$2; shift 2 ;;
+    --seed) need --seed "${2:-}"; seed=$2; seed_given=1; shift 2 ;;
+    --episodes) need --episodes "${2:-}"; episodes=$2; shift 2 ;;
     --profile) need --profile "${2:-}"; profile=$2; shift 2 ;;
     --disturbance) need --disturbance "${2:-}"; disturbance=$2; shift 2 ;;
     --world) need --world "${2:-}"; world=$2; shift 2 ;;
@@ -68,7 +73,15 @@ if [ -n "$start" ] && [ -n "$scenario" ]; then echo "run_docking.sh: give --scen
 if [ -n "$start" ] && ! [[ "$start" =~ ^-?[0-9.]+,-?[0-9.]+,-?[0-9.]+$ ]]; then
   echo "run_docking.sh: --start '$start': expected X,Y,PSI_DEG (three numbers)" >&2; exit 2
 fi
-[ -n "$start" ] || [ -n "$scenario" ] || scenario=front
+if [ -n "$episodes" ]; then
+  [ -f "$episodes" ] || { echo "run_docking.sh: --episodes '$episodes': no such file" >&2; exit 2; }
+  episodes=$(realpath "$episodes")
+  for given in "scenario:$scenario" "start:$start" "seed:$seed_given" "realtime:$realtime" "record:$record"; do
+    case "$given" in *:|*:0) ;; *) echo "run_docking.sh: --episodes: drop --${given%%:*} (each episode's" \
+      "scenario and seed are in the file; the batch runs lockstep, unrecorded)" >&2; exit 2 ;; esac
+  done
+fi
+[ -n "$start" ] || [ -n "$scenario" ] || [ -n "$episodes" ] || scenario=front
 if [ -n "$scenario" ] && ! grep -qE "^  $scenario:" "$BERTH_ROOT/config/scenarios.yaml"; then
   known=$(grep -oE '^  [a-z_]+:' "$BERTH_ROOT/config/scenarios.yaml" | tr -d ' :' | paste -sd, -)
   echo "run_docking.sh: --scenario '$scenario': unknown (known: $known)" >&2; usage
@@ -82,7 +95,11 @@ fi
 for f in "$sim_params" "$mppi_params_extra"; do
   if [ -n "$f" ] && [ ! -f "$f" ]; then echo "run_docking.sh: parameter file '$f': no such file" >&2; exit 2; fi
 done
-out=${out:-$BERTH_ROOT/runs/${scenario:-start}-$profile-seed$seed}
+if [ -n "$episodes" ]; then
+  out=${out:-$BERTH_ROOT/runs/batch-$(basename "$episodes" .txt)}
+else
+  out=${out:-$BERTH_ROOT/runs/${scenario:-start}-$profile-seed$seed}
+fi
 
 if [ "$build" -eq 1 ]; then
   berth_install_deps
@@ -109,11 +126,15 @@ mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
 [ "$profile" = paper ] && mppi_params=$BERTH_ROOT/config/berth_mppi_paper.yaml
 # Each component's command line. Real time: the simulator free-runs (--realtime) and the
 # controller stops waiting for each scan's detection (sync.lockstep, a key only it declares).
-sim_cmd=("$BIN/berth_sim" --domain "$domain" --seed "$seed" --out "$out" --param "disturbance.preset=$disturbance"
-         --param "world.preset=$world")
-if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario "$scenario"); fi
+sim_cmd=("$BIN/berth_sim" --domain "$domain" --param "disturbance.preset=$disturbance" --param "world.preset=$world")
+if [ -n "$episodes" ]; then sim_cmd+=(--episodes "$episodes")
+else
+  sim_cmd+=(--seed "$seed" --out "$out")
+  if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario "$scenario"); fi
+fi
 [ -n "$sim_params" ] && sim_cmd+=(--params-file "$BERTH_ROOT/config/berth_sim.yaml" --params-file "$sim_params")
-perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
+perception_cmd=("$BIN/berth_perception" --domain "$domain")
+[ -n "$episodes" ] || perception_cmd+=(--out "$out")  # detections.csv: one episode's
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
 [ -n "$mppi_params_extra" ] && mppi_cmd+=(--params-file "$mppi_params_extra")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
@@ -127,7 +148,11 @@ if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
 # With realism the controller is told what a team knows of its own boat (docs/controller.md,
 # "Robustness"): the navigation delay and the command latency of the preset (measured on the
 # bench), and it turns on its state filter and the faster disturbance observer with feed-forward.
+# The presets' LiDARs (rplidar_a2, hokuyo_ust20) scan at 10 Hz: in lockstep the controller waits
+# for the detection of every scan (sync.scan_period), or a cycle between two waited-for scans
+# would take whichever detection came first and the run would not be reproducible.
 if [ "$realism" != none ]; then
+  mppi_cmd+=(--param sync.scan_period=0.1)
   delay=0.1; [ "$realism" = harsh ] && delay=0.2
   mppi_cmd+=(--param "latency.odometry_delay=$delay" --param "latency.command_latency=$delay"
              --param filter.enabled=true --param supervisor.observer_feedforward=true
@@ -147,13 +172,16 @@ if [ "$check" -eq 1 ]; then
   exit "$bad"
 fi
 
-rm -rf "$out"
-mkdir -p "$out"
+if [ -n "$episodes" ]; then mkdir -p "$out"; else rm -rf "$out"; mkdir -p "$out"; fi
 
 # Each component's log: prefixed on the terminal, and kept whole in DIR/<name>.log (common.sh).
 berth_trap_cleanup
 
-berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world, realism $realism -> $out"
+if [ -n "$episodes" ]; then
+  berth_log "domain $domain, profile $profile, $(grep -cvE '^\s*(#|$)' "$episodes") episodes of $episodes, disturbance $disturbance, world $world, realism $realism; logs -> $out"
+else
+  berth_log "domain $domain, profile $profile, ${scenario:+scenario $scenario}${start:+start $start}, seed $seed, disturbance $disturbance, world $world, realism $realism -> $out"
+fi
 berth_launch perception "${perception_cmd[@]}"
 berth_launch mppi "${mppi_cmd[@]}"
 if [ "$record" -eq 1 ]; then berth_launch record "${record_cmd[@]}"; fi
@@ -172,6 +200,23 @@ sim_rc=$?
 set -e
 berth_cleanup
 
+if [ -n "$episodes" ]; then
+  # A line per episode; exit 0 only when every one docked.
+  "$BERTH_PYTHON" - "$episodes" <<'PY'
+import json, os, sys
+bad = 0
+for line in open(sys.argv[1]):
+    w = line.split("#")[0].split()
+    if not w:
+        continue
+    p = os.path.join(w[2], "result.json")
+    r = json.load(open(p)) if os.path.isfile(p) else {"outcome": "no result"}
+    bad += r["outcome"] != "docked"
+    print(f"  {w[0]:12s} seed {w[1]:>8s}  {r['outcome']:10s} {r.get('position_error', float('nan')):.4f} m  -> {w[2]}")
+sys.exit(1 if bad else 0)
+PY
+  exit $?
+fi
 if [ ! -f "$out/result.json" ]; then
   echo "run_docking.sh: the simulator wrote no result (exit code $sim_rc); see $out/sim.log" >&2
   exit 1

@@ -81,6 +81,18 @@ void CommandInbox::receiveDetection(const berth_msgs::msg::DockDetection& d) {
   cv_.notify_all();
 }
 
+void CommandInbox::reset() {
+  std::lock_guard<std::mutex> l(m_);
+  cmd_ = {};
+  have_cmd_ = false;
+  cmd_wall_ = {};
+  cmd_stamp_ = 0.0;
+  cmd_new_ = false;
+  last_detection_stamp_ = -1.0;
+  rejected_ = 0;
+  clamped_ = 0;
+}
+
 template <class Pred>
 bool CommandInbox::waitFor(std::unique_lock<std::mutex>& l, double timeout_s, Pred answered) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));

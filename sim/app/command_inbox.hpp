@@ -51,6 +51,9 @@ class CommandInbox {
   /// future once, a held one stale when older than watchdog_s (wall s x rate_factor).
   RealtimeCommand takeRealtime(double sim_time, double watchdog_s, double rate_factor);
 
+  /// A new episode: no command, no detection, no counts (as at construction).
+  void reset();
+
   std::uint64_t rejected() const;
   std::uint64_t clamped() const;
 

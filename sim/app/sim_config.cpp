@@ -4,7 +4,10 @@
 #include "berth/core/log.hpp"
 #include "berth/sim/scenarios.hpp"
 
+#include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 namespace berth::sim_app {
 
@@ -53,6 +56,9 @@ void addSimOptions(cli::CommandLine& cl) {
   cl.addOption("--scenarios-file", "FILE", "scenario regions (default config/scenarios.yaml)");
   cl.addOption("--seed", "N", "seed of the start draw and of every noise source (default: parameter seed)");
   cl.addOption("--out", "DIR", "write trajectory.csv, result.json, timing.json here");
+  cl.addOption("--episodes", "FILE",
+               "run several lockstep episodes one after the other, a line `SCENARIO SEED OUT_DIR` each (instead "
+               "of --start/--scenario, --seed, --out); the peers reset on each (sim time goes back to 0)");
   cl.addSwitch("--realtime", "sim time follows the wall clock (default: lockstep)");
   cl.addOption("--rate-factor", "F", "real-time mode: sim seconds per wall second (default 1)");
 }
@@ -63,17 +69,23 @@ void applySeedOption(const cli::CommandLine& cl, params::Parameters& p) {
 
 namespace {
 
+std::string scenariosFile(const cli::CommandLine& cl) {
+  return cl.value("--scenarios-file").value_or(std::string(BERTH_CONFIG_DIR) + "/scenarios.yaml");
+}
+
+Pose2 drawFrom(const std::vector<sim::ScenarioRegion>& regions, const std::string& name, std::uint64_t seed,
+               const sim::SimulatorConfig& sc) {
+  return sim::drawStart(sim::findScenario(regions, name), seed, sc.world, sc.footprint, 0.3);
+}
+
 Pose2 startPose(const cli::CommandLine& cl, const sim::SimulatorConfig& sc) {
   if (cl.has("--start") && cl.has("--scenario")) throw cli::UsageError("give --start or --scenario, not both");
-  Pose2 start = SimLaunch{}.start;
+  Pose2 start = EpisodeSpec{}.start;
   if (auto s = cl.numbers("--start", 3)) {
     start = {(*s)[0], (*s)[1], degToRad((*s)[2])};
   } else if (auto name = cl.value("--scenario")) {
-    const std::string file = cl.value("--scenarios-file").value_or(std::string(BERTH_CONFIG_DIR) + "/scenarios.yaml");
     try {
-      const auto regions = sim::loadScenarios(file);
-      const auto& region = sim::findScenario(regions, *name);
-      start = sim::drawStart(region, sc.seed, sc.world, sc.footprint, 0.3);
+      start = drawFrom(sim::loadScenarios(scenariosFile(cl)), *name, sc.seed, sc);
     } catch (const sim::ScenarioError& e) {
       throw cli::UsageError(std::string("--scenario ") + *name + ": " + e.what());
     }
@@ -83,15 +95,72 @@ Pose2 startPose(const cli::CommandLine& cl, const sim::SimulatorConfig& sc) {
 
 }  // namespace
 
+std::vector<EpisodeSpec> episodesFromFile(const std::string& path, const std::string& scenarios_file,
+                                          const sim::SimulatorConfig& sc) {
+  std::ifstream in(path);
+  if (!in) throw cli::UsageError("--episodes " + path + ": cannot read the file");
+  std::vector<sim::ScenarioRegion> regions;
+  try {
+    regions = sim::loadScenarios(scenarios_file);
+  } catch (const sim::ScenarioError& e) {
+    throw cli::UsageError("--episodes " + path + ": " + e.what());
+  }
+  std::vector<EpisodeSpec> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::string scenario, seed_text, dir, extra;
+    if (!(words >> scenario)) continue;  // blank
+    const std::string where = "--episodes " + path + ":" + std::to_string(n) + ": ";
+    if (!(words >> seed_text >> dir) || (words >> extra)) {
+      throw cli::UsageError(where + "expected `SCENARIO SEED OUT_DIR` (three words), got '" + line + "'");
+    }
+    std::uint64_t seed = 0;
+    const auto [end, ec] = std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
+    if (ec != std::errc() || end != seed_text.data() + seed_text.size() || seed > (1ULL << 62)) {
+      throw cli::UsageError(where + "seed '" + seed_text + "': expected an integer in [0, 2^62]");
+    }
+    EpisodeSpec e;
+    e.seed = seed;
+    e.out_dir = dir;
+    e.label = scenario + " seed " + seed_text;
+    try {
+      e.start = drawFrom(regions, scenario, seed, sc);
+    } catch (const sim::ScenarioError& err) {
+      throw cli::UsageError(where + "scenario '" + scenario + "': " + err.what());
+    }
+    out.push_back(std::move(e));
+  }
+  if (out.empty()) throw cli::UsageError("--episodes " + path + ": no episode (expected `SCENARIO SEED OUT_DIR` lines)");
+  return out;
+}
+
 SimLaunch launchFromCommandLine(const cli::CommandLine& cl, const sim::SimulatorConfig& sc) {
   SimLaunch launch;
-  launch.start = startPose(cl, sc);
   launch.rate_factor = cl.number("--rate-factor").value_or(1.0);
   if (!(launch.rate_factor > 0.0 && launch.rate_factor <= 100.0)) {
     throw cli::UsageError("--rate-factor: expected a number in (0, 100]");
   }
-  launch.out_dir = cl.value("--out").value_or("");
   launch.realtime = cl.has("--realtime");
+  if (auto file = cl.value("--episodes")) {
+    if (launch.realtime) throw cli::UsageError("--episodes runs lockstep episodes: drop --realtime");
+    for (const char* other : {"--start", "--scenario", "--seed", "--out"}) {
+      if (cl.has(other)) {
+        throw cli::UsageError(std::string("--episodes: each episode's ") + (other + 2) +
+                              " is in the file; drop " + other);
+      }
+    }
+    launch.episodes = episodesFromFile(*file, scenariosFile(cl), sc);
+    launch.batch = true;
+    return launch;
+  }
+  EpisodeSpec one;
+  one.start = startPose(cl, sc);
+  one.seed = sc.seed;
+  one.out_dir = cl.value("--out").value_or("");
+  launch.episodes.push_back(std::move(one));
   return launch;
 }
 

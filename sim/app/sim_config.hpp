@@ -8,7 +8,9 @@
 #include "berth/core/parameters.hpp"
 #include "berth/sim/simulator.hpp"
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace berth::sim_app {
 
@@ -42,22 +44,41 @@ struct StepSchedule {
 /// Throws params::ParameterError when control.period is not a multiple of physics.dt.
 StepSchedule stepSchedule(const SimComponentConfig& cc, const sim::SimulatorConfig& sc);
 
+/// One episode of a run: where it starts, its seed (every noise source, the realism draws) and
+/// where its files go.
+struct EpisodeSpec {
+  Pose2 start{5.0, -5.0, 0.0};
+  std::uint64_t seed = 0;
+  std::string out_dir;  ///< empty: no files
+  std::string label;    ///< for the log: "front seed 1000"
+};
+
 /// What the command line chose for this run.
 struct SimLaunch {
-  Pose2 start{5.0, -5.0, 0.0};
-  std::string out_dir;  ///< empty: no files
+  /// The episodes, run one after the other by the same process (--episodes FILE), or the one of
+  /// --start / --scenario, --seed and --out. Never empty.
+  std::vector<EpisodeSpec> episodes;
+  bool batch = false;  ///< --episodes: each episode is announced on /episode before it starts
   bool realtime = false;
   double rate_factor = 1.0;  ///< real time: sim seconds per wall second
 };
 
-/// Registers --start, --scenario, --scenarios-file, --seed, --out, --realtime, --rate-factor.
+/// Registers --start, --scenario, --scenarios-file, --seed, --out, --episodes, --realtime,
+/// --rate-factor.
 void addSimOptions(cli::CommandLine& cl);
 
 /// --seed overrides the parameter `seed` (call before the parameters are read).
 void applySeedOption(const cli::CommandLine& cl, params::Parameters& p);
 
 /// Reads --start or a draw from --scenario (with sc's seed, world and footprint), --out,
-/// --realtime and --rate-factor. Throws cli::UsageError on a bad or contradictory option.
+/// --realtime and --rate-factor, or the episode list of --episodes. Throws cli::UsageError on a
+/// bad or contradictory option, naming the file and line of a bad episode line.
 SimLaunch launchFromCommandLine(const cli::CommandLine& cl, const sim::SimulatorConfig& sc);
+
+/// The episodes of an episode file: a line `SCENARIO SEED OUT_DIR` per episode (blank lines and
+/// `#` comments skipped), each start drawn from the scenario region with the line's seed exactly
+/// as `--scenario SCENARIO --seed SEED` draws it. Throws cli::UsageError naming file and line.
+std::vector<EpisodeSpec> episodesFromFile(const std::string& path, const std::string& scenarios_file,
+                                          const sim::SimulatorConfig& sc);
 
 }  // namespace berth::sim_app

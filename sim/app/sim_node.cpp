@@ -13,25 +13,71 @@ SimNode::SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, Sim
       inbox_(sim_.config().thrusters, cc_.max_future_s, sim_time_),
       topics_(domain, launch_.realtime, cc_.diag_stale_s, sim_.config().lidar, sim_.lidarTimeIncrement(), inbox_,
               !launch_.realtime && cc_.extra_readers > 0),
-      schedule_(stepSchedule(cc_, sim_.config())), drop_rng_(sim_.config().seed ^ 0x5ca9d509ULL) {
+      schedule_(stepSchedule(cc_, sim_.config())) {
   updateDiagnostics();
   topics_.startDiagnostics();
-  sim_.reset(launch_.start);
+  beginEpisode(launch_.episodes.front());
 }
+
+namespace {
+std::string poseText(const Pose2& p) {
+  return "(" + formatFixed(p.x, 2) + ", " + formatFixed(p.y, 2) + ", " + formatFixed(radToDeg(p.psi), 1) + " deg)";
+}
+}  // namespace
 
 int SimNode::run() {
   topics_.publishLidarMount(sim_.config().lidar.mount);
-  const Pose2& start = launch_.start;
+  const std::size_t n = launch_.episodes.size();
   bd::logLine(kNode, "INFO",
-              "ready: start (" + formatFixed(start.x, 2) + ", " + formatFixed(start.y, 2) + ", " + formatFixed(radToDeg(start.psi), 1) +
-                  " deg), " + (launch_.realtime ? "real-time x" + formatFixed(launch_.rate_factor, 2) : std::string("lockstep")) +
+              "ready: " + (launch_.batch ? std::to_string(n) + " episodes" : "start " + poseText(launch_.episodes[0].start)) +
+                  ", " + (launch_.realtime ? "real-time x" + formatFixed(launch_.rate_factor, 2) : std::string("lockstep")) +
                   ", domain " + std::to_string(topics_.domainId()));
   warnAboutLockstepDelays();
-  if (!launch_.realtime && !waitForPeers()) return finish(1);
-  files_.startTrajectory();
-  wall_start_ = Clock::now();
-  const int rc = launch_.realtime ? runRealtime() : runLockstep();
+  if (!launch_.realtime && !waitForPeers()) {
+    endEpisode(launch_.episodes.front(), true);
+    return finish(1);
+  }
+  int rc = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const EpisodeSpec& e = launch_.episodes[k];
+    if (k > 0) beginEpisode(e);
+    if (launch_.batch) {
+      // The announcement: RUNNING at step 0 and t = 0. The peers reset on the time going back
+      // (the odometry and the scan of t = 0 follow), which does not depend on this sample's order.
+      topics_.publishEpisode(sim_.episode(), sim_.time(), 0, 0);
+      bd::logLine(kNode, "INFO", "episode " + std::to_string(k + 1) + "/" + std::to_string(n) + " (" + e.label +
+                                     "): start " + poseText(e.start));
+    }
+    files_.startTrajectory();
+    wall_start_ = Clock::now();
+    rc = launch_.realtime ? runRealtime() : runLockstep();
+    const bool last = k + 1 == n || bd::ShutdownSignal::requested();
+    endEpisode(e, last);
+    if (last) break;
+  }
   return finish(rc);
+}
+
+void SimNode::beginEpisode(const EpisodeSpec& e) {
+  // Everything an episode changes goes back to how a fresh process starts it with e.seed: the
+  // simulator (its state and every seeded stream), the inbox, the files, the counters.
+  sim_.reset(e.start, e.seed);
+  sim_time_.store(sim_.time());
+  inbox_.reset();
+  files_ = EpisodeFiles{};
+  nav_due_.clear();
+  cmd_pending_ = false;
+  pending_step_ = 0;
+  held_cmd_ = {};
+  next_scan_stamp_ = 0.0;
+  drop_rng_.seed(e.seed ^ 0x5ca9d509ULL);
+  drop_dist_.reset();
+  last_scan_dropped_ = false;
+  estop_ = EstopRelay{};
+  missed_.store(0);
+  late_commands_.store(0);
+  dropped_scans_.store(0);
+  control_step_ = 0;
 }
 
 bool SimNode::waitForPeers() {
@@ -218,22 +264,24 @@ void SimNode::logProgress(double& next_progress_t) const {
   next_progress_t += 10.0;
 }
 
-int SimNode::finish(int rc) {
-  topics_.stopDiagnostics();
+void SimNode::endEpisode(const EpisodeSpec& e, bool last) {
+  if (last) topics_.stopDiagnostics();
   sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
   publishEpisode();
   const auto m = sim_.episode().metrics();
   const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
-  if (!launch_.out_dir.empty()) {
-    files_.write(launch_.out_dir, sim_, launch_.start, {wall, launch_.realtime, faultCounts()});
-  }
+  if (!e.out_dir.empty()) files_.write(e.out_dir, sim_, e.start, {wall, launch_.realtime, faultCounts()});
   bd::logLine(kNode, "INFO",
-              std::string("episode ") + sim::toString(m.outcome) + " at t = " + formatFixed(sim_.time(), 2) +
+              std::string("episode ") + (launch_.batch ? "(" + e.label + ") " : std::string()) + sim::toString(m.outcome) +
+                  " at t = " + formatFixed(sim_.time(), 2) +
                   " s: position error " + formatFixed(m.position_error, 3) + " m, heading error " + formatFixed(m.angle_error_deg, 2) +
                   " deg, speed " + formatFixed(m.final_speed, 4) + " m/s, min clearance " + formatFixed(m.min_clearance, 3) +
                   " m, missed deadlines " + std::to_string(missed_.load()) + " (late commands " +
                   std::to_string(late_commands_.load()) + "), dropped scans " + std::to_string(dropped_scans_.load()) +
                   ", wall " + formatFixed(wall, 2) + " s");
+}
+
+int SimNode::finish(int rc) {
   bd::ShutdownSignal::waitFor(std::chrono::milliseconds(static_cast<long>(cc_.linger_s * 1000)));
   return rc;
 }

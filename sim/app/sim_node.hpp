@@ -27,7 +27,8 @@ class SimNode {
   /// of physics.dt.
   SimNode(int domain, sim::SimulatorConfig sc, SimComponentConfig cc, SimLaunch launch);
 
-  /// Runs the episode to its end (or a shutdown signal); returns the exit code.
+  /// Runs the episode (or the episodes of --episodes, one after the other) to its end or a
+  /// shutdown signal; returns the exit code.
   int run();
 
  private:
@@ -48,6 +49,12 @@ class SimNode {
   bool estopCuts(double dt);
   /// Every 10 s of sim time a progress line (lockstep adds the heading error).
   void logProgress(double& next_progress_t) const;
+  /// Sets up episode `e` exactly as a fresh process with its seed starts it.
+  void beginEpisode(const EpisodeSpec& e);
+  /// Publishes the episode's last /episode, writes its files and logs its outcome (`last`: the
+  /// diagnostics stop first, as the process ends).
+  void endEpisode(const EpisodeSpec& e, bool last);
+  /// Keeps the final /episode published for linger_s, returns rc.
   int finish(int rc);
 
   /// /clock and the odometry due now; notes a sample on the control grid (the controller answers
@@ -83,7 +90,7 @@ class SimNode {
   Thrusts held_cmd_{};
   double next_scan_stamp_ = 0.0;  ///< LiDAR realism: the stamp of the next scan
   // Fault injection (lidar.publish_drop_rate), seeded: the same seed drops the same scans.
-  std::mt19937_64 drop_rng_;
+  std::mt19937_64 drop_rng_{0};
   std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
   bool last_scan_dropped_ = false;
   EstopRelay estop_;

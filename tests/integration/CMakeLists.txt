@@ -18,3 +18,4 @@ gtest_discover_tests(test_integration_dds PROPERTIES LABELS "integration" TIMEOU
 include(sim.cmake)
 include(docking.cmake)
 include(estop.cmake)
+include(batch.cmake)

@@ -75,23 +75,32 @@ TEST(ThreadPool, BothThreadsTakePartWhenTheWorkIsLong) {
 }
 
 // The caller claims from the front and the worker from the back, so each thread's share is one
-// contiguous block (the same block every cycle while both are on time).
+// contiguous block: the caller's starts at 0, the worker's ends at n. Which thread takes how much
+// is the OS's choice (under a sanitizer beside other tests the worker may wake only at the end,
+// or not at all): the test checks the shape on every run and asks for both threads on some run.
 TEST(ThreadPool, CallerTakesThePrefixWorkerTheSuffix) {
   ThreadPool pool(2);
   const auto caller = std::this_thread::get_id();
-  std::vector<std::atomic<int>> by_caller(64);
-  pool.run(
-      64,
-      [&](int b, int) {
-        std::this_thread::sleep_for(std::chrono::microseconds(300));
-        by_caller[static_cast<std::size_t>(b)].store(std::this_thread::get_id() == caller ? 1 : 0);
-      },
-      1);
-  int switches = 0;
-  for (std::size_t i = 1; i < by_caller.size(); ++i) switches += by_caller[i].load() != by_caller[i - 1].load();
-  EXPECT_EQ(by_caller.front().load(), 1);
-  EXPECT_EQ(by_caller.back().load(), 0);
-  EXPECT_EQ(switches, 1);
+  bool both_seen = false;
+  for (int rep = 0; rep < 50 && !(both_seen && rep >= 5); ++rep) {
+    std::vector<std::atomic<int>> by_caller(64);
+    pool.run(
+        64,
+        [&](int b, int) {
+          std::this_thread::sleep_for(std::chrono::microseconds(300));
+          by_caller[static_cast<std::size_t>(b)].store(std::this_thread::get_id() == caller ? 1 : 0);
+        },
+        1);
+    int switches = 0;
+    for (std::size_t i = 1; i < by_caller.size(); ++i) switches += by_caller[i].load() != by_caller[i - 1].load();
+    ASSERT_LE(switches, 1) << "run " << rep << ": a thread's chunks are not one block";
+    if (switches == 1) {
+      ASSERT_EQ(by_caller.front().load(), 1) << "run " << rep << ": the caller's block is not the prefix";
+      ASSERT_EQ(by_caller.back().load(), 0) << "run " << rep << ": the worker's block is not the suffix";
+      both_seen = true;
+    }
+  }
+  EXPECT_TRUE(both_seen) << "in 50 runs of 64 x 0.3 ms the worker never took a chunk";
 }
 
 TEST(ThreadPool, MoreItemsThanChunksStillCoverEverything) {

@@ -136,6 +136,15 @@ std::int64_t stampNs(const builtin_interfaces::msg::Time& t) {
   return std::int64_t{t.sec()} * 1000000000 + t.nanosec();
 }
 
+// The header stamp (ns) of a recorded message: CDR_LE, std_msgs/Header first (int32 sec, uint32 nanosec).
+std::int64_t scanStampNs(const Bytes& d) {
+  if (d.size() < 12) return -1;
+  auto u32 = [&](std::size_t o) {
+    return std::uint32_t(d[o]) | std::uint32_t(d[o + 1]) << 8 | std::uint32_t(d[o + 2]) << 16 | std::uint32_t(d[o + 3]) << 24;
+  };
+  return static_cast<std::int64_t>(static_cast<std::int32_t>(u32(4))) * 1000000000LL + u32(8);
+}
+
 // berth_perception on a fresh domain, driven by berth_play of `bag`'s /scan and /odom with the
 // recorded timing: its detections by scan stamp (ns).
 std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGroup& procs, const std::string& bag,
@@ -446,8 +455,18 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
   const auto from_sqlite = perceptionOnBag(procs, sqlite_dir, "sqlite", scans);
   if (HasFailure()) return;
   const auto from_mcap = perceptionOnBag(procs, mcap_dir, "mcap", scans);
-  EXPECT_GE(from_sqlite.size(), scans * 9 / 10);
-  EXPECT_GE(from_mcap.size(), scans * 9 / 10);
+  // Which scans went unanswered (the first ones: a discovery race; scattered: the perception was
+  // too slow for the pace), for the failure message.
+  auto missing = [&](const std::map<std::int64_t, berth_msgs::msg::DockDetection>& got) {
+    std::string m;
+    for (const auto& s : in_sqlite["/scan"]) {
+      const std::int64_t stamp = scanStampNs(s);
+      if (!got.count(stamp)) m += " " + std::to_string(static_cast<double>(stamp) * 1e-9);
+    }
+    return m.empty() ? std::string(" none") : m;
+  };
+  EXPECT_GE(from_sqlite.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_sqlite);
+  EXPECT_GE(from_mcap.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_mcap);
   std::size_t common = 0, detected = 0;
   for (const auto& [stamp, a] : from_sqlite) {
     const auto b = from_mcap.find(stamp);

@@ -281,6 +281,14 @@ class MppiNode {
       return;
     }
     if (!std::isfinite(det.stamp)) return;
+    if (nc_.lockstep && nc_.scan_period > 0 &&
+        std::abs(det.stamp - std::round(det.stamp / nc_.scan_period) * nc_.scan_period) > 1e-6) {
+      // The cycles between two waited-for scans would use whichever detection came first.
+      off_grid_detection_.warn("a DockDetection stamped " + fmt(det.stamp, 3) + " s is off the sync.scan_period grid (" +
+                               fmt(nc_.scan_period, 3) +
+                               " s): the LiDAR scans more often than the lockstep waits for; the run is not "
+                               "reproducible: set sync.scan_period to the LiDAR's scan period");
+    }
     if (det.stamp < detection_.stamp) {
       // Time went back: a new episode (simulator restarted).
       fresh_episode_ = true;
@@ -465,7 +473,7 @@ class MppiNode {
   berth::Thrusts actual_{};
   std::vector<double> times_ms_;
   double next_timing_log_ = 0.0;
-  RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_, bad_status_;
+  RateLimitedWarning bad_detection_, future_detection_, missing_detection_, bad_odom_, bad_status_, off_grid_detection_;
   double latest_odom_t_ = -1.0;
   bool estimate_stale_ = false;
   bd::PeerTopic* odom_peer_ = nullptr;

@@ -51,8 +51,14 @@ PredictedState Controller::prepare(const VesselState& measured, const Thrusts& a
 
 void Controller::reset() {
   resume();
+  optimizer_.restart();
   dock_filter_.reset();
+  latency_ = LatencyCompensator(config_.latency, vessel_, layout_, config_.optimizer.dt);
+  last_cycle_ = 0;
+  predicted_ = {};
+  ff_fx_ = ff_fy_ = ff_n_ = 0.0;
   explore_end_ = -1;
+  explore_wall_mid_ = Vec2::Zero();
   latched_ = false;
 }
 

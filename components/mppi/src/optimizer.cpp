@@ -87,6 +87,17 @@ void Optimizer::reset(const Thrusts& fill) {
   shift_next_ = false;
 }
 
+void Optimizer::restart() {
+  reset(Thrusts{});
+  lambda_ = s_.lambda;
+  ess_fraction_ = 0.0;
+  best_cost_ = 0.0;
+  dist_fx_ = dist_fy_ = dist_n_ = 0.0f;
+  costs_.setZero();
+  weights_.setConstant(1.0f / float(k_));
+  setThrusterHealth(health_);
+}
+
 void Optimizer::setThrusterHealth(const ThrusterHealth& health) {
   health_ = health;
   for (int t = 0; t < t_; ++t) {

@@ -72,7 +72,8 @@ Writers createWriters(bd::Participant& part, const br::BagReader& bag, const std
   return writers;
 }
 
-// Gives subscribers up to wait_s to match, so the first samples are not sent into the void.
+// Gives subscribers up to wait_s to match (then 0.5 s to settle), so the first samples are not
+// sent into the void.
 void waitForSubscribers(const Writers& writers, double wait_s) {
   const auto wait_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
   while (Clock::now() < wait_end && !bd::ShutdownSignal::requested()) {
@@ -82,7 +83,13 @@ void waitForSubscribers(const Writers& writers, double wait_s) {
       w->get_publication_matched_status(st);
       all = all && st.current_count > 0;
     }
-    if (all) break;
+    if (all) {
+      // The writer has matched the reader; the reader may still be matching the writer (its side
+      // of the discovery), and a best-effort reader drops samples of a writer it does not know
+      // yet: the first scans would be lost. A short settle, as berth_sim waits at its start.
+      bd::ShutdownSignal::waitFor(std::chrono::milliseconds(500));
+      return;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }

@@ -42,7 +42,11 @@ class Controller {
   ControlResult compute(const VesselState& state, const Thrusts& actual_thrust, const DockEstimate& dock,
                         std::uint64_t cycle);
 
-  /// Forgets the entrance latch, the warm start and the last command.
+  /// A new episode: back to how the constructor left it (the entrance latch, the warm start and
+  /// the adapted temperature, the last command, the dock averaging, the disturbance estimate,
+  /// the latency prediction, the explore choice); only the thruster health stays, set it with
+  /// setThrusterHealth(). The same inputs after reset() give the same commands as a new
+  /// Controller (tests/mppi/test_controller_reset.cpp).
   void reset();
   /// After a pause in which compute() was not called and the thrusters were stopped (an
   /// emergency stop): forgets the warm start and the last command (the next cycle starts from the

@@ -70,6 +70,10 @@ class Optimizer {
 
   /// Sets the whole nominal sequence to `fill` (e.g. after a mode change); no shift next time.
   void reset(const Thrusts& fill);
+  /// Everything back to how the constructor left it (a new episode): zero nominal sequence and
+  /// smoothing history, the configured temperature (lambda adapts from cycle to cycle), no
+  /// disturbance; the thruster health stays (setThrusterHealth).
+  void restart();
 
   Thrusts firstCommand() const;
   int samples() const { return k_; }

@@ -8,7 +8,7 @@
 #       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
 #       [--out DIR] [--no-build] [--realism none|moderate|harsh] [--sim-params F] [--mppi-params F]
 #       [--backend local|slurm] [--partition P] [--time T] [--max-parallel M] [--cpus-per-task C]
-#       [--resume] [--sweep COMPONENT:KEY=V1,V2,...]...
+#       [--net-isolation auto|on|off] [--resume] [--sweep COMPONENT:KEY=V1,V2,...]...
 #   --sim-params / --mppi-params: extra parameter files for every run (as run_docking.sh), e.g. a
 #   vessel of your own and the model berth_identify found for it
 #   --realism: the simulator's realism preset (docs/realism.md); moderate defaults the
@@ -18,6 +18,9 @@
 #   e.g. 10, 0:30:00, 1-0) and --max-parallel (--array=0-N%M) go to sbatch, --cpus-per-task too
 #   (default 1); a task's log is DIR/logs/slurm-JOB_TASK.log. DIR and the build must be on a file
 #   system every node sees. Ctrl-C cancels the array. --jobs is the local backend's.
+#   --net-isolation: each task's episode in a network namespace of its own (unshare --net), so
+#   episodes on other nodes on the same DDS domain cannot discover it; auto (default) warns in
+#   the task's log and goes on without where the node refuses, on fails the task, off never
 #   --resume: run (or submit) only the episodes of DIR without a result yet (none, or aborted)
 #   --sweep COMPONENT:KEY=V1,V2,...: COMPONENT mppi or sim, KEY one of its parameters (checked
 #   with the component's --check-config first); repeatable: the campaign runs once per
@@ -56,9 +59,22 @@ if [ "${1:-}" = --task ]; then
   idx=${SLURM_ARRAY_TASK_ID:?monte_carlo.sh --task: not inside a Slurm array task (no SLURM_ARRAY_TASK_ID)}
   out=$(dirname "$(dirname "$jobs_file")")
   source "$out/campaign.env"
+  # The episode's DDS traffic stays on this node: in a network namespace of its own (loopback
+  # only; shared memory and the node's domain lock as before), so an episode on another node
+  # with the same domain id cannot discover this one over the cluster's network (multicast).
+  if [ "${net_isolation:-off}" != off ] && [ -z "${BERTH_TASK_ISOLATED:-}" ]; then
+    u=(unshare --net); [ "$(id -u)" -eq 0 ] || u+=(--map-root-user)
+    if command -v unshare >/dev/null && command -v ip >/dev/null && "${u[@]}" ip link set lo up 2>/dev/null; then
+      BERTH_TASK_ISOLATED=1 exec "${u[@]}" bash -c 'ip link set lo up && exec "$@"' _ bash "$0" --task "$jobs_file"
+    elif [ "$net_isolation" = on ]; then
+      echo "monte_carlo.sh --task: --net-isolation on: cannot make a network namespace here ($(id -un): unshare --net${u[2]:+ --map-root-user}, ip)" >&2
+      exit 1
+    fi
+    berth_log "warning: no network namespace of its own (unshare --net refused): other nodes' episodes on the same DDS domain could see this one's traffic"
+  fi
   read -r combo region seed < <(sed -n "$((idx + 1))p" "$jobs_file")
   [ -n "${seed:-}" ] || { echo "monte_carlo.sh --task: $jobs_file has no line $((idx + 1))" >&2; exit 1; }
-  berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx on $(hostname -s): ${combo#.} $region seed $seed"
+  berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx on $(hostname -s)${BERTH_TASK_ISOLATED:+ (own network namespace)}: ${combo#.} $region seed $seed"
   dir=$(combo_path "$combo")/$region/seed$seed
   campaign_episode "$combo" "$region" "$seed"
   berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx: run_docking.sh exited $(cat "$dir/exit_code")"
@@ -66,11 +82,11 @@ if [ "${1:-}" = --task ]; then
   exit 0
 fi
 
-usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
 bad() { echo "monte_carlo.sh: $*" >&2; exit 2; }
 scenario=all runs=10 jobs=$BERTH_JOBS jobs_given=0 profile=berth disturbance="" world=paper seed0=1000 out="" build=1
-realism=none sim_params="" mppi_params="" backend=local partition="" time_limit="" max_parallel="" cpus=""
+realism=none sim_params="" mppi_params="" backend=local partition="" time_limit="" max_parallel="" cpus="" net_isolation=""
 resume=0 sweeps=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -93,6 +109,7 @@ while [ $# -gt 0 ]; do
     --time) need --time "${2:-}"; time_limit=$2; shift 2 ;;
     --max-parallel) need --max-parallel "${2:-}"; max_parallel=$2; shift 2 ;;
     --cpus-per-task) need --cpus-per-task "${2:-}"; cpus=$2; shift 2 ;;
+    --net-isolation) need --net-isolation "${2:-}"; net_isolation=$2; shift 2 ;;
     --resume) resume=1; shift ;;
     --sweep) need --sweep "${2:-}"; sweeps+=("$2"); shift 2 ;;
     -h|--help) usage ;;
@@ -117,7 +134,8 @@ case "$scenario" in
 esac
 case "$backend" in
   local)
-    for opt in "--partition:$partition" "--time:$time_limit" "--max-parallel:$max_parallel" "--cpus-per-task:$cpus"; do
+    for opt in "--partition:$partition" "--time:$time_limit" "--max-parallel:$max_parallel" "--cpus-per-task:$cpus" \
+               "--net-isolation:$net_isolation"; do
       [ -z "${opt#*:}" ] || bad "${opt%%:*}: only with --backend slurm"
     done ;;
   slurm)
@@ -125,6 +143,8 @@ case "$backend" in
     [ -z "$max_parallel" ] || [[ "$max_parallel" =~ ^[1-9][0-9]*$ ]] ||
       bad "--max-parallel '$max_parallel': expected a positive integer (array tasks at once)"
     cpus=${cpus:-1}
+    net_isolation=${net_isolation:-auto}
+    case "$net_isolation" in auto|on|off) ;; *) bad "--net-isolation '$net_isolation': expected auto, on or off" ;; esac
     [[ "$cpus" =~ ^[1-9][0-9]*$ ]] || bad "--cpus-per-task '$cpus': expected a positive integer"
     # Slurm's time formats: MIN, MIN:SEC, H:MIN:SEC, D-H, D-H:MIN, D-H:MIN:SEC, or unlimited.
     [ -z "$time_limit" ] || [[ "$time_limit" =~ ^([0-9]+(:[0-9]+){0,2}|[0-9]+-[0-9]+(:[0-9]+){0,2}|infinite|unlimited|UNLIMITED)$ ]] ||
@@ -202,7 +222,7 @@ if [ "$resume" -eq 1 ] && [ -f "$out/campaign.txt" ] && [ "$(cat "$out/campaign.
   bad "--resume: $out was made with other settings than this command's (its campaign.txt: '$(cat "$out/campaign.txt")'; now: '$settings')"
 fi
 echo "$settings" >"$out/campaign.txt"
-{ declare -p profile disturbance world realism sim_params mppi_params
+{ declare -p profile disturbance world realism sim_params mppi_params net_isolation
   echo "export BERTH_BUILD=$(printf %q "$BERTH_BUILD")"
   echo "export BERTH_MPPI_PARAMS=$(printf %q "${BERTH_MPPI_PARAMS:-}") BERTH_SIM_PARAMS=$(printf %q "${BERTH_SIM_PARAMS:-}")"
 } >"$out/campaign.env"

@@ -133,9 +133,12 @@ def slurm_equals_local(tmp, env_base):
         expect(len(jobs) == 1, f"expected one job array, got {jobs}")
         logs = sorted(f for f in os.listdir(os.path.join(s_dir, "logs")) if f.startswith(f"slurm-{jobs[0]}_"))
         expect(len(logs) == 6, f"expected 6 task logs of array {jobs[0]}, got {logs}")
+        isolated = 0
         for f in logs:
             text = open(os.path.join(s_dir, "logs", f)).read()
             expect("slurm task" in text and "run_docking.sh exited" in text, f"{f} does not show the task ran", text)
+            isolated += "(own network namespace)" in text
+        print(f"test_campaign.py: {isolated} of 6 tasks ran in a network namespace of their own", flush=True)
         p, t_local = monte_carlo(env, *common, "--jobs", "2", "--out", l_dir, check_rc=0)
 
     s_eps, l_eps = episodes(s_dir), episodes(l_dir)
@@ -199,6 +202,8 @@ def bad_input(tmp, env_base):
                 "unknown partition", "known: berth")
         refused(env, ["--backend", "slurm", "--time", "5min", "--out", out], "--time '5min'", "Slurm time limit")
         refused(env, ["--backend", "slurm", "--max-parallel", "0", "--out", out], "--max-parallel '0'")
+        refused(env, ["--backend", "slurm", "--net-isolation", "maybe", "--out", out], "--net-isolation 'maybe'",
+                "expected auto, on or off")
 
         # Tasks killed by the scheduler: 3 episodes one at a time; while the first runs, it and the
         # still pending third are cancelled. Both are listed (seed, reason, log) and counted.
@@ -268,6 +273,31 @@ def bad_input(tmp, env_base):
     refused(env0, ["--scenario", "front", "--runs", "3", "--seed0", "3000", "--profile", "paper", "--out", c_dir,
                    "--resume"], "--resume", "other settings")
     print("test_campaign.py: --resume (local) ran only the missing seed; other settings are refused")
+
+    # A task stopped by its time limit (which takes a minute at least to see live): Slurm's own
+    # line in its log gives the reason; an aborted result counts as no result.
+    fake = os.path.join(tmp, "timed-out")
+    os.makedirs(os.path.join(fake, "front", "seed7"))
+    os.makedirs(os.path.join(fake, "front", "seed8"))
+    with open(os.path.join(fake, "slurm-5_0.log"), "w") as f:
+        f.write("[berth] slurm task 5_0 on vm: front seed 7\n"
+                "slurmstepd: error: *** JOB 6 ON vm CANCELLED AT 2026-01-01T00:01:00 DUE TO TIME LIMIT ***\n")
+    with open(os.path.join(fake, "front", "seed8", "result.json"), "w") as f:
+        f.write('{"outcome":"aborted","abort_reason":"peers missing at start-up","sim_time":0.0}\n')
+    with open(os.path.join(fake, "tasks.tsv"), "w") as f:
+        f.write(f"front\t7\t{fake}/slurm-5_0.log\nfront\t8\t{fake}/slurm-5_1.log\nfront\t9\t{fake}/slurm-5_2.log\n")
+    p = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "launch_scripts", "summarize_campaign.py"), fake,
+                        "--tasks", os.path.join(fake, "tasks.tsv")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True)
+    expect(p.returncode == 0, f"summarize_campaign.py exited {p.returncode}", p.stdout)
+    s = load(os.path.join(fake, "summary.json"))["regions"]["front"]
+    reasons = {m["seed"]: m["reason"] for m in s["not_run"]}
+    expect(s["runs"] == 3 and s["failed_to_run"] == 3 and s["success_rate"] == 0, f"summary {s}")
+    expect(reasons[7].startswith("timed out: the scheduler's time limit (CANCELLED AT 2026-01-01T00:01:00 DUE TO TIME LIMIT)"),
+           f"seed 7: {reasons[7]}")
+    expect(reasons[8] == "the simulator aborted (peers missing at start-up)", f"seed 8: {reasons[8]}")
+    expect(reasons[9] == "never ran (no log)", f"seed 9: {reasons[9]}")
+    print("test_campaign.py: time limit, aborted and never-ran episodes are listed with their reasons")
 
 
 def sweep(tmp, env_base):

@@ -82,8 +82,8 @@ chmod 700 "$dir"
 mkdir -p "$dir/state" "$dir/spool" "$dir/munge"
 chmod 700 "$dir/munge"
 
-# munge: a key of its own, its socket in STATE_DIR (--force: STATE_DIR may lie under /tmp,
-# whose world-writable sticky parent munged would otherwise refuse).
+# munge: a key of its own, its socket in STATE_DIR (--force: the folder is private, mode 700,
+# where munged wants every user to reach its socket; only root uses this cluster).
 [ -s "$dir/munge/munge.key" ] || mungekey --create --keyfile="$dir/munge/munge.key" >/dev/null 2>&1 ||
   dd if=/dev/urandom of="$dir/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$dir/munge/munge.key"

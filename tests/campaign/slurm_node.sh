@@ -61,8 +61,28 @@ cannot() {  # cannot REASON: Slurm cannot start here
   exit 3
 }
 
+# A free TCP port below Fast DDS's range (7400 + 250 x domain and up: Berth's runs and tests use
+# domains 1..230, which cover 7650..65149, the kernel's ephemeral ports included) and away from a
+# system Slurm's defaults (6817, 6818).
 free_port() {
-  /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+  /usr/bin/python3 - "$@" <<'PY'
+import os, socket, sys
+# Scanned from an offset set by the pid, so clusters started at once (ctest -j) try different ports.
+ports = [p for p in range(6200, 7400) if p not in (6817, 6818, 6819) and str(p) not in sys.argv[1:]]
+k = (os.getppid() * 37) % len(ports)
+for p in ports[k:] + ports[:k]:
+    s = socket.socket()
+    try:
+        s.bind(("0.0.0.0", p))
+    except OSError:
+        continue
+    finally:
+        s.close()
+    print(p)
+    break
+else:
+    sys.exit("no free port in 6200..7399")
+PY
 }
 
 case "$cmd" in
@@ -144,8 +164,8 @@ export SLURM_CONF=$dir/slurm.conf
 # a daemon exit, so up to three tries with new ports before giving up.
 state="" why=""
 for try in 1 2 3; do
-  ctld_port=$(free_port) slurmd_port=$(free_port)
-  while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port=$(free_port); done
+  ctld_port=$(free_port) || cannot "no free TCP port"
+  slurmd_port=$(free_port "$ctld_port") || cannot "no free TCP port"
   write_conf "$ctld_port" "$slurmd_port"
   why=""
   slurmctld -f "$SLURM_CONF" -i >>"$dir/slurmctld.out" 2>&1 || why="slurmctld did not start"

@@ -8,7 +8,10 @@
 #       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
 #       [--out DIR] [--no-build] [--realism none|moderate|harsh] [--sim-params F] [--mppi-params F]
 #       [--backend local|slurm] [--partition P] [--time T] [--max-parallel M] [--cpus-per-task C]
-#       [--net-isolation auto|on|off] [--resume] [--sweep COMPONENT:KEY=V1,V2,...]...
+#       [--net-isolation auto|on|off] [--resume] [--sweep COMPONENT:KEY=V1,V2,...]... [--batch N]
+#   --jobs J (local backend): lanes at once (default: cores + 1; a lockstep lane's processes take
+#   turns); --batch N: up to N episodes back to back in one set of the three processes (default
+#   10; each episode's files as a run of its own; 1: a set per episode)
 #   --sim-params / --mppi-params: extra parameter files for every run (as run_docking.sh), e.g. a
 #   vessel of your own and the model berth_identify found for it
 #   --realism: the simulator's realism preset (docs/realism.md); moderate defaults the
@@ -82,10 +85,10 @@ if [ "${1:-}" = --task ]; then
   exit 0
 fi
 
-usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
 bad() { echo "monte_carlo.sh: $*" >&2; exit 2; }
-scenario=all runs=10 jobs=$BERTH_JOBS jobs_given=0 profile=berth disturbance="" world=paper seed0=1000 out="" build=1
+scenario=all runs=10 jobs=$((BERTH_JOBS + 1)) jobs_given=0 batch=10 profile=berth disturbance="" world=paper seed0=1000 out="" build=1
 realism=none sim_params="" mppi_params="" backend=local partition="" time_limit="" max_parallel="" cpus="" net_isolation=""
 resume=0 sweeps=()
 while [ $# -gt 0 ]; do
@@ -93,6 +96,7 @@ while [ $# -gt 0 ]; do
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
     --runs) need --runs "${2:-}"; runs=$2; shift 2 ;;
     --jobs) need --jobs "${2:-}"; jobs=$2; jobs_given=1; shift 2 ;;
+    --batch) need --batch "${2:-}"; batch=$2; shift 2 ;;
     --profile) need --profile "${2:-}"; profile=$2; shift 2 ;;
     --disturbance) need --disturbance "${2:-}"; disturbance=$2; shift 2 ;;
     --world) need --world "${2:-}"; world=$2; shift 2 ;;
@@ -118,6 +122,7 @@ while [ $# -gt 0 ]; do
 done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || bad "--runs '$runs': expected a positive integer"
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || bad "--jobs '$jobs': expected a positive integer"
+[[ "$batch" =~ ^[1-9][0-9]*$ ]] || bad "--batch '$batch': expected a positive integer (episodes per set of processes)"
 [[ "$seed0" =~ ^[0-9]+$ ]] || bad "--seed0 '$seed0': expected a non-negative integer"
 case "$profile" in berth|paper) ;; *) bad "--profile '$profile': expected berth or paper" ;; esac
 case "$realism" in none|moderate|harsh) ;; *) bad "--realism '$realism': expected none, moderate or harsh" ;; esac
@@ -309,30 +314,83 @@ progress() {
 }
 
 # ---- The local backend ----------------------------------------------------------------------
-# local_backend JOBLIST DONE_FILE: every job of JOBLIST (COMBO REGION SEED per line) on this
-# machine, $jobs at a time, each a run_docking.sh (three processes on a free DDS domain of its
-# own, berth_lock_domain) into $out/COMBO/REGION/seedSEED, its launcher output in
-# $out/COMBO/logs/REGION-seedSEED.log; appends "COMBO REGION SEED" to DONE_FILE as each ends.
-# Runs in the foreground (monte_carlo.sh starts it in the background and shows the progress).
+# deal_batches JOBLIST, then local_backend DONE_FILE: every job of JOBLIST (COMBO REGION SEED
+# per line) on this machine in $jobs lanes. A lane runs batches: one run_docking.sh --episodes
+# (one berth_sim, berth_perception and berth_mppi on a DDS domain free on this machine,
+# berth_lock_domain) for up to $batch episodes of one combination back to back, each into
+# $out/COMBO/REGION/seedSEED with the files a run of its own gives (EpisodeBatch.* check it byte
+# for byte): start-up and discovery are paid once per batch, not per episode. A batch's
+# components log into $batch_dir/NNNN/ and its launcher into NNNN.log. local_backend appends
+# "COMBO REGION SEED" to DONE_FILE as each episode's result appears (one left without a result:
+# when its batch ends, with the batch's exit code beside it). --batch 1: a set per episode.
+deal_batches() {
+  local list=$1
+  batch_dir=$out/batches/run-$(date +%Y%m%d-%H%M%S)-$$
+  mkdir -p "$batch_dir"
+  # Each combination's jobs round robin into max(min(jobs, n), ceil(n / batch)) batches, so every
+  # lane has work and the long episodes (behind) spread over the lanes.
+  awk -v jobs="$jobs" -v size="$batch" -v dir="$batch_dir" -v out="$out" '
+    { c = $1; if (!(c in n)) order[++nc] = c; line[c, n[c]++] = $2 " " $3 }
+    END {
+      k = 0
+      for (o = 1; o <= nc; o++) {
+        c = order[o]; m = n[c]; nb = int((m + size - 1) / size)
+        if (nb < jobs) nb = (m < jobs ? m : jobs)
+        base = (c == "." ? out : out "/" c)
+        for (i = 0; i < m; i++) {
+          split(line[c, i], w, " "); f = sprintf("%s/%04d.txt", dir, k + i % nb)
+          print w[1], w[2], base "/" w[1] "/seed" w[2] >> f; close(f)
+        }
+        for (b = 0; b < nb; b++) printf "%s %s/%04d.txt\n", c, dir, k + b >> (dir "/index")
+        k += nb
+      }
+    }' "$list"
+}
+# Runs in the foreground (run_local starts it in the background and shows the progress).
 local_backend() {
-  local list=$1 donefile=$2
-  local_one() {
-    local logs; logs=$(combo_path "$1")/logs
-    mkdir -p "$logs"
-    campaign_episode "$1" "$2" "$3" >"$logs/$2-seed$3.log" 2>&1
-    echo "$1 $2 $3" >>"$donefile"
+  local donefile=$1
+  local_batch() {
+    local combo=$1 file=$2 rc=0 r s d pid sweep_mppi="" sweep_sim=""
+    declare -A seen=()
+    if [ -f "$out/$combo/params.env" ]; then source "$out/$combo/params.env"; fi
+    while read -r r s d; do rm -rf "$d"; done <"$file"  # --resume: no stale files of an earlier try
+    # mppi.threads=1 first (a later value wins): the lanes fill the cores, a second rollout thread
+    # per controller would only contend (the commands do not depend on the thread count).
+    BERTH_MPPI_PARAMS="mppi.threads=1 ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="${BERTH_SIM_PARAMS:-} $sweep_sim" \
+      "$HERE/run_docking.sh" --no-build --no-plot --quiet --episodes "$file" --out "${file%.txt}" --profile "$profile" \
+      --disturbance "$disturbance" --world "$world" --realism "$realism" \
+      ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} >"${file%.txt}.log" 2>&1 &
+    pid=$!
+    trap 'kill -TERM $pid 2>/dev/null; wait $pid; exit 143' TERM INT
+    while kill -0 "$pid" 2>/dev/null; do
+      while read -r r s d; do
+        if [ -z "${seen[$d]:-}" ] && [ -f "$d/result.json" ]; then seen[$d]=1; echo "$combo $r $s" >>"$donefile"; fi
+      done <"$file"
+      sleep 0.5
+    done
+    wait "$pid" || rc=$?
+    while read -r r s d; do
+      [ -z "${seen[$d]:-}" ] || continue
+      mkdir -p "$d"
+      [ -f "$d/result.json" ] || echo "$rc" >"$d/exit_code"
+      echo "$combo $r $s" >>"$donefile"
+    done <"$file"
   }
-  export -f campaign_episode combo_path local_one
+  export -f local_batch
   export HERE out donefile profile disturbance world realism sim_params mppi_params
-  xargs -P "$jobs" -L 1 bash -c 'local_one "$0" "$1" "$2"' <"$list"
+  xargs -P "$jobs" -L 1 bash -c 'local_batch "$0" "$1"' <"$batch_dir/index"
 }
 
 run_local() {
-  local c r s
-  while read -r c r s; do task_log["$c $r $s"]=$(combo_path "$c")/logs/$r-seed$s.log; done <"$joblist"
+  local c f r s d
+  deal_batches "$joblist"
+  # An episode's log: its batch's simulator log (its episode lines carry REGION seed SEED).
+  while read -r c f; do
+    while read -r r s d; do task_log["$c $r $s"]=${f%.txt}/sim.log; done <"$f"
+  done <"$batch_dir/index"
   set_task_logs /dev/null ""
   : >"$out/done.txt"
-  local_backend "$joblist" "$out/done.txt" &
+  local_backend "$out/done.txt" &
   lpid=$!
   trap 'kill $lpid 2>/dev/null; pkill -P $lpid 2>/dev/null; exit 130' INT TERM
   poll_local() { p_done=$(wc -l <"$out/done.txt"); kill -0 "$lpid" 2>/dev/null; }

@@ -133,8 +133,9 @@ else
   if [ -n "$start" ]; then sim_cmd+=(--start "$start"); else sim_cmd+=(--scenario "$scenario"); fi
 fi
 [ -n "$sim_params" ] && sim_cmd+=(--params-file "$BERTH_ROOT/config/berth_sim.yaml" --params-file "$sim_params")
-perception_cmd=("$BIN/berth_perception" --domain "$domain")
-[ -n "$episodes" ] || perception_cmd+=(--out "$out")  # detections.csv: one episode's
+# detections.csv: the episode's; with --episodes the batch's, every episode's in turn (its time
+# goes back to 0 where the next one starts)
+perception_cmd=("$BIN/berth_perception" --domain "$domain" --out "$out")
 mppi_cmd=("$BIN/berth_mppi" --domain "$domain" --params-file "$mppi_params")
 [ -n "$mppi_params_extra" ] && mppi_cmd+=(--params-file "$mppi_params_extra")
 record_cmd=("$BIN/berth_record" --domain "$domain" --out "$out/bag")
@@ -201,14 +202,26 @@ set -e
 berth_cleanup
 
 if [ -n "$episodes" ]; then
-  # A line per episode; exit 0 only when every one docked.
-  "$BERTH_PYTHON" - "$episodes" <<'PY'
+  # Each episode's part of the batch's detections.csv beside its other files (the time goes back
+  # where the next episode starts); then a line per episode; exit 0 only when every one docked.
+  "$BERTH_PYTHON" - "$episodes" "$out/detections.csv" <<'PY'
 import json, os, sys
+episodes = [w for w in (line.split("#")[0].split() for line in open(sys.argv[1])) if w]
+if os.path.isfile(sys.argv[2]):
+    lines = open(sys.argv[2]).read().splitlines()
+    parts, last = [], None
+    for row in lines[1:]:
+        t = float(row.split(",", 1)[0])
+        if last is None or t < last:
+            parts.append([])
+        parts[-1].append(row)
+        last = t
+    for w, rows in zip(episodes, parts):
+        if os.path.isdir(w[2]):
+            with open(os.path.join(w[2], "detections.csv"), "w") as f:
+                f.write("\n".join([lines[0]] + rows) + "\n")
 bad = 0
-for line in open(sys.argv[1]):
-    w = line.split("#")[0].split()
-    if not w:
-        continue
+for w in episodes:
     p = os.path.join(w[2], "result.json")
     r = json.load(open(p)) if os.path.isfile(p) else {"outcome": "no result"}
     bad += r["outcome"] != "docked"

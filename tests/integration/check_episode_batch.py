@@ -4,7 +4,8 @@
   check_episode_batch.py equal OUT [REALISM]
       run_docking.sh --episodes (one berth_sim, berth_perception and berth_mppi for all of them)
       and, for each episode, a fresh run_docking.sh --scenario S --seed N: every file the
-      simulator writes but timing.json (wall time) must be byte for byte the same, and the batch's
+      simulator writes but timing.json (wall time) must be byte for byte the same (and the
+      perception's detections.csv but its wall-clock column), and the batch's
       components must have reset for each episode (their logs say so once per new episode).
   check_episode_batch.py bad OUT
       bad episode files and contradicting options: exit 2 and a message naming file, line or flag.
@@ -33,8 +34,13 @@ def fail(msg, log=""):
     sys.exit(1)
 
 
+# Episodes cut at 40 s of sim time: long enough for the reset to matter (docked or not), short
+# enough for CI; the equality does not depend on it.
+ENV = dict(os.environ, BERTH_SIM_PARAMS=(os.environ.get("BERTH_SIM_PARAMS", "") + " episode.max_time=40").strip())
+
+
 def run(cmd):
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
     return p.returncode, p.stdout
 
 
@@ -64,7 +70,14 @@ def equal(out, realism):
             if not filecmp.cmp(a, b, shallow=False):
                 diff = subprocess.run(["diff", a, b], stdout=subprocess.PIPE, text=True).stdout
                 fail(f"{region} seed {seed}: {name} of the batch differs from a fresh run's", diff[:3000])
-        print(f"check_episode_batch.py: {region} seed {seed}: {', '.join(SAME_FILES)} equal "
+        # The perception's answers too, but for their wall-clock column (time_ms).
+        det = [os.path.join(d, "detections.csv") for d in (batch, fresh)]
+        rows = [[r.split(",")[:13] + r.split(",")[14:] for r in open(p).read().splitlines()] if os.path.isfile(p)
+                else None for p in det]
+        if rows[0] is None or rows[0] != rows[1]:
+            fail(f"{region} seed {seed}: detections.csv of the batch (but time_ms) differs from a fresh run's"
+                 f" (batch has {len(rows[0]) if rows[0] else 'none'} rows, fresh {len(rows[1]) if rows[1] else 'none'})")
+        print(f"check_episode_batch.py: {region} seed {seed}: {', '.join(SAME_FILES)}, detections.csv equal "
               f"(fresh run exit {code_f})")
     all_docked = True
     for region, seed in episodes:

@@ -85,7 +85,11 @@ class PerceptionNode {
             return;
           }
           std::lock_guard<std::mutex> l(m_);
-          if (!odom_.empty() && t < odom_.back().t) odom_.clear();  // time went back: a new episode
+          if (t < last_odom_t_) {  // time went back: a new episode
+            odom_.clear();
+            ++odom_epoch_;
+          }
+          last_odom_t_ = t;
           odom_.push_back({t, p});
           while (!odom_.empty() && odom_.front().t < t - nc_.odom_buffer_s) odom_.pop_front();
           cv_.notify_all();
@@ -140,9 +144,10 @@ class PerceptionNode {
   // Odometry pose at stamp t: interpolated, waiting briefly for a sample at or after t.
   std::optional<Pose2> poseAt(double t) {
     std::unique_lock<std::mutex> l(m_);
-    cv_.wait_for(l, std::chrono::milliseconds(static_cast<long>(nc_.odom_wait_s * 1000)),
-                 [&] { return !odom_.empty() && odom_.back().t >= t - 1e-9; });
-    if (odom_.empty()) return std::nullopt;
+    cv_.wait_for(l, std::chrono::milliseconds(static_cast<long>(nc_.odom_wait_s * 1000)), [&] {
+      return odom_epoch_ >= scan_epoch_ && !odom_.empty() && odom_.back().t >= t - 1e-9;
+    });
+    if (odom_.empty() || odom_epoch_ < scan_epoch_) return std::nullopt;
     if (odom_.back().t <= t) return odom_.back().pose;  // newest is older: hold it
     if (odom_.front().t >= t) return odom_.front().pose;
     for (std::size_t i = 1; i < odom_.size(); ++i) {
@@ -190,6 +195,13 @@ class PerceptionNode {
     }
     if (t < last_stamp_) {
       perception_ = bp::DockPerception(dc_);  // sim time went back: a new episode, forget the old dock
+      {
+        // The odometry must go back too before this scan gets a pose: the old episode's last
+        // samples may still be on their way (another topic, another reader) and would pass for
+        // the pose at the new scan's stamp (poseAt waits for the odometry's epoch).
+        std::lock_guard<std::mutex> l(m_);
+        ++scan_epoch_;
+      }
       bd::logLine(kNode, "INFO", "scan time went back (" + fmt(t, 2) + " s < " + fmt(last_stamp_, 2) +
                                      " s): new episode, tracker reset");
     }
@@ -338,6 +350,10 @@ class PerceptionNode {
   std::deque<OdomSample> odom_;
   std::optional<sensor_msgs::msg::LaserScan> pending_;
   double last_stamp_ = -1e300;
+  // Episodes (sim time going back) as the odometry and the scans have seen them: a scan of
+  // episode k is paired only with odometry of episode k.
+  double last_odom_t_ = -1e300;
+  std::uint64_t odom_epoch_ = 0, scan_epoch_ = 0;
   RateLimitedWarning scan_warning_, length_warning_, future_scan_warning_, odom_warning_;
   std::ofstream csv_;
   bd::PeerTopic* scan_peer_ = nullptr;

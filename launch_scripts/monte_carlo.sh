@@ -45,7 +45,9 @@ campaign_episode() {
   local dir; dir=$(combo_path "$combo")/$region/seed$seed
   local sweep_mppi="" sweep_sim=""
   if [ -f "$out/$combo/params.env" ]; then source "$out/$combo/params.env"; fi
-  BERTH_MPPI_PARAMS="${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="${BERTH_SIM_PARAMS:-} $sweep_sim" \
+  # linger_s=0: nobody waits for the final /episode of a campaign's episode (its files are written
+  # before the linger), and the second it keeps the task would be most of Slurm's overhead.
+  BERTH_MPPI_PARAMS="${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
   "$HERE/run_docking.sh" --no-build --no-plot --quiet --scenario "$region" --seed "$seed" --profile "$profile" \
     --disturbance "$disturbance" --world "$world" --realism "$realism" --out "$dir" \
     ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} || rc=$?
@@ -356,7 +358,7 @@ local_backend() {
     while read -r r s d; do rm -rf "$d"; done <"$file"  # --resume: no stale files of an earlier try
     # mppi.threads=1 first (a later value wins): the lanes fill the cores, a second rollout thread
     # per controller would only contend (the commands do not depend on the thread count).
-    BERTH_MPPI_PARAMS="mppi.threads=1 ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="${BERTH_SIM_PARAMS:-} $sweep_sim" \
+    BERTH_MPPI_PARAMS="mppi.threads=1 ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
       "$HERE/run_docking.sh" --no-build --no-plot --quiet --episodes "$file" --out "${file%.txt}" --profile "$profile" \
       --disturbance "$disturbance" --world "$world" --realism "$realism" \
       ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} >"${file%.txt}.log" 2>&1 &

@@ -65,7 +65,10 @@ namespace {
 std::vector<std::string> robustMppiArgs(const std::string& delay) {
   return {"--param", "latency.odometry_delay=" + delay, "--param", "latency.command_latency=" + delay,
           "--param", "filter.enabled=true", "--param", "supervisor.observer_feedforward=true",
-          "--param", "supervisor.observer_time_constant=0.15"};
+          "--param", "supervisor.observer_time_constant=0.15",
+          // The realism presets' LiDARs scan at 10 Hz; the controller waits for each scan, as
+          // run_docking.sh tells it for realism (docs/realism.md).
+          "--param", "sync.scan_period=0.1"};
 }
 void expectDockedNoContact(const DockingRun& r) {
   ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);

@@ -1,10 +1,15 @@
 # berth_identify_lib: system identification of the vessel model and the excitation manoeuvre
-# (pure C++, no DDS; Ceres in src/identify.cpp only). berth_identify (the bag tool, through the
-# DDS-free bag format berth_bag) and berth_excite (the manoeuvre wired to DDS) stand on it.
+# (pure C++, no DDS; Ceres in src/identify.cpp only, the stages before and after its fit in
+# src/identify_guess.cpp and src/identify_holdout.cpp, the model they share in
+# src/identify_model.*). berth_identify (the bag tool, through the DDS-free bag format berth_bag)
+# and berth_excite (the manoeuvre wired to DDS) stand on it.
 find_package(Ceres REQUIRED)
 
 add_library(berth_identify_lib STATIC
   src/identify.cpp
+  src/identify_model.cpp
+  src/identify_guess.cpp
+  src/identify_holdout.cpp
   src/excitation.cpp
   src/recording.cpp)
 target_include_directories(berth_identify_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -16,12 +21,14 @@ if(_ceres_inc)
 endif()
 # Ceres is Debian's build for the architecture's baseline: its Eigen objects need the baseline's
 # alignment (see components/perception/CMakeLists.txt), and its heavy headers stay in one unit.
+# The units that share identify.cpp's model templates (src/identify_model.hpp) get the same flags,
+# so each template is the same code wherever it is instantiated; each is built alone.
 set(berth_identify_ceres_flags)
 if(BERTH_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
   set(berth_identify_ceres_flags -march=x86-64 -mtune=generic)
 endif()
-set_source_files_properties(src/identify.cpp PROPERTIES COMPILE_OPTIONS "${berth_identify_ceres_flags}"
-  SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/identify.cpp src/identify_model.cpp src/identify_guess.cpp src/identify_holdout.cpp
+  PROPERTIES COMPILE_OPTIONS "${berth_identify_ceres_flags}" SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The bag tool: its library, core and the DDS-free bag format (no DDS symbol: check_layers.py).
 add_executable(berth_identify tools/berth_identify.cpp)

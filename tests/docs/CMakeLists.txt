@@ -22,6 +22,15 @@ set_tests_properties(Architecture.EachFolderIncludesOnlyTheLayersItMayUse
                      Architecture.NoComponentBinaryHoldsAnotherComponentsLibrary
                      Architecture.LayerCheckerCatchesViolations PROPERTIES LABELS "docs" TIMEOUT 60)
 
+# The size rule of docs/architecture.md: no function over 80 lines, no file over 400, in the
+# libraries and the component mains (a `size-exempt:` comment at a file's top says why not).
+set(sizes_tool ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes.py)
+add_test(NAME Architecture.FunctionsAndFilesWithinTheirSize
+         COMMAND ${BERTH_DOCS_PYTHON3} ${sizes_tool} check ${PROJECT_SOURCE_DIR})
+add_test(NAME Architecture.SizeCheckerCatchesViolations COMMAND ${BERTH_DOCS_PYTHON3} ${sizes_tool} self-test)
+set_tests_properties(Architecture.FunctionsAndFilesWithinTheirSize Architecture.SizeCheckerCatchesViolations
+                     PROPERTIES LABELS "docs" TIMEOUT 60)
+
 execute_process(COMMAND ${BERTH_DOCS_PYTHON3} ${readme_tool} names OUTPUT_VARIABLE readme_examples
                 COMMAND_ERROR_IS_FATAL ANY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${readme_tool})

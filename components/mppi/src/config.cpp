@@ -26,12 +26,11 @@ std::string defaultConfigFile(Profile profile) {
   return std::string(BERTH_CONFIG_DIR) + (profile == Profile::kPaper ? "/berth_mppi_paper.yaml" : "/berth_mppi.yaml");
 }
 
-ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
-  ControllerConfig c;
-  const std::string prof = p.declareString("profile", "berth", {"berth", "paper"}, "cost formulation and defaults");
-  c.profile = prof == "paper" ? Profile::kPaper : Profile::kBerth;
-  const bool paper = c.profile == Profile::kPaper;
-  auto& o = c.optimizer;
+namespace {
+
+// The controller's keys, one group per settings struct (controllerConfigFromParameters declares
+// them in this order).
+void readOptimizerSettings(params::Parameters& p, bool paper, OptimizerSettings& o) {
   o.samples = int(p.declareInt("mppi.samples", paper ? 500 : 2048, 1, 1 << 20, "K, sampled sequences (rounded up to 16)"));
   o.horizon = int(p.declareInt("mppi.horizon", paper ? 30 : 64, 1, 10000, "T, steps"));
   o.dt = p.declareDouble("mppi.dt", 0.1, 1e-3, 10.0, "step (s); also the control period");
@@ -61,7 +60,9 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   o.smoothing_window = int(p.declareInt("mppi.smoothing.window", 9, 3, 101, "odd window length"));
   o.smoothing_order = int(p.declareInt("mppi.smoothing.order", 2, 0, 10, "polynomial order"));
   o.visualization_samples = int(p.declareInt("mppi.visualization_samples", 16, 0, 4096, "sampled trajectories returned"));
-  auto& sv = c.supervisor;
+}
+
+void readSupervisorSettings(params::Parameters& p, bool paper, SupervisorSettings& sv) {
   sv.max_estimate_age = p.declareDouble("supervisor.max_estimate_age", 1.0, 0.0, 1e3, "older dock estimates are ignored (s)");
   sv.search_yaw_rate = p.declareDouble("supervisor.search_yaw_rate", 0.15, -2.0, 2.0, "yaw rate while searching (rad/s)");
   sv.explore = p.declareBool("supervisor.explore", !paper,
@@ -84,13 +85,17 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   sv.latch_radius = p.declareDouble("supervisor.latch_radius", 0.5, 0.0, 100.0, "entry reached within (m)");
   sv.latch_heading = p.declareDouble("supervisor.latch_heading", paper ? M_PI : 0.35, 0.0, M_PI,
                                      "entry latch also needs |heading error| below (rad)");
-  auto& lt = c.latency;
+}
+
+void readLatencySettings(params::Parameters& p, LatencySettings& lt) {
   lt.odometry_delay = p.declareDouble("latency.odometry_delay", 0.0, 0.0, 2.0,
                                       "odometry stamp -> delivery (s); the rollouts start after the known delays");
   lt.command_latency = p.declareDouble("latency.command_latency", 0.0, 0.0, 2.0,
                                        "command sent -> the thrusters act on it (s)");
   lt.substeps = int(p.declareInt("latency.substeps", 10, 1, 1000, "integration steps per control period of the prediction"));
-  auto& f = c.filter;
+}
+
+void readFilterSettings(params::Parameters& p, StateFilterSettings& f) {
   f.enabled = p.declareBool("filter.enabled", false,
                             "complementary filter of the odometry's position and heading with its velocities");
   f.position_time_constant = p.declareDouble("filter.position_time_constant", 2.0, 0.01, 100.0,
@@ -105,7 +110,21 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
                                          "dock estimate averaged with this time constant (s); 0: each estimate as is");
   f.dock_gate = p.declareDouble("filter.dock_gate", 0.3, 0.001, 100.0,
                                 "a dock estimate this far from the average restarts it (m)");
+}
+
+}  // namespace
+
+ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
+  ControllerConfig c;
+  const std::string prof = p.declareString("profile", "berth", {"berth", "paper"}, "cost formulation and defaults");
+  c.profile = prof == "paper" ? Profile::kPaper : Profile::kBerth;
+  const bool paper = c.profile == Profile::kPaper;
+  readOptimizerSettings(p, paper, c.optimizer);
+  readSupervisorSettings(p, paper, c.supervisor);
+  readLatencySettings(p, c.latency);
+  readFilterSettings(p, c.filter);
   c.critics = makeCritics(p, c.profile);
+  const auto& o = c.optimizer;
   if (o.smoothing && (o.smoothing_window % 2 == 0 || o.smoothing_order >= o.smoothing_window)) {
     throw params::ParameterError("mppi.smoothing: window must be odd and larger than the order");
   }

@@ -52,11 +52,24 @@ berth_build() {
 # held by a lock file on file descriptor BERTH_DOMAIN_FD for as long as the script runs (call it
 # as `berth_lock_domain NAME` in the script's shell, not in a $(...) subshell: the lock must stay).
 berth_lock_domain() {
+  # The free domain released longest ago (a lock file's mtime: its last lease or release), so a
+  # domain a run has just left, with whatever of it may still be on the wire, is not the next
+  # run's. berth_cleanup touches it again on the way out.
   local d
-  BERTH_DOMAIN=""
-  for d in $(seq 1 99); do
-    exec {BERTH_DOMAIN_FD}>"/tmp/berth-run-domain-$d.lock"
-    if flock -n "$BERTH_DOMAIN_FD"; then BERTH_DOMAIN=$d; return 0; fi
+  BERTH_DOMAIN="" BERTH_DOMAIN_LOCK=""
+  local order
+  order=$( { seq 1 99 | sed 's/^/0 /'
+             stat -c '%.9Y %n' /tmp/berth-run-domain-*.lock 2>/dev/null |
+               sed -n 's|^\([0-9.]*\) /tmp/berth-run-domain-\([0-9]*\)\.lock$|\1 \2|p'; } |
+           sort -k2,2n -k1,1gr | sort -s -u -k2,2n | sort -k1,1g -k2,2n | cut -d' ' -f2)
+  for d in $order; do
+    [ "$d" -ge 1 ] && [ "$d" -le 99 ] || continue
+    exec {BERTH_DOMAIN_FD}>>"/tmp/berth-run-domain-$d.lock"
+    if flock -n "$BERTH_DOMAIN_FD"; then
+      BERTH_DOMAIN=$d BERTH_DOMAIN_LOCK=/tmp/berth-run-domain-$d.lock
+      touch "$BERTH_DOMAIN_LOCK" 2>/dev/null || true
+      return 0
+    fi
     exec {BERTH_DOMAIN_FD}>&-
   done
   echo "$1: no free DDS domain in 1..99" >&2
@@ -87,6 +100,7 @@ berth_stop_all() {
 berth_cleanup() {
   trap - EXIT INT TERM
   berth_stop_all
+  [ -z "${BERTH_DOMAIN_LOCK:-}" ] || touch "$BERTH_DOMAIN_LOCK" 2>/dev/null || true  # released now
 }
 berth_trap_cleanup() {
   trap berth_cleanup EXIT

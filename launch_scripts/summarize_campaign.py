@@ -102,12 +102,14 @@ def collect(d, tasks_file=None):
             try:
                 r = json.load(open(p))
                 r["seed"] = seed
-                if r.get("outcome") != "aborted":
+                if r.get("outcome") not in ("aborted", "running"):
                     results.append(r)
                     continue
                 # Stopped from outside (a signal: the scheduler's cancel or time limit, Ctrl-C) or
                 # never started (peers missing): no outcome of the seed, an episode that did not run.
-                reason = why_no_result(seed_dir, log, f"aborted ({r.get('abort_reason', '?')})")
+                # "running" (an episode cut off before it could end) counts the same way.
+                state = "aborted" if r.get("outcome") == "aborted" else "left the episode running"
+                reason = why_no_result(seed_dir, log, f"{state} ({r.get('abort_reason', '?')})")
             except json.JSONDecodeError as e:
                 print(f"summarize_campaign.py: {p}: {e}", file=sys.stderr)
                 reason = f"result.json unreadable ({e})"

@@ -83,7 +83,10 @@ void SimNode::beginEpisode(const EpisodeSpec& e) {
 bool SimNode::waitForPeers() {
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(cc_.startup_timeout_s * 1000));
   while (!topics_.peersMatched(cc_.require_perception, cc_.extra_readers)) {
-    if (bd::ShutdownSignal::waitFor(std::chrono::milliseconds(20))) return false;
+    if (bd::ShutdownSignal::waitFor(std::chrono::milliseconds(20))) {
+      sim_.episode().abort("signal");  // result.json says aborted, never "running"
+      return false;
+    }
     if (Clock::now() > deadline) {
       bd::logLine(kNode, "ERROR",
                   "no " + std::string(cc_.require_perception ? "controller + perception" : "controller") +

@@ -5,6 +5,7 @@
 #include "sim_config.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 namespace berth::sim_app {
 
@@ -94,8 +95,9 @@ SimTopics::SimTopics(int domain, bool realtime, double diag_stale_s, const sim::
   thruster_pub_ = part_.publisher<berth_msgs::msg::ThrusterStatus>("/thruster_status", bd::QosProfile::kDefault,
                                                                    reliable({}));
   cmd_sub_ = part_.subscribe<berth_msgs::msg::ThrustCommand>(
-      "/cmd_thrust", bd::QosProfile::kDefault, [this, &inbox](const berth_msgs::msg::ThrustCommand& c, const auto&) {
+      "/cmd_thrust", bd::QosProfile::kDefault, [this, &inbox](const berth_msgs::msg::ThrustCommand& c, const auto& info) {
         cmd_peer_->touch();
+        noteCommandWriter(info);
         inbox.receiveCommand(c);
       });
   det_sub_ = part_.subscribe<berth_msgs::msg::DockDetection>(
@@ -220,6 +222,24 @@ void SimTopics::setEstopDiagnostics(bool engaged, double engaged_time, std::uint
                    {{"engaged", engaged ? "true" : "false"},
                     {"engaged_time_s", formatFixed(engaged_time, 2)},
                     {"engagements", std::to_string(engagements)}});
+}
+
+void SimTopics::noteCommandWriter(const eprosima::fastdds::dds::SampleInfo& info) {
+  const auto& w = info.sample_identity.writer_guid();
+  const auto now = std::chrono::steady_clock::now();
+  if (w != cmd_writers_.last && cmd_writers_.last != eprosima::fastrtps::rtps::GUID_t::unknown() &&
+      now - cmd_writers_.at < std::chrono::seconds(1) && !cmd_writers_.warned) {
+    cmd_writers_.warned = true;
+    std::ostringstream a, b;
+    a << cmd_writers_.last;
+    b << w;
+    bd::logLine("berth_sim", "WARN",
+                "/cmd_thrust: commands from two writers within 1 s (" + a.str() + " and " + b.str() +
+                    "): two controllers on domain " + std::to_string(domainId()) +
+                    "? Whichever answers a step first drives the vessel");
+  }
+  cmd_writers_.last = w;
+  cmd_writers_.at = now;
 }
 
 }  // namespace berth::sim_app

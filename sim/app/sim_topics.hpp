@@ -11,6 +11,7 @@
 #include "command_inbox.hpp"
 #include "fault_counts.hpp"
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -68,6 +69,15 @@ class SimTopics {
   std::unique_ptr<dds::EstopSubscription> estop_;
   dds::PeerTopic* cmd_peer_ = nullptr;
   dds::PeerTopic* det_peer_ = nullptr;
+  /// The writer of the last /cmd_thrust sample and when it came (the listener thread's only):
+  /// commands of a second writer while another's still arrive mean two controllers answer the
+  /// simulator (warned once); a restarted controller (the old writer silent for 1 s) is fine.
+  struct CommandWriters {
+    eprosima::fastrtps::rtps::GUID_t last;
+    std::chrono::steady_clock::time_point at{};
+    bool warned = false;
+  } cmd_writers_;
+  void noteCommandWriter(const eprosima::fastdds::dds::SampleInfo& info);
   sensor_msgs::msg::LaserScan scan_msg_;  ///< the LiDAR's fixed fields, filled once
   std::unique_ptr<dds::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };

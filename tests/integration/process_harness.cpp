@@ -3,10 +3,13 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +17,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
+#include <vector>
 
 extern char** environ;
 
@@ -50,14 +55,33 @@ std::vector<std::vector<double>> csvRows(const std::string& csv) {
 }
 
 DomainLease::DomainLease() {
-  // Domains 100..230 are for tests; ports 7400 + 250 d stay below 65535 up to d = 232.
+  // Domains 100..230 are for tests; ports 7400 + 250 d stay below 65535 up to d = 232. The free
+  // domain released longest ago is taken (a lock file's mtime is its last release): a domain a
+  // test has just left is not handed to the next one at once, so whatever of that test may still
+  // be on the wire (a retransmission, a process on its way out) cannot reach another test.
+  struct Candidate {
+    std::int64_t released_ns;
+    int domain;
+  };
+  std::vector<Candidate> order;
   for (int d = 100; d <= 230; ++d) {
+    struct stat st {};
     const std::string path = "/tmp/berth-test-domain-" + std::to_string(d) + ".lock";
+    const std::int64_t t = ::stat(path.c_str(), &st) == 0
+                               ? static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec
+                               : 0;
+    order.push_back({t, d});
+  }
+  std::sort(order.begin(), order.end(),
+            [](const Candidate& a, const Candidate& b) { return std::tie(a.released_ns, a.domain) < std::tie(b.released_ns, b.domain); });
+  for (const Candidate& c : order) {
+    const std::string path = "/tmp/berth-test-domain-" + std::to_string(c.domain) + ".lock";
     const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      id_ = d;
+      id_ = c.domain;
       fd_ = fd;
+      ::futimens(fd_, nullptr);  // taken now: not the oldest for a test starting beside this one
       return;
     }
     ::close(fd);
@@ -66,7 +90,9 @@ DomainLease::DomainLease() {
 }
 
 DomainLease::~DomainLease() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ < 0) return;
+  ::futimens(fd_, nullptr);  // the release time orders the next leases
+  ::close(fd_);
 }
 
 ProcessGroup::ProcessGroup(std::string log_dir) : log_dir_(std::move(log_dir)) {

@@ -65,6 +65,21 @@ class ProcessGroup {
   std::vector<Child> children_;
 };
 
+/// Stops every process of a group when it goes out of scope, also on an early return (a failed
+/// ASSERT). Declare it after the DomainLease those processes use when the group outlives the
+/// lease: a process left running on a released domain would take part in the next test that
+/// leases it (a constant-thrust test controller once answered another test's docking).
+class StopAllOnExit {
+ public:
+  explicit StopAllOnExit(ProcessGroup& group) : group_(group) {}
+  ~StopAllOnExit() { group_.stopAll(); }
+  StopAllOnExit(const StopAllOnExit&) = delete;
+  StopAllOnExit& operator=(const StopAllOnExit&) = delete;
+
+ private:
+  ProcessGroup& group_;
+};
+
 /// A fresh directory under the build tree's test output folder, named after the running test.
 std::string testOutputDir(const std::string& name);
 

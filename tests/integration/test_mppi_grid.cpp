@@ -28,8 +28,8 @@ TEST(ControlGrid, StepOfAStamp) {
 }
 
 TEST(MppiProcess, AnswersOffGridOdometryOncePerControlStep) {
+  DomainLease domain;  // first: released after every process of the test has stopped
   ProcessGroup procs(testOutputDir("mppi_off_grid"));
-  DomainLease domain;
   bd::Participant part(domain.id(), "berth_test_gnss");
   auto odom = part.publisher<nav_msgs::msg::Odometry>("/odom", bd::QosProfile::kDefault);
   std::mutex m;

@@ -53,6 +53,26 @@ TEST(SimProcess, ConstantThrustTrajectoryMatchesLibraryRun) {
   lib.appendTrajectoryCsvRow(expected);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 50);
   EXPECT_EQ(csv, expected);
+  EXPECT_EQ(procs.log(sim).find("two writers"), std::string::npos) << procs.log(sim);  // one controller
+}
+
+// A second controller answering the same simulator (a stray process on the domain, a second
+// launch) drives the vessel whenever its answer comes first: the simulator says so.
+TEST(SimProcess, TwoControllersAnsweringAreWarnedAbout) {
+  DomainLease domain;
+  ProcessGroup procs(testOutputDir("sim_two_controllers"));
+  const std::string out = procs.logDir() + "/run";
+  for (const char* name : {"controller_a", "controller_b"}) {
+    const int ctl = procs.start(name, {"berth_test_controller", "--domain", std::to_string(domain.id()), "--thrust",
+                                       name[11] == 'a' ? "4,3,1,-0.5" : "1,1,1,1"});
+    ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
+  }
+  const int sim = procs.start("sim", simArgs(domain, out, "2"));
+  ASSERT_EQ(procs.waitExit(sim, 60s).value_or(-1), 0) << procs.log(sim);
+  const std::string log = procs.log(sim);
+  EXPECT_NE(log.find("WARN: /cmd_thrust: commands from two writers within 1 s"), std::string::npos) << log;
+  EXPECT_NE(log.find("two controllers on domain " + std::to_string(domain.id())), std::string::npos) << log;
+  EXPECT_EQ(log.find("two writers", log.find("two writers") + 1), std::string::npos) << "warned more than once\n" << log;
 }
 
 TEST(SimProcess, MissingControllerCountsMissedDeadlinesAndZeroThrust) {

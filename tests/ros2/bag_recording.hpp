@@ -30,6 +30,7 @@ inline std::vector<std::string> bagSimArgs(const DomainLease& d, const std::stri
 inline void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const std::vector<BagRecorder>& recorders,
                          RawCollector* capture) {
   using namespace std::chrono_literals;
+  const StopAllOnExit stop(procs);  // nothing of this run outlives the caller's lease
   std::vector<int> recs;
   for (std::size_t k = 0; k < recorders.size(); ++k) {
     std::vector<std::string> argv = {"berth_record", "--domain", std::to_string(domain.id()), "--out",

@@ -26,6 +26,7 @@ namespace {
 // berth_sim in front of the berth, the constant-thrust controller holding still, berth_record.
 void recordFrontRun(ProcessGroup& procs, const DomainLease& domain, const std::string& bag_dir,
                     const std::vector<std::string>& record_flags) {
+  const StopAllOnExit stop(procs);  // nothing of this run outlives the caller's lease
   std::vector<std::string> rec_argv = {"berth_record", "--domain", std::to_string(domain.id()), "--out", bag_dir};
   rec_argv.insert(rec_argv.end(), record_flags.begin(), record_flags.end());
   const int rec = procs.start("record", rec_argv);
@@ -100,9 +101,9 @@ void expectDetectionsOfTheBag(const std::string& dir, const std::string& bag_dir
 }
 
 TEST(DetectBag, RecordedRunGivesOneWorldFrameDetectionPerScan) {
+  DomainLease domain;  // first: released after every process of the test has stopped
   ProcessGroup procs(testOutputDir("detect_bag_sqlite3"));
   const std::string bag_dir = procs.logDir() + "/bag";
-  DomainLease domain;
   recordFrontRun(procs, domain, bag_dir, {"--storage", "sqlite3"});
   if (HasFatalFailure()) return;
   ASSERT_EQ(br::BagReader(bag_dir).storage(), br::Storage::kSqlite3);
@@ -112,9 +113,9 @@ TEST(DetectBag, RecordedRunGivesOneWorldFrameDetectionPerScan) {
 // The same on an MCAP recording (berth_record's default storage), zstd-compressed in small chunks
 // so the scans span several chunks.
 TEST(DetectBag, McapRecordingGivesOneWorldFrameDetectionPerScan) {
+  DomainLease domain;  // first: released after every process of the test has stopped
   ProcessGroup procs(testOutputDir("detect_bag_mcap"));
   const std::string bag_dir = procs.logDir() + "/bag";
-  DomainLease domain;
   recordFrontRun(procs, domain, bag_dir, {"--storage", "mcap", "--compression", "zstd", "--chunk-size-kib", "64"});
   if (HasFatalFailure()) return;
   ASSERT_EQ(br::BagReader(bag_dir).storage(), br::Storage::kMcap);

@@ -40,6 +40,7 @@ TEST(McapNode, RecordedBagsPassFoxglovesIndexedReader) {
   const std::string plain = procs.logDir() + "/plain", zstd = procs.logDir() + "/zstd";
   {
     DomainLease domain;
+    const StopAllOnExit stop(procs);  // the block's processes end before its lease
     recordSimRun(procs, domain,
                  {{plain, {}}, {zstd, {"--storage", "mcap", "--compression", "zstd", "--chunk-size-kib", "64"}}},
                  nullptr);

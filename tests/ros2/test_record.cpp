@@ -150,6 +150,7 @@ std::int64_t scanStampNs(const Bytes& d) {
 std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGroup& procs, const std::string& bag,
                                                                       const std::string& name, std::size_t scans) {
   DomainLease domain;
+  const StopAllOnExit stop(procs);  // also on an early return: nothing outlives the lease
   const std::string d = std::to_string(domain.id());
   bd::Participant part(domain.id(), "berth_test_listener");
   std::mutex m;
@@ -216,6 +217,7 @@ TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
   const std::string bag_dir = procs.logDir() + "/bag";
   {
     DomainLease domain;
+    const StopAllOnExit stop(procs);  // the block's processes end before its lease
     RawCollector capture(domain.id());
     capture.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
     capture.subscribe("/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault);
@@ -247,6 +249,7 @@ TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
   // --fast into a fresh domain: every reliable sample arrives, byte for byte, in order.
   {
     DomainLease domain;
+    const StopAllOnExit stop(procs);  // the block's processes end before its lease
     RawCollector sink(domain.id());
     sink.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
     sink.subscribe("/cmd_thrust", "berth_msgs/msg/ThrustCommand", bd::QosProfile::kDefault);
@@ -272,6 +275,7 @@ TEST(Ros2Bag, RecordThenPlayKeepsOnWireBytes) {
   // Original timing: the replay takes as long as the recording spanned.
   {
     DomainLease domain;
+    const StopAllOnExit stop(procs);  // the block's processes end before its lease
     RawCollector sink(domain.id());
     sink.subscribe("/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault);
     std::int64_t first = 0, last = 0;
@@ -426,6 +430,7 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
   std::map<std::string, std::vector<Bytes>> seen;
   {
     DomainLease domain;
+    const StopAllOnExit stop(procs);  // the block's processes end before its lease
     RawCollector capture(domain.id());
     for (const auto& [topic, type, qos] : {std::tuple{"/odom", "nav_msgs/msg/Odometry", bd::QosProfile::kDefault},
                                            {"/tf", "tf2_msgs/msg/TFMessage", bd::QosProfile::kDefault},

@@ -10,14 +10,14 @@
 #       [--backend local|slurm] [--partition P] [--time T] [--max-parallel M] [--cpus-per-task C]
 #       [--net-isolation auto|on|off] [--resume] [--sweep COMPONENT:KEY=V1,V2,...]... [--batch N]
 #   --jobs J (local backend): lanes at once (default: cores + 1; a lockstep lane's processes take
-#   turns); --batch N: up to N episodes back to back in one set of the three processes (default
-#   10; each episode's files as a run of its own; 1: a set per episode)
+#   turns); --batch N: up to N episodes back to back in one set of the three processes (each
+#   episode's files as a run of its own; 1: a set per episode); default 10 here, 1 on Slurm
 #   --sim-params / --mppi-params: extra parameter files for every run (as run_docking.sh), e.g. a
 #   vessel of your own and the model berth_identify found for it
 #   --realism: the simulator's realism preset (docs/realism.md); moderate defaults the
 #   disturbance to current_wind, harsh to waves (as run_docking.sh)
 #   --backend slurm: write DIR/slurm/array-*.sh and submit it with sbatch --array (one episode
-#   per task, its three processes together on one node); --partition, --time (Slurm's formats,
+#   per task, or a batch with --batch N; its three processes together on one node); --partition, --time (Slurm's formats,
 #   e.g. 10, 0:30:00, 1-0) and --max-parallel (--array=0-N%M) go to sbatch, --cpus-per-task too
 #   (default 1); a task's log is DIR/logs/slurm-JOB_TASK.log. DIR and the build must be on a file
 #   system every node sees. Ctrl-C cancels the array. --jobs is the local backend's.
@@ -47,12 +47,32 @@ campaign_episode() {
   if [ -f "$out/$combo/params.env" ]; then source "$out/$combo/params.env"; fi
   # linger_s=0: nobody waits for the final /episode of a campaign's episode (its files are written
   # before the linger), and the second it keeps the task would be most of Slurm's overhead.
-  BERTH_MPPI_PARAMS="${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
+  BERTH_MPPI_PARAMS="mppi.threads=$threads ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
   "$HERE/run_docking.sh" --no-build --no-plot --quiet --scenario "$region" --seed "$seed" --profile "$profile" \
     --disturbance "$disturbance" --world "$world" --realism "$realism" --out "$dir" \
     ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} || rc=$?
   mkdir -p "$dir"
   echo "$rc" >"$dir/exit_code"
+  return 0
+}
+# campaign_batch COMBO FILE: the episodes of FILE (REGION SEED DIR per line, all of combination
+# COMBO) back to back in one set of the three processes (run_docking.sh --episodes), each into its
+# DIR with the files a run of its own gives; the components' logs in FILE's name without .txt.
+# An episode left without a result gets the launcher's exit code as exit_code. Mppi threads:
+# $threads (a later --param of the user's wins; the commands do not depend on it). Sets batch_rc.
+campaign_batch() {
+  local combo=$1 file=$2 rc=0 r s d sweep_mppi="" sweep_sim=""
+  if [ -f "$out/$combo/params.env" ]; then source "$out/$combo/params.env"; fi
+  while read -r r s d; do rm -rf "$d"; done <"$file"  # --resume: no stale files of an earlier try
+  BERTH_MPPI_PARAMS="mppi.threads=$threads ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
+    "$HERE/run_docking.sh" --no-build --no-plot --quiet --episodes "$file" --out "${file%.txt}" --profile "$profile" \
+    --disturbance "$disturbance" --world "$world" --realism "$realism" \
+    ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} || rc=$?
+  while read -r r s d; do
+    mkdir -p "$d"
+    [ -f "$d/result.json" ] || echo "$rc" >"$d/exit_code"
+  done <"$file"
+  batch_rc=$rc
   return 0
 }
 
@@ -77,9 +97,22 @@ if [ "${1:-}" = --task ]; then
     fi
     berth_log "warning: no network namespace of its own (unshare --net refused): other nodes' episodes on the same DDS domain could see this one's traffic"
   fi
+  # A line is an episode (COMBO REGION SEED) or, with --batch N > 1, a batch (COMBO FILE).
+  threads=${SLURM_CPUS_PER_TASK:-${cpus:-1}}
   read -r combo region seed < <(sed -n "$((idx + 1))p" "$jobs_file")
-  [ -n "${seed:-}" ] || { echo "monte_carlo.sh --task: $jobs_file has no line $((idx + 1))" >&2; exit 1; }
-  berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx on $(hostname -s)${BERTH_TASK_ISOLATED:+ (own network namespace)}: ${combo#.} $region seed $seed"
+  [ -n "${region:-}" ] || { echo "monte_carlo.sh --task: $jobs_file has no line $((idx + 1))" >&2; exit 1; }
+  where="slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx on $(hostname -s)${BERTH_TASK_ISOLATED:+ (own network namespace)}"
+  if [ -z "${seed:-}" ]; then
+    file=$region
+    berth_log "$where: ${combo#.} batch $(basename "$file"): $(awk '{printf "%s%s %s", (NR > 1 ? ", " : ""), $1, $2}' "$file")"
+    campaign_batch "$combo" "$file"
+    missing=0
+    while read -r r s d; do [ -f "$d/result.json" ] || missing=$((missing + 1)); done <"$file"
+    berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx: run_docking.sh --episodes exited $batch_rc; $missing episode(s) without a result"
+    [ "$missing" -eq 0 ] || exit 1
+    exit 0
+  fi
+  berth_log "$where: ${combo#.} $region seed $seed"
   dir=$(combo_path "$combo")/$region/seed$seed
   campaign_episode "$combo" "$region" "$seed"
   berth_log "slurm task ${SLURM_ARRAY_JOB_ID:-?}_$idx: run_docking.sh exited $(cat "$dir/exit_code")"
@@ -90,7 +123,7 @@ fi
 usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "monte_carlo.sh: $1 needs a value" >&2; usage; }; }
 bad() { echo "monte_carlo.sh: $*" >&2; exit 2; }
-scenario=all runs=10 jobs=$((BERTH_JOBS + 1)) jobs_given=0 batch=10 profile=berth disturbance="" world=paper seed0=1000 out="" build=1
+scenario=all runs=10 jobs=$((BERTH_JOBS + 1)) jobs_given=0 batch="" profile=berth disturbance="" world=paper seed0=1000 out="" build=1
 realism=none sim_params="" mppi_params="" backend=local partition="" time_limit="" max_parallel="" cpus="" net_isolation=""
 resume=0 sweeps=()
 while [ $# -gt 0 ]; do
@@ -124,6 +157,8 @@ while [ $# -gt 0 ]; do
 done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || bad "--runs '$runs': expected a positive integer"
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || bad "--jobs '$jobs': expected a positive integer"
+# --batch: 10 episodes per set of processes here; on Slurm an episode per array task by default.
+if [ -z "$batch" ]; then batch=10; [ "$backend" != slurm ] || batch=1; fi
 [[ "$batch" =~ ^[1-9][0-9]*$ ]] || bad "--batch '$batch': expected a positive integer (episodes per set of processes)"
 [[ "$seed0" =~ ^[0-9]+$ ]] || bad "--seed0 '$seed0': expected a non-negative integer"
 case "$profile" in berth|paper) ;; *) bad "--profile '$profile': expected berth or paper" ;; esac
@@ -229,7 +264,7 @@ if [ "$resume" -eq 1 ] && [ -f "$out/campaign.txt" ] && [ "$(cat "$out/campaign.
   bad "--resume: $out was made with other settings than this command's (its campaign.txt: '$(cat "$out/campaign.txt")'; now: '$settings')"
 fi
 echo "$settings" >"$out/campaign.txt"
-{ declare -p profile disturbance world realism sim_params mppi_params net_isolation
+{ declare -p profile disturbance world realism sim_params mppi_params net_isolation cpus
   echo "export BERTH_BUILD=$(printf %q "$BERTH_BUILD")"
   echo "export BERTH_MPPI_PARAMS=$(printf %q "${BERTH_MPPI_PARAMS:-}") BERTH_SIM_PARAMS=$(printf %q "${BERTH_SIM_PARAMS:-}")"
 } >"$out/campaign.env"
@@ -260,7 +295,7 @@ joblist=$out/jobs-todo.txt
 # signal or its peers never came up, as summarize_campaign.py counts it: no result).
 episode_done() {
   local f=$out/$1/$2/seed$3/result.json
-  [ -f "$f" ] && ! grep -q '"outcome": *"aborted"' "$f"
+  [ -f "$f" ] && ! grep -Eq '"outcome": *"(aborted|running)"' "$f"
 }
 if [ "$resume" -eq 1 ]; then
   : >"$joblist"
@@ -352,16 +387,10 @@ deal_batches() {
 local_backend() {
   local donefile=$1
   local_batch() {
-    local combo=$1 file=$2 rc=0 r s d pid sweep_mppi="" sweep_sim=""
+    local combo=$1 file=$2 r s d pid
     declare -A seen=()
-    if [ -f "$out/$combo/params.env" ]; then source "$out/$combo/params.env"; fi
-    while read -r r s d; do rm -rf "$d"; done <"$file"  # --resume: no stale files of an earlier try
-    # mppi.threads=1 first (a later value wins): the lanes fill the cores, a second rollout thread
-    # per controller would only contend (the commands do not depend on the thread count).
-    BERTH_MPPI_PARAMS="mppi.threads=1 ${BERTH_MPPI_PARAMS:-} $sweep_mppi" BERTH_SIM_PARAMS="linger_s=0 ${BERTH_SIM_PARAMS:-} $sweep_sim" \
-      "$HERE/run_docking.sh" --no-build --no-plot --quiet --episodes "$file" --out "${file%.txt}" --profile "$profile" \
-      --disturbance "$disturbance" --world "$world" --realism "$realism" \
-      ${sim_params:+--sim-params "$sim_params"} ${mppi_params:+--mppi-params "$mppi_params"} >"${file%.txt}.log" 2>&1 &
+    while read -r r s d; do rm -rf "$d"; done <"$file"  # before the polling below: no stale result counts
+    campaign_batch "$combo" "$file" >"${file%.txt}.log" 2>&1 &
     pid=$!
     trap 'kill -TERM $pid 2>/dev/null; wait $pid; exit 143' TERM INT
     while kill -0 "$pid" 2>/dev/null; do
@@ -370,16 +399,14 @@ local_backend() {
       done <"$file"
       sleep 0.5
     done
-    wait "$pid" || rc=$?
+    wait "$pid" || true
     while read -r r s d; do
-      [ -z "${seen[$d]:-}" ] || continue
-      mkdir -p "$d"
-      [ -f "$d/result.json" ] || echo "$rc" >"$d/exit_code"
-      echo "$combo $r $s" >>"$donefile"
+      [ -n "${seen[$d]:-}" ] || echo "$combo $r $s" >>"$donefile"
     done <"$file"
   }
-  export -f local_batch
-  export HERE out donefile profile disturbance world realism sim_params mppi_params
+  export -f local_batch campaign_batch
+  # threads=1: the lanes fill the cores, a second rollout thread per controller would only contend.
+  export HERE out donefile profile disturbance world realism sim_params mppi_params threads=1
   xargs -P "$jobs" -L 1 bash -c 'local_batch "$0" "$1"' <"$batch_dir/index"
 }
 
@@ -406,23 +433,34 @@ run_local() {
 # DIR/slurm/array-STAMP.sh (+ .jobs) and submitted with sbatch; the progress from squeue (tasks
 # still pending or running); returns when none is left. Ctrl-C cancels the array.
 run_slurm() {
-  local stamp script jobs_file err jobid spec max_array
+  local stamp script jobs_file err jobid spec max_array ntasks c f r s d i batch_note=""
+  [ "$batch" -eq 1 ] || batch_note=", up to $batch episodes each"
   stamp=$(date +%Y%m%d-%H%M%S)-$$
   mkdir -p "$out/slurm"
   jobs_file=$out/slurm/array-$stamp.jobs
   script=$out/slurm/array-$stamp.sh
-  cp "$joblist" "$jobs_file"
+  if [ "$batch" -gt 1 ]; then
+    # --batch N: a task per batch (COMBO FILE per line), dealt as the local backend's lanes with
+    # --max-parallel M as the lanes (M batches at least, so every slot has work).
+    jobs=${max_parallel:-1}
+    deal_batches "$joblist"
+    cp "$batch_dir/index" "$jobs_file"
+    while read -r c f; do while read -r r s d; do rm -rf "$d"; done <"$f"; done <"$jobs_file"  # no stale results
+  else
+    cp "$joblist" "$jobs_file"
+  fi
+  ntasks=$(wc -l <"$jobs_file")
   max_array=$(scontrol show config 2>/dev/null | sed -n 's/^MaxArraySize *= *\([0-9]*\).*/\1/p')
-  if [ -n "$max_array" ] && [ "$todo" -gt "$max_array" ]; then
-    echo "monte_carlo.sh: $todo episodes exceed the cluster's MaxArraySize ($max_array): fewer --runs or sweep values per campaign" >&2
+  if [ -n "$max_array" ] && [ "$ntasks" -gt "$max_array" ]; then
+    echo "monte_carlo.sh: $ntasks array tasks exceed the cluster's MaxArraySize ($max_array): fewer --runs or sweep values per campaign, or a larger --batch" >&2
     exit 2
   fi
-  spec="0-$((todo - 1))${max_parallel:+%$max_parallel}"
+  spec="0-$((ntasks - 1))${max_parallel:+%$max_parallel}"
   cat >"$script" <<EOF
 #!/usr/bin/env bash
-# Berth campaign $out: one docking episode per array task (task i runs line i+1 of
-# $(basename "$jobs_file")), its three processes together in this one task on one node, on a
-# DDS domain free on that node. Written and submitted by monte_carlo.sh --backend slurm, as:
+# Berth campaign $out: one docking episode (or, with --batch N, a batch of up to N episodes
+# back to back) per array task (task i runs line i+1 of $(basename "$jobs_file")), its three
+# processes together in this one task on one node, on a DDS domain free on that node. Written and submitted by monte_carlo.sh --backend slurm, as:
 #   sbatch --array=$spec --nodes=1 --ntasks=1 --cpus-per-task=$cpus${partition:+ --partition=$partition}${time_limit:+ --time=$time_limit} ...
 exec bash $(printf %q "$HERE/monte_carlo.sh") --task $(printf %q "$jobs_file")
 EOF
@@ -439,8 +477,19 @@ EOF
   jobid=${jobid%%;*}
   [[ "$jobid" =~ ^[0-9]+$ ]] || { echo "monte_carlo.sh: sbatch gave no job id ('$jobid')" >&2; exit 1; }
   echo "$jobid" >>"$out/slurm/jobs.txt"
-  berth_log "submitted job array $jobid ($todo tasks${max_parallel:+, at most $max_parallel at once}${partition:+, partition $partition}${time_limit:+, time $time_limit}): $script; logs $out/logs/slurm-${jobid}_*.log"
-  set_task_logs "$joblist" "$out/logs/slurm-${jobid}_%i.log"
+  berth_log "submitted job array $jobid ($ntasks tasks${batch_note}${max_parallel:+, at most $max_parallel at once}${partition:+, partition $partition}${time_limit:+, time $time_limit}): $script; logs $out/logs/slurm-${jobid}_*.log"
+  if [ "$batch" -gt 1 ]; then
+    i=0
+    while read -r c f; do
+      while read -r r s d; do task_log["$c $r $s"]=$out/logs/slurm-${jobid}_$i.log; done <"$f"
+      i=$((i + 1))
+    done <"$jobs_file"
+    set_task_logs /dev/null ""
+  else
+    set_task_logs "$joblist" "$out/logs/slurm-${jobid}_%i.log"
+  fi
+  ep_dirs=()
+  if [ "$batch" -gt 1 ]; then while read -r c f; do while read -r r s d; do ep_dirs+=("$d"); done <"$f"; done <"$jobs_file"; fi
   trap 'echo "[berth] interrupted: cancelling job array $jobid" >&2; scancel "$jobid" 2>/dev/null; exit 130' INT TERM
   squeue_failures=0
   poll_slurm() {
@@ -460,7 +509,13 @@ EOF
     local left; left=$(grep -c . <<<"$q" || true)
     pend=$(grep -c '^PENDING' <<<"$q" || true)
     run=$((left - pend))
-    p_done=$((todo - left))
+    if [ "$batch" -gt 1 ]; then
+      p_done=0
+      for d in "${ep_dirs[@]}"; do [ ! -f "$d/result.json" ] || p_done=$((p_done + 1)); done
+      [ "$left" -gt 0 ] || p_done=$todo
+    else
+      p_done=$((todo - left))
+    fi
     p_note=" ($run running, $pend pending)"
     [ "$left" -gt 0 ]
   }

@@ -7,7 +7,8 @@ failure. Where Slurm cannot start the test is skipped (exit 77, the reason print
 CI (CI=true), where that is a failure.
 
   test_campaign.py slurm-equals-local BUILD_DIR   a 6-episode campaign (--scenario all --runs 2)
-      as one Slurm job array and on the local backend: the same summary.json/summary.md, and per
+      as one Slurm job array (a task per episode, and --batch 3: two tasks of three episodes back
+      to back) and on the local backend: the same summary.json/summary.md, and per
       episode the same result.json, trajectory.csv, world.json, scan_points.csv bytes and the same
       detections.csv but for its wall-clock column time_ms (timing.json is wall time only)
   test_campaign.py bad-input BUILD_DIR            refusals (unknown backend, unknown partition, bad
@@ -139,25 +140,46 @@ def slurm_equals_local(tmp, env_base):
             expect("slurm task" in text and "run_docking.sh exited" in text, f"{f} does not show the task ran", text)
             isolated += "(own network namespace)" in text
         print(f"test_campaign.py: {isolated} of 6 tasks ran in a network namespace of their own", flush=True)
+        # --batch 3 on Slurm: two tasks (one per slot), each running its episodes back to back.
+        b_dir = os.path.join(tmp, "slurm-batch-campaign")
+        p, t_batch = monte_carlo(env, *common, "--backend", "slurm", "--batch", "3", "--max-parallel", "2",
+                                 "--out", b_dir, check_rc=0)
+        expect("(2 tasks, up to 3 episodes each, at most 2 at once" in p.stdout,
+               "--batch 3 --max-parallel 2 did not submit 2 batch tasks", p.stdout)
+        expect(re.search(r"100% 6/6 runs", p.stdout), "the batched progress did not reach 6/6", p.stdout)
+        bjob = open(os.path.join(b_dir, "slurm", "jobs.txt")).read().split()[0]
+        blogs = sorted(f for f in os.listdir(os.path.join(b_dir, "logs")) if f.startswith(f"slurm-{bjob}_"))
+        expect(len(blogs) == 2, f"expected 2 batch task logs, got {blogs}")
+        for f in blogs:
+            text = open(os.path.join(b_dir, "logs", f)).read()
+            expect("batch" in text and "0 episode(s) without a result" in text, f"{f} does not show the batch ran", text)
+        tasks = [l.split("\t") for l in open(os.path.join(b_dir, "tasks.tsv")).read().splitlines()]
+        expect(len(tasks) == 6 and {t[2] for t in tasks} == {os.path.join(b_dir, "logs", f) for f in blogs},
+               f"tasks.tsv must name each episode's batch task log: {tasks}")
         p, t_local = monte_carlo(env, *common, "--jobs", "2", "--out", l_dir, check_rc=0)
 
-    s_eps, l_eps = episodes(s_dir), episodes(l_dir)
-    expect(len(s_eps) == 6 and s_eps == l_eps, f"episodes differ: slurm {s_eps}, local {l_eps}")
-    for ep in s_eps:
-        for f in ("result.json", "trajectory.csv", "world.json", "scan_points.csv"):
-            a, b = open(os.path.join(s_dir, ep, f), "rb").read(), open(os.path.join(l_dir, ep, f), "rb").read()
-            expect(a == b, f"{ep}/{f} differs between the Slurm and the local backend")
-        expect(without_time_ms(os.path.join(s_dir, ep, "detections.csv")) ==
-               without_time_ms(os.path.join(l_dir, ep, "detections.csv")),
-               f"{ep}/detections.csv differs (beyond its wall-clock time_ms column)")
-    s_sum, l_sum = load(os.path.join(s_dir, "summary.json")), load(os.path.join(l_dir, "summary.json"))
-    expect(s_sum == l_sum, "summary.json differs:\n" + json.dumps(s_sum)[:1500] + "\n" + json.dumps(l_sum)[:1500])
-    expect(open(os.path.join(s_dir, "summary.md")).read() == open(os.path.join(l_dir, "summary.md")).read(),
-           "summary.md differs")
+    l_eps = episodes(l_dir)
+    l_sum = load(os.path.join(l_dir, "summary.json"))
+    for name, d in (("Slurm", s_dir), ("Slurm --batch 3", b_dir)):
+        s_eps = episodes(d)
+        expect(len(s_eps) == 6 and s_eps == l_eps, f"episodes differ: {name} {s_eps}, local {l_eps}")
+        for ep in s_eps:
+            for f in ("result.json", "trajectory.csv", "world.json", "scan_points.csv"):
+                a, b = open(os.path.join(d, ep, f), "rb").read(), open(os.path.join(l_dir, ep, f), "rb").read()
+                expect(a == b, f"{ep}/{f} differs between the {name} and the local backend")
+            expect(without_time_ms(os.path.join(d, ep, "detections.csv")) ==
+                   without_time_ms(os.path.join(l_dir, ep, "detections.csv")),
+                   f"{ep}/detections.csv differs ({name}; beyond its wall-clock time_ms column)")
+        s_sum = load(os.path.join(d, "summary.json"))
+        expect(s_sum == l_sum, f"summary.json differs ({name}):\n" + json.dumps(s_sum)[:1500] + "\n" + json.dumps(l_sum)[:1500])
+        expect(open(os.path.join(d, "summary.md")).read() == open(os.path.join(l_dir, "summary.md")).read(),
+               f"summary.md differs ({name})")
+    s_sum = load(os.path.join(s_dir, "summary.json"))
     expect(sorted(s_sum["regions"]) == ["behind", "front", "side"] and
            all(r["runs"] == 2 and r["failed_to_run"] == 0 for r in s_sum["regions"].values()),
            f"expected 2 runs with a result per region: {json.dumps(s_sum['regions'])[:800]}")
-    print(f"test_campaign.py: 6 episodes, Slurm {t_slurm:.1f} s vs local {t_local:.1f} s: identical results and summaries")
+    print(f"test_campaign.py: 6 episodes, Slurm {t_slurm:.1f} s (--batch 3: {t_batch:.1f} s) vs local {t_local:.1f} s: "
+          "identical results and summaries")
 
 
 def path_without(tmp, *tools):

@@ -17,7 +17,9 @@ namespace {
 
 ControllerConfig statefulConfig() {
   return loop::loadConfig(defaultConfigFile(Profile::kBerth),
-                          {"mppi.threads=2", "filter.enabled=true", "supervisor.observer_feedforward=true",
+                          // 512 x 32 rollouts instead of the profile's 2048 x 64: reset() does not
+                          // depend on the size, and the ASan stage runs this 60x slower.
+                          {"mppi.threads=2", "mppi.samples=512", "mppi.horizon=32", "filter.enabled=true", "supervisor.observer_feedforward=true",
                            "supervisor.observer_time_constant=0.15", "latency.odometry_delay=0.1",
                            "latency.command_latency=0.1"});
 }

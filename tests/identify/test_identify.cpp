@@ -13,7 +13,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <iostream>
+#include <string>
 #include <vector>
 
 namespace bi = berth::identify;
@@ -289,4 +292,213 @@ TEST(IdentifyFiles, DecodesOdometryTwistAndThrustCommandAndNamesTheBrokenField) 
   EXPECT_DOUBLE_EQ(cmd.t, 3.1);
   EXPECT_EQ(cmd.thrust, (Thrusts{1.0, -2.0, 3.0, -4.0}));
   EXPECT_THROW(bi::decodeThrustCommandCdr(c.b.data(), 30), berth::CdrDecodeError);
+}
+
+// --- the warnings (issue #17: "warns when the data cannot identify a parameter") ---------------
+
+namespace {
+
+/// The warnings about parameter `name` (they start "name = ..." or "name: ...").
+std::vector<std::string> warningsAbout(const bi::IdentifyResult& r, const std::string& name) {
+  std::vector<std::string> out;
+  for (const auto& w : r.warnings) {
+    if (w.rfind(name + " = ", 0) == 0 || w.rfind(name + ": ", 0) == 0) out.push_back(w);
+  }
+  return out;
+}
+
+/// The warnings about the held-out free run of `axis` ("surge", "sway", "yaw").
+std::vector<std::string> freeRunWarnings(const bi::IdentifyResult& r, const std::string& axis) {
+  std::vector<std::string> out;
+  for (const auto& w : r.warnings) {
+    if (w.rfind("the model predicts " + axis + " poorly", 0) == 0) out.push_back(w);
+  }
+  return out;
+}
+
+// The sway force of the weak-sway recordings, as a fraction of the excitation's (0.1 is refused).
+constexpr double kWeakSway = 0.13;
+
+std::string allWarnings(const bi::IdentifyResult& r) {
+  std::string s = std::to_string(r.warnings.size()) + " warning(s):";
+  for (const auto& w : r.warnings) s += "\n  " + w;
+  s += "\nvalues +- std dev:";
+  for (int i = 0; i < bi::kParameterCount; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    s += "\n  " + std::string(bi::kParameterNames[k]) + " " + std::to_string(r.value[k]) + " +- " +
+         std::to_string(r.stddev[k]);
+  }
+  s += "\nfree run (u v r): " + std::to_string(r.free_run.u) + " " + std::to_string(r.free_run.v) + " " +
+       std::to_string(r.free_run.r) + " of " + std::to_string(r.velocity_rms.u) + " " +
+       std::to_string(r.velocity_rms.v) + " " + std::to_string(r.velocity_rms.r);
+  return s;
+}
+
+}  // namespace
+
+// A recording that excites every axis (120 s, with and without odometry noise): no warning at all.
+TEST(IdentifyWarnings, NoneWhenEveryAxisIsWellExcited) {
+  const auto v = userVessel();
+  const auto layout = layoutWithLag(0.15);
+  for (const Noise noise : {Noise{}, Noise{0.02, 0.3 * M_PI / 180.0}}) {
+    const auto r = bi::identifyVessel(record(v, layout, 120.0, noise), layout);
+    EXPECT_TRUE(r.warnings.empty()) << "noise " << noise.velocity << ": " << allWarnings(r);
+  }
+}
+
+// Sway driven at 13 % of the excitation (just above the refusal threshold, so the fit runs), 60 s
+// with odometry noise: the quadratic sway damping, which slow sway cannot show, gets the 2 sigma
+// remark; no other parameter gets a warning. (Seed 7; on other seeds of this recording d22q comes
+// out 20-45 % off without any warning: DISABLED_NoParameterFarOffWithoutAWarningWhenSwayIsWeak.)
+TEST(IdentifyWarnings, WeakSwayExcitationWarnsAboutTheQuadraticSwayDampingOnly) {
+  const auto layout = layoutWithLag(0.15);
+  const auto rec = record(userVessel(), layout, 60.0, {0.02, 0.3 * M_PI / 180.0}, 7, {1.0, kWeakSway, 1.0});
+  const auto r = bi::identifyVessel(rec, layout);
+  const std::string why = allWarnings(r);
+  const auto d22q = warningsAbout(r, "d22q");
+  ASSERT_EQ(d22q.size(), 1u) << why;
+  EXPECT_NE(d22q[0].find("not distinguishable from 0 (linear damping may be enough on this axis)"), std::string::npos)
+      << d22q[0];
+  EXPECT_EQ(r.warnings.size(), 1u) << why;
+  for (const char* good : {"m11", "m22", "m33", "d11", "d22", "d33", "d11q", "d33q", "time_constant"}) {
+    EXPECT_TRUE(warningsAbout(r, good).empty()) << good << "\n" << why;
+  }
+}
+
+// The same weak sway in a shorter, noisier recording (40 s, sigma 4 cm/s, 0.6 deg/s): the linear
+// sway damping's standard deviation exceeds 10 % and it is reported as poorly identified; the
+// masses and the yaw parameters, which the data pin down, get no warning.
+TEST(IdentifyWarnings, StdDevOverTenPercentIsReportedAsPoorlyIdentified) {
+  const auto layout = layoutWithLag(0.15);
+  const auto rec = record(userVessel(), layout, 40.0, {0.04, 0.6 * M_PI / 180.0}, 7, {1.0, 0.12, 1.0});
+  const auto r = bi::identifyVessel(rec, layout);
+  const std::string why = allWarnings(r);
+  const auto d22 = warningsAbout(r, "d22");
+  ASSERT_EQ(d22.size(), 1u) << why;
+  EXPECT_NE(d22[0].find(" %): poorly identified; record a longer or richer excitation"), std::string::npos) << d22[0];
+  EXPECT_GT(r.stddev[4], 0.1 * r.value[4]) << why;
+  for (const char* good : {"m11", "m22", "m33", "d33", "d33q", "time_constant"}) {
+    EXPECT_TRUE(warningsAbout(r, good).empty()) << good << "\n" << why;
+  }
+}
+// A vessel without quadratic sway damping: the fitted d22q is within 2 sigma of 0 and says so
+// (linear damping may be enough); d11q and d33q, which the vessel has, get no warning.
+TEST(IdentifyWarnings, QuadraticDampingTheVesselLacksIsWithinTwoSigmaOfZero) {
+  auto v = userVessel();
+  v.d22q = 0.0;
+  const auto layout = layoutWithLag(0.15);
+  const auto r = bi::identifyVessel(record(v, layout, 120.0, {0.02, 0.3 * M_PI / 180.0}), layout);
+  const std::string why = allWarnings(r);
+  const auto d22q = warningsAbout(r, "d22q");
+  ASSERT_EQ(d22q.size(), 1u) << why;
+  EXPECT_NE(d22q[0].find("not distinguishable from 0 (linear damping may be enough on this axis)"), std::string::npos)
+      << d22q[0];
+  EXPECT_TRUE(warningsAbout(r, "d11q").empty()) << why;
+  EXPECT_TRUE(warningsAbout(r, "d33q").empty()) << why;
+}
+
+// The thruster geometry is the user's input, checked against the data: with the bow thruster
+// wrongly placed at the stern (the yaw moment of the sway thrusters wrong) the held-out free run
+// misses the yaw rate (the coupled surge and sway too) and the warning points at the geometry; the
+// correct layout gives none (NoneWhenEveryAxisIsWellExcited).
+TEST(IdentifyWarnings, WrongThrusterGeometryShowsInTheHeldOutFreeRun) {
+  const auto v = userVessel();
+  const auto layout = layoutWithLag(0.15);
+  const auto rec = record(v, layout, 120.0);
+  ThrusterLayout wrong = layout;
+  wrong.thrusters[2].x = -wrong.thrusters[2].x;  // sway_bow given at the stern
+  const auto r = bi::identifyVessel(rec, wrong);
+  const std::string why = allWarnings(r);
+  const auto yaw = freeRunWarnings(r, "yaw");
+  ASSERT_EQ(yaw.size(), 1u) << why;
+  EXPECT_NE(yaw[0].find("check the thruster geometry (thrusters.t<i>.x, y, angle)"), std::string::npos) << yaw[0];
+}
+
+// --- found by these tests, reported, not fixed here (components/identify is being split): each
+// fails today; enable it with the fix. ---------------------------------------------------------
+
+namespace {
+
+/// The parameters more than `tol` (relative) off the truth without a warning about them.
+std::vector<std::string> silentlyOff(const bi::IdentifyResult& r, const VesselParams& v, double tau, double tol) {
+  const double truth[bi::kParameterCount] = {v.m11, v.m22, v.m33, v.d11, v.d22, v.d33, v.d11q, v.d22q, v.d33q, tau};
+  std::vector<std::string> out;
+  for (int i = 0; i < bi::kParameterCount; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!(relErr(r.value[k], truth[i]) <= tol) && warningsAbout(r, bi::kParameterNames[k]).empty()) {
+      out.push_back(std::string(bi::kParameterNames[k]) + " = " + std::to_string(r.value[k]) + " for " +
+                    std::to_string(truth[i]));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// Weak sway (13 %, 60 s, odometry noise) on other seeds: the quadratic damping comes out far off
+// without a warning (seed 5: d22q 8.8 +- 1.9 for 6, d11q 1.97 +- 0.44 for 3; seed 1: d22q 4.7 +- 2.0).
+// identify.cpp checks a quadratic damping only for "within 2 sigma of 0", never for a standard
+// deviation over 10 %, which docs/identification.md promises for every parameter.
+TEST(IdentifyWarnings, DISABLED_NoParameterFarOffWithoutAWarningWhenSwayIsWeak) {
+  const auto v = userVessel();
+  const auto layout = layoutWithLag(0.15);
+  for (const std::uint64_t seed : {1u, 2u, 5u, 6u, 7u, 9u}) {
+    const auto r =
+        bi::identifyVessel(record(v, layout, 60.0, {0.02, 0.3 * M_PI / 180.0}, seed, {1.0, kWeakSway, 1.0}), layout);
+    const auto off = silentlyOff(r, v, 0.15, 0.2);
+    EXPECT_TRUE(off.empty()) << "seed " << seed << ": more than 20 % off without a warning: " << off.front() << "\n"
+                             << allWarnings(r);
+  }
+}
+
+// A recording whose equation-error start makes the integration diverge (weak sway, 40 s, sigma
+// 4 cm/s, 0.6 deg/s): Ceres stops at once ("Residual and Jacobian evaluation failed"), and
+// identifyVessel goes on without looking at the solver's summary. Seed 2: SIGSEGV in Eigen's SVD
+// (the covariance of NaN Jacobians). Seed 10: the unsolved start is returned as the fit (m22 1.76
+// for 30, d22q 1382 for 6, every standard deviation 0, free-run errors NaN, one warning, about
+// d11q): berth_identify would write those parameter files and exit 0. Expected: an error naming
+// the failure (exit 2 in berth_identify), or a fit that is finite and warns where it is off.
+TEST(IdentifyWarnings, DISABLED_AFitThatCannotStartIsAnErrorNotACrashOrASilentFit) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const auto v = userVessel();
+  const auto layout = layoutWithLag(0.15);
+  for (const std::uint64_t seed : {2u, 10u}) {
+    const auto rec = record(v, layout, 40.0, {0.04, 0.6 * M_PI / 180.0}, seed, {1.0, 0.15, 1.0});
+    EXPECT_EXIT(
+        {
+          int rc = 0;
+          try {
+            const auto r = bi::identifyVessel(rec, layout);
+            bool finite = std::isfinite(r.free_run.u) && std::isfinite(r.free_run.v) && std::isfinite(r.free_run.r);
+            for (int i = 0; i < bi::kParameterCount; ++i) {
+              finite = finite && std::isfinite(r.value[static_cast<std::size_t>(i)]) &&
+                       r.stddev[static_cast<std::size_t>(i)] > 0.0;
+            }
+            rc = finite && silentlyOff(r, v, 0.15, 0.2).empty() ? 0 : 1;
+            if (rc) std::cerr << "a silent fit: " << allWarnings(r) << "\n";
+          } catch (const bi::InsufficientData& e) {
+            std::cerr << "refused: " << e.what() << "\n";
+          }
+          std::exit(rc);
+        },
+        ::testing::ExitedWithCode(0), "")
+        << "seed " << seed;
+  }
+}
+
+// With twice the odometry noise of the targets (sigma 4 cm/s, 0.6 deg/s), a well-excited 120 s
+// recording is identified within 10 %, yet the held-out free-run check warns "check the thruster
+// geometry" on some seeds: it compares the prediction with the noisy odometry, so the noise alone
+// (4 cm/s against 0.10-0.15 m/s of held-out motion) passes its 30 % threshold.
+TEST(IdentifyWarnings, DISABLED_NoGeometryWarningFromOdometryNoiseAlone) {
+  const auto v = userVessel();
+  const auto layout = layoutWithLag(0.15);
+  for (const std::uint64_t seed : {4u, 11u, 12u}) {
+    const auto r = bi::identifyVessel(record(v, layout, 120.0, {0.04, 0.6 * M_PI / 180.0}, seed), layout);
+    const std::string why = allWarnings(r);
+    expectWithin(r, v, 0.15, 0.10);
+    for (const char* axis : {"surge", "sway", "yaw"}) {
+      EXPECT_TRUE(freeRunWarnings(r, axis).empty()) << "seed " << seed << "\n" << why;
+    }
+  }
 }

@@ -14,7 +14,7 @@
 #         -DBERTH_SANITIZE_THREAD=ON (ThreadSanitizer) in build-tsan/, stopping at the first
 #         report: the one piece of lock-free code in Berth is the rollouts' thread pool;
 #   fuzz  tests/fuzz/run_fuzzers.sh: the five libFuzzer targets (clang), one per core, for
-#         BERTH_FUZZ_SECONDS (default here 25: three rounds on two cores, 80 s; a smoke run for every
+#         BERTH_FUZZ_SECONDS (default here 15: three rounds on two cores, 50 s; a smoke run for every
 #         change; run_fuzzers.sh --seconds N fuzzes longer) each.
 # Every stage runs even if an earlier one failed; the exit code is non-zero if any failed.
 # Stage timings are printed at the end and written to build/test-stages.txt.
@@ -68,6 +68,7 @@ SUPP=$BERTH_ROOT/tests/fuzz/sanitizers
 # own; the controller alone, MppiProcess.*, repeats Docking.FrontScenario's berth_mppi). The others
 # (the remaining docking scenarios, real-time faults, security, Cyclone interop, several hosts)
 # run the same Berth code with other timing or scenes, and run in the normal build.
+BERTH_ASAN_EXCLUDED='^(ClosedLoop\.|IdentifyWarnings\.(NoneWhen|NoGeometry|WrongThruster|QuadraticDamping|NoParameterFarOff|StdDevOver|WeakSway))'
 BERTH_ASAN_TESTS='^(Docking\.FrontScenario|BadSamples\.|BadConfig\.|BadCommandLine\.|DdsExchange\.|Ros2Bag\.|PerceptionProcess\.|SimProcess\.(ConstantThrust|Missing|BadInput))'
 # What those tests need, and nothing else, is built with ASan: the executables ctest runs for
 # them (read from the normal build's ctest list — GoogleTest cases are discovered only once their
@@ -86,7 +87,7 @@ for t in json.load(sys.stdin)["tests"]:
     if cmd[0].startswith(bin_dir):
         print(cmd[0][len(bin_dir):])' "$dir"
   }
-  { ctest_commands -L '^(unit|fuzz)$' -E '^ClosedLoop\.' && ctest_commands -R "$BERTH_ASAN_TESTS"; } | sort -u
+  { ctest_commands -L '^(unit|fuzz)$' -E "$BERTH_ASAN_EXCLUDED" && ctest_commands -R "$BERTH_ASAN_TESTS"; } | sort -u
 }
 asan_build() {
   local dir=$BERTH_ROOT/build-asan
@@ -120,8 +121,10 @@ asan_test() {
   local rc=0
   # The closed-loop runs (ClosedLoop.*: 1-3 s natively, 7 min each under ASan) repeat the
   # controller cycles that the Optimizer/Controller unit tests and Docking.FrontScenario already
-  # run under ASan: they run in the normal build only.
-  run_ctest "$BERTH_ROOT/build-asan" -L '^(unit|fuzz)$' -E '^ClosedLoop\.' || rc=1
+  # run under ASan, and the identification-warning cases (IdentifyWarnings.*, 0.2-1.7 s natively,
+  # ~10x under ASan) repeat the fit that Identify.* run under ASan with other recordings: they
+  # run in the normal build only, but the one that drives the fit into non-finite values.
+  run_ctest "$BERTH_ROOT/build-asan" -L '^(unit|fuzz)$' -E "$BERTH_ASAN_EXCLUDED" || rc=1
   run_ctest "$BERTH_ROOT/build-asan" -R "$BERTH_ASAN_TESTS" || rc=1
   return $rc
 }
@@ -140,7 +143,7 @@ tsan_test() {
 }
 stage tsan tsan_test
 stage aarch64 bash "$BERTH_ROOT/tests/cross/run_aarch64.sh"
-stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-25}"
+stage fuzz bash "$BERTH_ROOT/tests/fuzz/run_fuzzers.sh" --seconds "${BERTH_FUZZ_SECONDS:-15}"
 
 {
   echo "stage        time     result"

@@ -11,7 +11,11 @@ add_test(NAME Campaign.BadInputKilledTasksAndResume
          COMMAND ${BERTH_CAMPAIGN_PYTHON3} ${campaign_tool} bad-input ${CMAKE_BINARY_DIR})
 add_test(NAME Campaign.SweepOnSlurm
          COMMAND ${BERTH_CAMPAIGN_PYTHON3} ${campaign_tool} sweep ${CMAKE_BINARY_DIR})
-# 6 + 6 episodes (two regions of ~5 s each), two at a time: ~40 s alone on 2 cores.
+# 6 + 6 + 6 episodes (three regions), two at a time: ~50 s alone on 2 cores.
 set_tests_properties(Campaign.SlurmBackendEqualsLocal PROPERTIES LABELS "integration" TIMEOUT 300 SKIP_RETURN_CODE 77)
 set_tests_properties(Campaign.BadInputKilledTasksAndResume Campaign.SweepOnSlurm
                      PROPERTIES LABELS "integration" TIMEOUT 240 SKIP_RETURN_CODE 77)
+# The longest tests start first (ctest runs a higher COST first; a fresh build has no timings
+# yet): registered last, they used to run alone at the end of the 2-core CI's test stage.
+set_tests_properties(Campaign.SlurmBackendEqualsLocal Campaign.BadInputKilledTasksAndResume Campaign.SweepOnSlurm
+                     PROPERTIES COST 1000)

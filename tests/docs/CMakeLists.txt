@@ -44,3 +44,5 @@ foreach(example ${readme_examples})
   # Real-time runs take their simulated time in wall time; the rest are lockstep runs of seconds.
   set_tests_properties(Readme.${example} PROPERTIES LABELS "docs" TIMEOUT 400)
 endforeach()
+# Long tests start first (a higher COST first; see tests/campaign/CMakeLists.txt).
+set_tests_properties(Readme.tests_unit Readme.run_realtime PROPERTIES COST 1000)

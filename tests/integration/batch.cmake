@@ -14,3 +14,6 @@ set_tests_properties(EpisodeBatch.BackToBackEpisodesEqualFreshRuns
                      PROPERTIES LABELS "integration" TIMEOUT 300 ENVIRONMENT "BERTH_BUILD=${CMAKE_BINARY_DIR}")
 set_tests_properties(EpisodeBatch.RefusesBadEpisodeFilesByLine
                      PROPERTIES LABELS "integration" TIMEOUT 60 ENVIRONMENT "BERTH_BUILD=${CMAKE_BINARY_DIR}")
+# Long tests start first (a higher COST first; see tests/campaign/CMakeLists.txt).
+set_tests_properties(EpisodeBatch.BackToBackEpisodesEqualFreshRuns
+                     EpisodeBatch.BackToBackEpisodesEqualFreshRunsUnderHarshRealism PROPERTIES COST 1000)

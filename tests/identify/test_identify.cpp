@@ -348,8 +348,10 @@ TEST(IdentifyWarnings, NoneWhenEveryAxisIsWellExcited) {
 
 // Sway driven at 13 % of the excitation (just above the refusal threshold, so the fit runs), 60 s
 // with odometry noise: the quadratic sway damping, which slow sway cannot show, gets the 2 sigma
-// remark; no other parameter gets a warning. (Seed 7; on other seeds of this recording d22q comes
-// out 20-45 % off without any warning: DISABLED_NoParameterFarOffWithoutAWarningWhenSwayIsWeak.)
+// remark; d11q (2.92 +- 0.66, 23 %: the 10 % rule, which before the fix skipped quadratic damping)
+// is reported as poorly identified; no other parameter gets a warning. (Seed 7; on other seeds of
+// this recording d22q comes out 20-45 % off and gets the 10 % warning:
+// NoParameterFarOffWithoutAWarningWhenSwayIsWeak.)
 TEST(IdentifyWarnings, WeakSwayExcitationWarnsAboutTheQuadraticSwayDampingOnly) {
   const auto layout = layoutWithLag(0.15);
   const auto rec = record(userVessel(), layout, 60.0, {0.02, 0.3 * M_PI / 180.0}, 7, {1.0, kWeakSway, 1.0});
@@ -359,8 +361,11 @@ TEST(IdentifyWarnings, WeakSwayExcitationWarnsAboutTheQuadraticSwayDampingOnly) 
   ASSERT_EQ(d22q.size(), 1u) << why;
   EXPECT_NE(d22q[0].find("not distinguishable from 0 (linear damping may be enough on this axis)"), std::string::npos)
       << d22q[0];
-  EXPECT_EQ(r.warnings.size(), 1u) << why;
-  for (const char* good : {"m11", "m22", "m33", "d11", "d22", "d33", "d11q", "d33q", "time_constant"}) {
+  const auto d11q = warningsAbout(r, "d11q");
+  ASSERT_EQ(d11q.size(), 1u) << why;
+  EXPECT_NE(d11q[0].find(" %): poorly identified"), std::string::npos) << d11q[0];
+  EXPECT_EQ(r.warnings.size(), 2u) << why;
+  for (const char* good : {"m11", "m22", "m33", "d11", "d22", "d33", "d33q", "time_constant"}) {
     EXPECT_TRUE(warningsAbout(r, good).empty()) << good << "\n" << why;
   }
 }
@@ -414,8 +419,7 @@ TEST(IdentifyWarnings, WrongThrusterGeometryShowsInTheHeldOutFreeRun) {
   EXPECT_NE(yaw[0].find("check the thruster geometry (thrusters.t<i>.x, y, angle)"), std::string::npos) << yaw[0];
 }
 
-// --- found by these tests, reported, not fixed here (components/identify is being split): each
-// fails today; enable it with the fix. ---------------------------------------------------------
+// --- found by these tests and fixed (identify.cpp, identify_holdout.cpp) --------------------------
 
 namespace {
 
@@ -437,9 +441,9 @@ std::vector<std::string> silentlyOff(const bi::IdentifyResult& r, const VesselPa
 
 // Weak sway (13 %, 60 s, odometry noise) on other seeds: the quadratic damping comes out far off
 // without a warning (seed 5: d22q 8.8 +- 1.9 for 6, d11q 1.97 +- 0.44 for 3; seed 1: d22q 4.7 +- 2.0).
-// identify.cpp checks a quadratic damping only for "within 2 sigma of 0", never for a standard
-// deviation over 10 %, which docs/identification.md promises for every parameter.
-TEST(IdentifyWarnings, DISABLED_NoParameterFarOffWithoutAWarningWhenSwayIsWeak) {
+// Was: a quadratic damping was checked only for "within 2 sigma of 0", never for a standard
+// deviation over 10 %, which docs/identification.md promises for every parameter; now it is.
+TEST(IdentifyWarnings, NoParameterFarOffWithoutAWarningWhenSwayIsWeak) {
   const auto v = userVessel();
   const auto layout = layoutWithLag(0.15);
   for (const std::uint64_t seed : {1u, 2u, 5u, 6u, 7u, 9u}) {
@@ -456,9 +460,11 @@ TEST(IdentifyWarnings, DISABLED_NoParameterFarOffWithoutAWarningWhenSwayIsWeak) 
 // identifyVessel goes on without looking at the solver's summary. Seed 2: SIGSEGV in Eigen's SVD
 // (the covariance of NaN Jacobians). Seed 10: the unsolved start is returned as the fit (m22 1.76
 // for 30, d22q 1382 for 6, every standard deviation 0, free-run errors NaN, one warning, about
-// d11q): berth_identify would write those parameter files and exit 0. Expected: an error naming
-// the failure (exit 2 in berth_identify), or a fit that is finite and warns where it is off.
-TEST(IdentifyWarnings, DISABLED_AFitThatCannotStartIsAnErrorNotACrashOrASilentFit) {
+// d11q): berth_identify wrote those parameter files and exited 0. Now: Ceres' summary is checked
+// (usable, finite cost and parameters) and a failed fit is InsufficientData naming it (exit 2 in
+// berth_identify); non-finite held-out errors are one too. Accepted: that error, or a fit that is
+// finite and warns where it is off.
+TEST(IdentifyWarnings, AFitThatCannotStartIsAnErrorNotACrashOrASilentFit) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const auto v = userVessel();
   const auto layout = layoutWithLag(0.15);
@@ -488,9 +494,10 @@ TEST(IdentifyWarnings, DISABLED_AFitThatCannotStartIsAnErrorNotACrashOrASilentFi
 
 // With twice the odometry noise of the targets (sigma 4 cm/s, 0.6 deg/s), a well-excited 120 s
 // recording is identified within 10 %, yet the held-out free-run check warns "check the thruster
-// geometry" on some seeds: it compares the prediction with the noisy odometry, so the noise alone
-// (4 cm/s against 0.10-0.15 m/s of held-out motion) passes its 30 % threshold.
-TEST(IdentifyWarnings, DISABLED_NoGeometryWarningFromOdometryNoiseAlone) {
+// geometry" on some seeds: it compared the prediction with the noisy odometry, so the noise alone
+// (4 cm/s against 0.10-0.15 m/s of held-out motion) passed its 30 % threshold. Now the noise
+// (estimated from successive differences of the held-out odometry) is taken out of both sides.
+TEST(IdentifyWarnings, NoGeometryWarningFromOdometryNoiseAlone) {
   const auto v = userVessel();
   const auto layout = layoutWithLag(0.15);
   for (const std::uint64_t seed : {4u, 11u, 12u}) {

@@ -108,6 +108,19 @@ ceres::Solver::Summary solveProblem(ceres::Problem& problem, const IdentifyOptio
   return summary;
 }
 
+// A solve whose result may be used: Ceres says so, and the cost and every parameter are finite.
+bool fitUsable(const ceres::Solver::Summary& summary, const std::array<double, kParameterCount>& theta) {
+  if (!summary.IsSolutionUsable() || !std::isfinite(summary.final_cost)) return false;
+  return std::all_of(theta.begin(), theta.end(), [](double x) { return std::isfinite(x); });
+}
+
+std::string fitFailure(const ceres::Solver::Summary& summary) {
+  return "the fit of the masses, damping and time constant failed (Ceres: " + summary.message +
+         "): the start the data give makes the model's integration diverge, so the recording does not pin the "
+         "model down; record a longer excitation that drives surge, sway and yaw harder, or start from "
+         "identify.start.* with identify.start_from_parameters";
+}
+
 // Standard deviations: Ceres' covariance of theta (the window states marginalised), scaled by
 // the residual variance (the weights are only relative). Held parameters get 0; where the
 // covariance fails the fitted ones keep their NaN.
@@ -164,6 +177,10 @@ IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrust
   if (windows.size() < 3) throw InsufficientData("the training part holds fewer than 3 windows of data");
   const std::vector<int> fixed = boundParameters(problem, theta, opt);
   const ceres::Solver::Summary summary = solveProblem(problem, opt);
+  // A start that makes the integration diverge (Ceres stops at once) or a solve that broke down:
+  // an error, never the unsolved start as the fit nor a covariance of non-finite Jacobians. (A
+  // retry from a slower, damping-only start was tried: it converged to a wrong minimum.)
+  if (!fitUsable(summary, theta)) throw InsufficientData(fitFailure(summary));
   res.iterations = static_cast<int>(summary.iterations.size());
   res.windows = static_cast<int>(windows.size());
 

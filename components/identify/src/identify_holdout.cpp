@@ -5,6 +5,55 @@
 
 namespace berth::identify::detail {
 
+constexpr double kFreeRunNoiseFactor = 2.0;
+
+namespace {
+
+// The odometry's own noise per axis over o[first, end), from successive differences (as the
+// residual weights estimate it): 1 sigma, m/s, m/s, rad/s.
+std::array<double, 3> velocityNoise(const std::vector<VelocitySample>& o, std::size_t first, std::size_t end) {
+  std::array<double, 3> noise{};
+  for (int axis = 0; axis < 3; ++axis) {
+    double ss = 0.0;
+    for (std::size_t i = first + 1; i < end; ++i) {
+      const double a = axis == 0 ? o[i].u : axis == 1 ? o[i].v : o[i].r;
+      const double b = axis == 0 ? o[i - 1].u : axis == 1 ? o[i - 1].v : o[i - 1].r;
+      ss += (a - b) * (a - b);
+    }
+    noise[static_cast<std::size_t>(axis)] = rms(ss, end - first - 1) / std::sqrt(2.0);
+  }
+  return noise;
+}
+
+// The free-run check. The errors are measured against noisy odometry, so the noise is taken out
+// of both sides (in quadrature: the measured sample's noise is in the error and in the motion's
+// RMS; the measured start's noise is in the error once more). Non-finite errors (a model that
+// diverges on the held-out data) are a failure, never a silent pass.
+void warnAboutFreeRun(IdentifyResult& res, const std::array<double, 3>& noise) {
+  const double fe[3] = {res.free_run.u, res.free_run.v, res.free_run.r};
+  const double sc[3] = {res.velocity_rms.u, res.velocity_rms.v, res.velocity_rms.r};
+  const double os[3] = {res.one_step.u, res.one_step.v, res.one_step.r};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!std::isfinite(fe[axis]) || !std::isfinite(os[axis])) {
+      throw InsufficientData(std::string("the fitted model diverges on the held-out data (") + kAxisName[axis] +
+                             " prediction error not finite): the recording does not pin the model down; record a "
+                             "longer excitation that drives every axis harder");
+    }
+    const double s2 = noise[static_cast<std::size_t>(axis)] * noise[static_cast<std::size_t>(axis)];
+    const double model_err = std::sqrt(std::max(0.0, fe[axis] * fe[axis] - kFreeRunNoiseFactor * s2));
+    const double motion = std::sqrt(std::max(0.0, sc[axis] * sc[axis] - s2));
+    if (model_err > 0.3 * motion) {
+      res.warnings.push_back(std::string("the model predicts ") + kAxisName[axis] + " poorly on the held-out data (" +
+                             fmtd(fe[axis]) + " RMS against " + fmtd(sc[axis]) + " of motion, odometry noise " +
+                             fmtd(noise[static_cast<std::size_t>(axis)]) +
+                             "): check the thruster geometry (thrusters.t<i>.x, y, angle) and the "
+                             "thrust sign convention, or unmodelled disturbances");
+    }
+  }
+}
+
+}  // namespace
+
 void warnAboutParameters(IdentifyResult& res) {
   for (int i = 0; i < kParameterCount; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -16,7 +65,7 @@ void warnAboutParameters(IdentifyResult& res) {
     } else if (i >= 6 && i < 9 && v < 2.0 * sd) {
       res.warnings.push_back(std::string(kParameterNames[k]) + " = " + fmtd(v) + " +- " + fmtd(sd) +
                              ": not distinguishable from 0 (linear damping may be enough on this axis)");
-    } else if ((i < 6 || i == 9) && sd > 0.1 * std::abs(v)) {
+    } else if (sd > 0.1 * std::abs(v)) {  // every parameter, the quadratic damping included
       res.warnings.push_back(std::string(kParameterNames[k]) + " = " + fmtd(v) + " +- " + fmtd(sd) + " (" +
                              fmtd(100.0 * sd / std::abs(v), 2) +
                              " %): poorly identified; record a longer or richer excitation");
@@ -61,16 +110,7 @@ void evaluateHeldOut(const Recording& rec, const std::vector<CommandSample>& cmd
   res.one_step = {rms(su, n1), rms(sv, n1), rms(sr, n1)};
   res.free_run = {rms(fu, nf), rms(fv, nf), rms(fr, nf)};
   res.velocity_rms = {rms(vu, nf), rms(vv, nf), rms(vr, nf)};
-  const double fe[3] = {res.free_run.u, res.free_run.v, res.free_run.r};
-  const double sc[3] = {res.velocity_rms.u, res.velocity_rms.v, res.velocity_rms.r};
-  for (int axis = 0; axis < 3; ++axis) {
-    if (fe[axis] > 0.3 * sc[axis]) {
-      res.warnings.push_back(std::string("the model predicts ") + kAxisName[axis] + " poorly on the held-out data (" +
-                             fmtd(fe[axis]) + " RMS against " + fmtd(sc[axis]) +
-                             " of motion): check the thruster geometry (thrusters.t<i>.x, y, angle) and the "
-                             "thrust sign convention, or unmodelled disturbances");
-    }
-  }
+  warnAboutFreeRun(res, velocityNoise(o, split, n));
 }
 
 }  // namespace berth::identify::detail

@@ -7,7 +7,8 @@
 // DIR/identified_sim.yaml (berth_sim), DIR/identified_mppi.yaml (berth_mppi), DIR/report.txt,
 // DIR/identification.json and DIR/prediction.csv (measured and 5 s free-run predicted
 // velocities, for plot_identification.py). Exit 2 when the bag cannot identify the model (a
-// topic missing, too short, an axis not excited), naming what is missing.
+// topic missing, too short, an axis not excited, a fit that fails or diverges), naming what is
+// missing or what failed; nothing is written then.
 #include "berth/core/cdr_reader.hpp"
 #include "berth/core/component.hpp"
 #include "berth/core/parameters.hpp"

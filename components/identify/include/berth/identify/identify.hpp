@@ -84,7 +84,9 @@ struct IdentifyResult {
 };
 
 /// Fits the model. Throws InsufficientData when the recording cannot identify it (too short, too
-/// few samples, an axis without excitation) and std::invalid_argument on unordered input.
+/// few samples, an axis without excitation, a fit that fails: Ceres' solution not usable or not
+/// finite, or a fitted model whose held-out prediction is not finite) and std::invalid_argument
+/// on unordered input.
 IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrusters, const IdentifyOptions& opt = {},
                               const VesselParams* initial = nullptr);
 

@@ -188,8 +188,9 @@ void MppiNode::onDetection(const berth_msgs::msg::DockDetection& d) {
                              "reproducible: set sync.scan_period to the LiDAR's scan period");
   }
   if (det.stamp < detection_.stamp) {
-    // Time went back: a new episode (simulator restarted).
+    // Time went back: a new episode (simulator restarted), at the latest from this stamp on.
     fresh_episode_ = true;
+    fresh_episode_stamp_ = det.stamp;
   }
   detection_ = det;
   cv_.notify_all();
@@ -231,7 +232,15 @@ mppi::DockEstimate MppiNode::estimateAt(double t) {
 void MppiNode::cycle(const nav_msgs::msg::Odometry& o) {
   const double t = dds::fromTimeMsg(o.header().stamp());
   const std::int64_t step = controlStepOf(t, nc_.control_period);
-  if (step < last_step_ || fresh_episode_) {
+  bool new_by_detection = false;
+  {
+    // A detection went back in time: a new episode, but the old episode's last odometry may
+    // still be on its way (the reset waits for odometry of the new episode: not newer than
+    // that detection; an old sample would reset twice).
+    std::lock_guard<std::mutex> l(m_);
+    new_by_detection = fresh_episode_ && t <= fresh_episode_stamp_ + nc_.max_future_s;
+  }
+  if (step < last_step_ || new_by_detection) {
     controller_.reset();
     controller_.setThrusterHealth({});
     actual_ = {};
@@ -239,10 +248,10 @@ void MppiNode::cycle(const nav_msgs::msg::Odometry& o) {
       // The old episode's estimate must not carry over into the new one.
       std::lock_guard<std::mutex> l(m_);
       if (detection_.stamp > t + nc_.max_future_s) detection_ = {};
+      fresh_episode_ = false;
     }
     estimate_stale_ = false;
     dds::logLine(kNode, "INFO", "sim time went back to " + fmt(t, 2) + " s: new episode, controller reset");
-    fresh_episode_ = false;
   } else if (step == last_step_) {
     return;
   }

@@ -87,7 +87,8 @@ class MppiNode {
   std::condition_variable cv_;
   std::deque<nav_msgs::msg::Odometry> odom_;
   Detection detection_;
-  bool fresh_episode_ = false;
+  bool fresh_episode_ = false;       ///< a detection went back in time (guarded by m_)
+  double fresh_episode_stamp_ = 0.0;  ///< that detection's stamp (guarded by m_)
   std::int64_t last_step_ = -1;
   Thrusts actual_{};
   std::vector<double> times_ms_;

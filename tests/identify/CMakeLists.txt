@@ -1,7 +1,12 @@
 # berth_identify_lib's unit tests (no DDS, no simulator: recordings made with the core vessel model).
-add_executable(berth_identify_tests test_identify.cpp)
-target_link_libraries(berth_identify_tests PRIVATE berth_identify_lib GTest::gtest_main)
+# test_identify_measured.cpp also writes bags (berth_bag, DDS-free) for the berth_identify binary.
+add_executable(berth_identify_tests test_identify.cpp test_identify_measured.cpp)
+target_link_libraries(berth_identify_tests PRIVATE berth_identify_lib berth_bag GTest::gtest_main)
 target_compile_options(berth_identify_tests PRIVATE ${BERTH_WARNINGS})
+target_compile_definitions(berth_identify_tests PRIVATE BERTH_IDENTIFY_EXE="$<TARGET_FILE:berth_identify>")
+add_dependencies(berth_identify_tests berth_identify)
+# Its helpers (userVessel, record, CdrOut) are its own: not merged with test_identify.cpp's.
+set_source_files_properties(test_identify_measured.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 gtest_discover_tests(berth_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" TIMEOUT 600)
 
 # The loop on the simulator through the launch scripts (processes over real Fast DDS): record ->

@@ -34,7 +34,7 @@ struct WindowResidual {
   bool operator()(const T* theta, const T* nu0, T* res) const {
     const ModelParams<T> p = modelFrom(theta);
     const auto& o = rec->odom;
-    LagTrack<T> lag(*cmds, o[first].t - kHistoryS, theta[9]);
+    LagTrack<T> lag(*cmds, o[first].t - kHistoryS, theta[9], rec->measured_thrust, driveCommands(*rec));
     T nu[3] = {nu0[0], nu0[1], nu0[2]};
     std::size_t n = 0;
     for (std::size_t i = first;; ++i) {
@@ -152,16 +152,19 @@ void parameterDeviations(ceres::Problem& problem, std::array<double, kParameterC
 
 }  // namespace
 
-IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrusters, const IdentifyOptions& opt,
+IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrusters, const IdentifyOptions& options,
                               const VesselParams* initial) {
   const auto wall0 = std::chrono::steady_clock::now();
+  IdentifyOptions opt = options;
+  // Measured thrust is the model's input as it is: no lag, so no time constant to identify.
+  if (rec.measured_thrust) opt.fit_time_constant = false;
   checkInput(rec, opt);
   const auto& o = rec.odom;
   const double t0 = o.front().t, duration = o.back().t - t0;
   const double t_split = t0 + (1.0 - opt.holdout_fraction) * duration;
   std::size_t split = 0;
   while (split < o.size() && o[split].t < t_split) ++split;
-  const auto cmds = saturatedCommands(rec.commands, thrusters, t0 - kHistoryS);
+  const auto cmds = inputThrusts(rec, thrusters, t0 - kHistoryS);
   const double tau0 = std::clamp(opt.initial_time_constant, 1e-3, kMaxTimeConstant);
   const auto forces = forcesAt(rec, cmds, thrusters, tau0);
   checkExcitation(rec, forces, split, thrusters, opt);
@@ -192,6 +195,7 @@ IdentifyResult identifyVessel(const Recording& rec, const ThrusterLayout& thrust
   parameterDeviations(problem, theta, fixed, summary, res);
   res.vessel = vesselFrom(theta.data());
   res.time_constant = theta[9];
+  res.measured_thrust = rec.measured_thrust;
   res.train_s = split > 0 ? o[split - 1].t - t0 : 0.0;
   res.holdout_s = o.back().t - (split < o.size() ? o[split].t : o.back().t);
 

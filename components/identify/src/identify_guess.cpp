@@ -88,7 +88,10 @@ void checkInput(const Recording& rec, const IdentifyOptions& opt) {
     throw InsufficientData("the recording has " + std::to_string(rec.odom.size()) +
                            " odometry samples (/odom): at least 50 are needed");
   }
-  if (rec.commands.empty()) throw InsufficientData("the recording has no thrust commands (/cmd_thrust)");
+  if (rec.commands.empty()) {
+    throw InsufficientData(rec.measured_thrust ? "the recording has no measured thrust samples (the thrust topic)"
+                                               : "the recording has no thrust commands (/cmd_thrust)");
+  }
   for (std::size_t i = 1; i < rec.odom.size(); ++i) {
     if (!(rec.odom[i].t > rec.odom[i - 1].t)) {
       throw std::invalid_argument("odometry sample " + std::to_string(i) + " at t = " + fmtd(rec.odom[i].t, 9) +
@@ -97,7 +100,8 @@ void checkInput(const Recording& rec, const IdentifyOptions& opt) {
   }
   for (std::size_t i = 1; i < rec.commands.size(); ++i) {
     if (rec.commands[i].t < rec.commands[i - 1].t) {
-      throw std::invalid_argument("command " + std::to_string(i) + ": expected times non-decreasing");
+      throw std::invalid_argument(std::string(rec.measured_thrust ? "thrust sample " : "command ") +
+                                  std::to_string(i) + ": expected times non-decreasing");
     }
   }
   const double duration = rec.odom.back().t - rec.odom.front().t;
@@ -132,7 +136,8 @@ void checkExcitation(const Recording& rec, const std::vector<BodyForce>& f, std:
     const double sd = std::sqrt(var / static_cast<double>(end));
     const char* unit = axis == 2 ? " N m" : " N";
     if (sd < opt.min_force_fraction * range) {
-      throw InsufficientData(std::string("no excitation in ") + kAxisName[axis] + ": the commanded " +
+      throw InsufficientData(std::string("no excitation in ") + kAxisName[axis] + ": the " +
+                             (rec.measured_thrust ? "measured " : "commanded ") +
                              (axis == 0 ? "X" : axis == 1 ? "Y" : "N") + " force varies by " + fmtd(sd) + unit +
                              " (standard deviation), at least " + fmtd(opt.min_force_fraction * range) + unit +
                              " are needed (identify.min_force_fraction x the thrusters' range " + fmtd(range) +
@@ -151,7 +156,7 @@ void checkExcitation(const Recording& rec, const std::vector<BodyForce>& f, std:
 std::vector<BodyForce> forcesAt(const Recording& rec, const std::vector<CommandSample>& cmds,
                                 const ThrusterLayout& layout, double tau) {
   const Allocation B(layout);
-  LagTrack<double> lag(cmds, rec.odom.front().t - kHistoryS, tau);
+  LagTrack<double> lag(cmds, rec.odom.front().t - kHistoryS, tau, rec.measured_thrust, driveCommands(rec));
   std::vector<BodyForce> f;
   f.reserve(rec.odom.size());
   for (const auto& o : rec.odom) f.push_back(bodyForce(B, lag.at(o.t)));

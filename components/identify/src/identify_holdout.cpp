@@ -82,7 +82,7 @@ void evaluateHeldOut(const Recording& rec, const std::vector<CommandSample>& cmd
   std::size_t n1 = 0, nf = 0;
   const Allocation B(thrusters);
   const ModelParams<double> p = modelFrom(res.value.data());
-  LagTrack<double> lag(cmds, o[split].t - kHistoryS, res.time_constant);
+  LagTrack<double> lag(cmds, o[split].t - kHistoryS, res.time_constant, rec.measured_thrust, driveCommands(rec));
   for (std::size_t i = split; i + 1 < n; ++i) {
     double nu[3] = {o[i].u, o[i].v, o[i].r};
     stepVelocity(p, nu, lag, B, o[i].t, o[i + 1].t - o[i].t);

@@ -1,5 +1,6 @@
 // The model as the identification integrates it (identify_model.hpp) and its public uses:
-// laggedThrust and predictFreeRun (identify.hpp). Compiled for the baseline, as identify.cpp is.
+// laggedThrust and predictFreeRun (identify.hpp; the latter with measured thrust too).
+// Compiled for the baseline, as identify.cpp is.
 #include "identify_model.hpp"
 
 #include <cstdio>
@@ -14,6 +15,11 @@ std::vector<CommandSample> saturatedCommands(const std::vector<CommandSample>& i
   out.push_back({std::min(before, in.empty() ? before : in.front().t) - 1.0, Thrusts{}});
   for (const auto& c : in) out.push_back({c.t, layout.saturate(c.thrust)});
   return out;
+}
+
+std::vector<CommandSample> inputThrusts(const Recording& rec, const ThrusterLayout& layout, double before) {
+  if (!rec.measured_thrust || rec.commands.empty()) return saturatedCommands(rec.commands, layout, before);
+  return rec.commands;
 }
 
 VesselParams vesselFrom(const double* th) {
@@ -56,11 +62,11 @@ std::vector<Thrusts> laggedThrust(const std::vector<CommandSample>& commands, co
 std::vector<VelocitySample> predictFreeRun(const Recording& rec, const ThrusterLayout& thrusters,
                                            const VesselParams& vessel, double tau, std::size_t first,
                                            std::size_t last) {
-  const auto cmds = saturatedCommands(rec.commands, thrusters, rec.odom.front().t - kHistoryS);
+  const auto cmds = inputThrusts(rec, thrusters, rec.odom.front().t - kHistoryS);
   const Allocation B(thrusters);
   const ModelParams<double> p{vessel.m11, vessel.m22, vessel.m33,  vessel.d11, vessel.d22,
                               vessel.d33, vessel.d11q, vessel.d22q, vessel.d33q};
-  LagTrack<double> lag(cmds, cmds.front().t, std::max(tau, 1e-6));
+  LagTrack<double> lag(cmds, cmds.front().t, std::max(tau, 1e-6), rec.measured_thrust, driveCommands(rec));
   std::vector<VelocitySample> out;
   const auto& o = rec.odom;
   double nu[3] = {o[first].u, o[first].v, o[first].r};

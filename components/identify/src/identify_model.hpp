@@ -31,12 +31,29 @@ struct ModelParams {
 std::vector<CommandSample> saturatedCommands(const std::vector<CommandSample>& in, const ThrusterLayout& layout,
                                              double before);
 
+// The model's input samples of a recording: its commands saturated (as above), or with measured
+// thrust (Recording::measured_thrust) the samples as they are (LagTrack holds the first before it).
+std::vector<CommandSample> inputThrusts(const Recording& rec, const ThrusterLayout& layout, double before);
+
+// With measured thrust, the drives' commands aligned with the samples (Recording::drive_commands)
+// when the recording has them, else nullptr.
+inline const std::vector<Thrusts>* driveCommands(const Recording& rec) {
+  return rec.measured_thrust && rec.drive_commands.size() == rec.commands.size() ? &rec.drive_commands : nullptr;
+}
+
 // The thrust of a first-order lag (time constant tau) following zero-order-held commands,
-// evaluated at non-decreasing times: exact between command changes.
+// evaluated at non-decreasing times: exact between command changes. With `measured` the samples
+// are the delivered thrust itself, held before the first and after the last; tau is not used.
+// Between two samples a, b: with the drive's command c towards b (`towards`, aligned with the
+// samples) the first-order approach c + (a - c) q^w, q = (b - c) / (a - c), w the fraction of the
+// interval (exact for a lagged drive whatever its time constant), where 0 < q < 1; otherwise (no
+// commands, a drive that does not move towards its command: a fault, noise) linear.
 template <class T>
 class LagTrack {
  public:
-  LagTrack(const std::vector<CommandSample>& cmds, double start, const T& tau) : c_(cmds), tau_(tau), now_(start) {
+  LagTrack(const std::vector<CommandSample>& cmds, double start, const T& tau, bool measured = false,
+           const std::vector<Thrusts>* towards = nullptr)
+      : c_(cmds), tau_(tau), now_(start), measured_(measured), towards_(towards) {
     k_ = static_cast<std::size_t>(
         std::upper_bound(c_.begin(), c_.end(), start, [](double t, const CommandSample& c) { return t < c.t; }) -
         c_.begin());
@@ -47,6 +64,7 @@ class LagTrack {
   /// The thrusts at time t >= the previous call's.
   const std::array<T, kThrusterCount>& at(double t) {
     using std::exp;
+    if (measured_) return interpolate(t);
     while (k_ + 1 < c_.size() && c_[k_ + 1].t <= t) {
       relax(c_[k_ + 1].t);
       ++k_;
@@ -56,6 +74,30 @@ class LagTrack {
   }
 
  private:
+  const std::array<T, kThrusterCount>& interpolate(double t) {
+    while (k_ + 1 < c_.size() && c_[k_ + 1].t <= t) ++k_;
+    const auto& a = c_[k_].thrust;
+    // c_[k_].t <= t < c_[k_ + 1].t here (or the last sample): the span is positive.
+    const bool between = k_ + 1 < c_.size() && t > c_[k_].t;
+    const double w = between ? (t - c_[k_].t) / (c_[k_ + 1].t - c_[k_].t) : 0.0;
+    for (int j = 0; j < kThrusterCount; ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      f_[j] = T(between ? between2(a[i], c_[k_ + 1].thrust[i], i, w) : a[i]);
+    }
+    now_ = t;
+    return f_;
+  }
+
+  // From a (sample k_) to b (sample k_ + 1) at the fraction w of the interval.
+  double between2(double a, double b, std::size_t i, double w) const {
+    if (towards_) {
+      const double c = (*towards_)[k_ + 1][i];
+      const double q = a != c ? (b - c) / (a - c) : 0.0;
+      if (q > 1e-9 && q < 1.0 - 1e-9) return c + (a - c) * std::pow(q, w);
+    }
+    return a + w * (b - a);
+  }
+
   void relax(double t) {
     using std::exp;
     if (t <= now_) return;
@@ -70,6 +112,8 @@ class LagTrack {
   const std::vector<CommandSample>& c_;
   T tau_;
   double now_;
+  bool measured_;
+  const std::vector<Thrusts>* towards_;
   std::size_t k_ = 0;
   std::array<T, kThrusterCount> f_;
 };

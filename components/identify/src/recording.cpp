@@ -53,6 +53,53 @@ CommandSample decodeThrustCommandCdr(const std::uint8_t* data, std::size_t size)
   return c;
 }
 
+namespace {
+
+// The bytes after the last field: a sample ends there (up to 3 bytes of padding aside).
+std::size_t bytesLeft(CdrReader& in) {
+  std::size_t n = 0;
+  try {
+    while (n < 8) {
+      in.read<std::uint8_t>("end");
+      ++n;
+    }
+  } catch (const CdrDecodeError&) {
+  }
+  return n;
+}
+
+}  // namespace
+
+ThrusterStatusSample decodeThrusterStatusCdr(const std::uint8_t* data, std::size_t size) {
+  CdrReader in(data, size, "berth_msgs/msg/ThrusterStatus");
+  ThrusterStatusSample s;
+  s.t = in.time("header.stamp");
+  if (!std::isfinite(s.t)) in.fail("header.stamp", "a finite stamp");
+  in.string("header.frame_id");
+  for (auto& f : s.commanded) {
+    f = in.read<double>("commanded");
+    if (!std::isfinite(f)) in.fail("commanded", "finite commands");
+  }
+  for (auto& f : s.actual) {
+    f = in.read<double>("actual");
+    if (!std::isfinite(f)) in.fail("actual", "finite thrusts");
+  }
+  for (auto& c : s.fault) {
+    c = in.read<std::uint8_t>("fault");
+    if (c > kFaultStuckValue) {
+      in.fail("fault", "a FAULT_* code (0 none, 1 stuck zero, 2 stuck value), got " + std::to_string(c));
+    }
+  }
+  for (auto& t : s.fault_time) t = in.read<double>("fault_time");
+  const std::size_t left = bytesLeft(in);
+  if (left >= 4) {
+    in.fail("fault_time", "the end of the sample after " + std::to_string(kThrusterCount) + " thrusters, but " +
+                              (left >= 8 ? "8 or more" : std::to_string(left)) +
+                              " bytes follow (a drive reporting another number of thrusters?)");
+  }
+  return s;
+}
+
 std::string parameterFileYaml(const IdentifyResult& r, const std::string& node, const std::string& prefix,
                               const std::string& source) {
   std::ostringstream y;
@@ -113,6 +160,10 @@ std::string reportText(const IdentifyResult& r, const VesselParams* truth, doubl
                 r.one_step.r, 5.0, r.free_run.u, r.free_run.v, r.free_run.r, r.velocity_rms.u, r.velocity_rms.v,
                 r.velocity_rms.r);
   o << line;
+  if (r.measured_thrust) {
+    o << "thrust input: measured (the drives' delivered thrust); time_constant not identified: held at "
+      << num(r.time_constant, 4) << " s, the value the parameter files keep\n";
+  }
   for (const auto& w : r.warnings) o << "warning: " << w << "\n";
   return o.str();
 }
@@ -145,6 +196,7 @@ std::string reportJson(const IdentifyResult& r) {
              .integer("windows", r.windows)
              .integer("iterations", r.iterations)
              .number("solve_seconds", r.solve_seconds, 3)
+             .string("thrust_input", r.measured_thrust ? "measured" : "commanded")
              .raw("warnings", warnings)
              .str() +
          "\n";

@@ -1,8 +1,12 @@
 // berth_identify: fits Berth's 3-DOF vessel model to a recording (docs/identification.md).
 //   berth_identify --bag DIR --out DIR [--odom-topic /odom] [--cmd-topic /cmd_thrust]
+//                  [--thrust-topic /thruster_status]
 //                  [--truth SIM_PARAMS.yaml] [--params-file F] [--param thrusters.t0.x=...]
 // Reads nav_msgs/msg/Odometry (body-frame twist) and berth_msgs/msg/ThrustCommand from a bag
-// (MCAP or sqlite3, as berth_record or ros2 bag record write it); the thruster geometry is the
+// (MCAP or sqlite3, as berth_record or ros2 bag record write it), or with --thrust-topic the
+// drives' berth_msgs/msg/ThrusterStatus, whose delivered thrust (actual) is then the model's
+// input (no lag: the time constant is not identified, the files keep the layout's); the thruster
+// geometry is the
 // user's (`thrusters.t<i>.*` in this tool's parameters, the same keys as berth_sim's). Writes
 // DIR/identified_sim.yaml (berth_sim), DIR/identified_mppi.yaml (berth_mppi), DIR/report.txt,
 // DIR/identification.json and DIR/prediction.csv (measured and 5 s free-run predicted
@@ -18,6 +22,7 @@
 #include "berth/record/bag.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,31 +38,56 @@ constexpr const char* kNode = "berth_identify";
 
 struct Topics {
   std::string odom = "/odom", cmd = "/cmd_thrust";
+  std::string thrust;  ///< a berth_msgs/msg/ThrusterStatus topic: its measured thrust is the input (--thrust-topic)
 };
 
-bi::Recording readBag(const std::string& dir, const Topics& names) {
-  br::BagReader bag(dir);
-  std::int64_t odom_id = -1, cmd_id = -1;
+constexpr const char* kOdomType = "nav_msgs/msg/Odometry";
+constexpr const char* kCmdType = "berth_msgs/msg/ThrustCommand";
+constexpr const char* kStatusType = "berth_msgs/msg/ThrusterStatus";
+
+// The id of topic `name` in the bag; a missing topic or one of another type names both.
+std::int64_t topicId(const br::BagReader& bag, const std::string& dir, const std::string& name, const char* type,
+                     const char* option) {
   for (const auto& t : bag.topics()) {
-    if (t.name == names.odom) {
-      if (t.type != "nav_msgs/msg/Odometry") {
-        throw bi::InsufficientData(dir + ": topic " + names.odom + " is " + t.type + ", expected nav_msgs/msg/Odometry");
-      }
-      odom_id = t.id;
+    if (t.name != name) continue;
+    if (t.type != type) {
+      throw bi::InsufficientData(dir + ": topic " + name + " is " + t.type + ", expected " + type + " (" + option +
+                                 ")");
     }
-    if (t.name == names.cmd) {
-      if (t.type != "berth_msgs/msg/ThrustCommand") {
-        throw bi::InsufficientData(dir + ": topic " + names.cmd + " is " + t.type +
-                                   ", expected berth_msgs/msg/ThrustCommand");
-      }
-      cmd_id = t.id;
-    }
+    return t.id;
   }
-  if (odom_id < 0) throw bi::InsufficientData(dir + ": no topic " + names.odom + " (nav_msgs/msg/Odometry) in the bag");
-  if (cmd_id < 0) {
-    throw bi::InsufficientData(dir + ": no topic " + names.cmd + " (berth_msgs/msg/ThrustCommand) in the bag");
-  }
+  throw bi::InsufficientData(dir + ": no topic " + name + " (" + type + ") in the bag (" + option + ")");
+}
+
+struct BagData {
   bi::Recording rec;
+  std::array<std::size_t, berth::kThrusterCount> faulted{};  ///< thrust samples with a fault, per thruster
+};
+
+// One thrust sample: a command, or with measured thrust the drives' delivered thrust (a sample
+// where a drive reports a fault included: it is what the drive delivered).
+void addThrustSample(BagData& d, const br::BagMessage& m) {
+  auto& c = d.rec.commands;
+  if (!d.rec.measured_thrust) {
+    const auto s = bi::decodeThrustCommandCdr(m.data.data(), m.data.size());
+    if (c.empty() || s.t >= c.back().t) c.push_back(s);
+    return;
+  }
+  const auto s = bi::decodeThrusterStatusCdr(m.data.data(), m.data.size());
+  if (!c.empty() && s.t <= c.back().t) return;  // a repeated or older report (a restart)
+  c.push_back({s.t, s.actual});
+  d.rec.drive_commands.push_back(s.commanded);
+  for (std::size_t j = 0; j < s.fault.size(); ++j) d.faulted[j] += s.fault[j] != bi::kFaultNone;
+}
+
+BagData readBag(const std::string& dir, const Topics& names) {
+  br::BagReader bag(dir);
+  BagData d;
+  d.rec.measured_thrust = !names.thrust.empty();
+  const std::int64_t odom_id = topicId(bag, dir, names.odom, kOdomType, "--odom-topic");
+  const std::int64_t thrust_id = d.rec.measured_thrust ? topicId(bag, dir, names.thrust, kStatusType, "--thrust-topic")
+                                                       : topicId(bag, dir, names.cmd, kCmdType, "--cmd-topic");
+  auto& rec = d.rec;
   std::size_t n = 0;
   for (const auto& m : bag.messages()) {
     ++n;
@@ -66,21 +96,41 @@ bi::Recording readBag(const std::string& dir, const Topics& names) {
         const auto s = bi::decodeOdometryTwistCdr(m.data.data(), m.data.size());
         // Odometry must move forward in time; a repeated or older stamp (a restart) is skipped.
         if (rec.odom.empty() || s.t > rec.odom.back().t) rec.odom.push_back(s);
-      } else if (m.topic_id == cmd_id) {
-        const auto c = bi::decodeThrustCommandCdr(m.data.data(), m.data.size());
-        if (rec.commands.empty() || c.t >= rec.commands.back().t) rec.commands.push_back(c);
+      } else if (m.topic_id == thrust_id) {
+        addThrustSample(d, m);
       }
     } catch (const berth::CdrDecodeError& e) {
-      throw bi::InsufficientData(dir + ": message " + std::to_string(n) + ": " + e.what());
+      const std::string& topic = m.topic_id == odom_id ? names.odom : d.rec.measured_thrust ? names.thrust : names.cmd;
+      throw bi::InsufficientData(dir + ": message " + std::to_string(n) + " (" + topic + "): " + e.what());
     }
   }
-  // Commands answer odometry; keep the odometry the commands cover.
+  // Commands answer odometry; keep the odometry the commands (the thrust samples) cover.
   if (!rec.commands.empty()) {
     const double first = rec.commands.front().t;
     rec.odom.erase(rec.odom.begin(), std::find_if(rec.odom.begin(), rec.odom.end(),
                                                   [&](const bi::VelocitySample& s) { return s.t >= first; }));
   }
-  return rec;
+  return d;
+}
+
+// With measured thrust: the time constant is not identified; the files keep the layout's (the
+// user's thrusters.t<i>.time_constant, or --thrusters-from's), and the report says how the faults
+// the drives reported were taken.
+std::string measuredThrustNotes(const BagData& d, const Topics& topics, const berth::ThrusterLayout& layout) {
+  std::string s = "measured thrust from " + std::to_string(d.rec.commands.size()) + " samples of " + topics.thrust +
+                  " (actual); the time constant written is thrusters.t0.time_constant of the thruster layout\n";
+  for (std::size_t j = 0; j < d.faulted.size(); ++j) {
+    if (d.faulted[j] == 0) continue;
+    s += "note: thruster t" + std::to_string(j) + " reported a fault in " + std::to_string(d.faulted[j]) +
+         " samples: its delivered thrust (actual) is used there as measured\n";
+  }
+  for (const auto& t : layout.thrusters) {
+    if (t.time_constant != layout.thrusters[0].time_constant) {
+      s += "note: the layout's thrusters have different time constants; the files give all four t0's\n";
+      break;
+    }
+  }
+  return s;
 }
 
 void writeFile(const std::filesystem::path& p, const std::string& text) {
@@ -108,6 +158,32 @@ std::string predictionCsv(const bi::Recording& rec, const berth::ThrusterLayout&
     a = b + 1;
   }
   return out;
+}
+
+// Reads the bag, fits, writes the files and prints the report; throws InsufficientData or
+// std::invalid_argument (exit 2) before anything is written.
+void identifyAndWrite(const std::string& bag, const std::string& out, const Topics& topics,
+                      const berth::ThrusterLayout& thrusters, const bi::IdentifyOptions& opt,
+                      const berth::VesselParams* start, const std::optional<berth::VesselModelConfig>& truth) {
+  const BagData data = readBag(bag, topics);
+  const bi::Recording& rec = data.rec;
+  std::cerr << kNode << ": " << rec.odom.size() << " odometry samples, " << rec.commands.size()
+            << (rec.measured_thrust ? " measured thrust samples (" + topics.thrust + ")" : std::string(" commands"))
+            << " from " << bag << "\n";
+  auto r = bi::identifyVessel(rec, thrusters, opt, start);
+  if (rec.measured_thrust) r.time_constant = r.value[9] = thrusters.thrusters[0].time_constant;
+  std::filesystem::create_directories(out);
+  const std::filesystem::path dir(out);
+  writeFile(dir / "identified_sim.yaml", bi::parameterFileYaml(r, "berth_sim", "", bag));
+  writeFile(dir / "identified_mppi.yaml", bi::parameterFileYaml(r, "berth_mppi", "model.", bag));
+  writeFile(dir / "identification.json", bi::reportJson(r));
+  writeFile(dir / "prediction.csv", predictionCsv(rec, thrusters, r, opt.free_run_s));
+  const std::string report =
+      (truth ? bi::reportText(r, &truth->vessel, truth->thrusters.thrusters[0].time_constant) : bi::reportText(r)) +
+      (rec.measured_thrust ? measuredThrustNotes(data, topics, thrusters) : "");
+  writeFile(dir / "report.txt", report);
+  std::cout << report << "wrote " << (dir / "identified_sim.yaml").string() << ", "
+            << (dir / "identified_mppi.yaml").string() << "\n";
 }
 
 int run(berth::ComponentContext& ctx) {
@@ -149,6 +225,10 @@ int run(berth::ComponentContext& ctx) {
   Topics topics;
   topics.odom = cl.value("--odom-topic").value_or(topics.odom);
   topics.cmd = cl.value("--cmd-topic").value_or(topics.cmd);
+  topics.thrust = cl.value("--thrust-topic").value_or("");
+  if (cl.value("--thrust-topic") && topics.thrust.empty()) {
+    throw berth::cli::UsageError("--thrust-topic: expected a topic name");
+  }
   if (auto f = cl.value("--thrusters-from")) thrusters = bi::thrustersFromSimFile(*f);
   std::optional<berth::VesselModelConfig> truth;
   if (auto f = cl.value("--truth")) {
@@ -160,22 +240,7 @@ int run(berth::ComponentContext& ctx) {
   }
 
   try {
-    const bi::Recording rec = readBag(*bag, topics);
-    std::cerr << kNode << ": " << rec.odom.size() << " odometry samples, " << rec.commands.size()
-              << " commands from " << *bag << "\n";
-    const auto r =
-        bi::identifyVessel(rec, thrusters, opt, start_from_params ? &start : nullptr);
-    std::filesystem::create_directories(*out);
-    const std::filesystem::path dir(*out);
-    writeFile(dir / "identified_sim.yaml", bi::parameterFileYaml(r, "berth_sim", "", *bag));
-    writeFile(dir / "identified_mppi.yaml", bi::parameterFileYaml(r, "berth_mppi", "model.", *bag));
-    writeFile(dir / "identification.json", bi::reportJson(r));
-    writeFile(dir / "prediction.csv", predictionCsv(rec, thrusters, r, opt.free_run_s));
-    const std::string report =
-        truth ? bi::reportText(r, &truth->vessel, truth->thrusters.thrusters[0].time_constant) : bi::reportText(r);
-    writeFile(dir / "report.txt", report);
-    std::cout << report << "wrote " << (dir / "identified_sim.yaml").string() << ", "
-              << (dir / "identified_mppi.yaml").string() << "\n";
+    identifyAndWrite(*bag, *out, topics, thrusters, opt, start_from_params ? &start : nullptr, truth);
     return 0;
   } catch (const bi::InsufficientData& e) {
     std::cerr << kNode << ": cannot identify the model: " << e.what() << "\n";
@@ -193,7 +258,8 @@ int main(int argc, char** argv) {
       argc, argv,
       {kNode,
        "Fits the 3-DOF vessel model (masses, damping, thruster time constant) to a recorded bag of /odom and "
-       "/cmd_thrust; writes parameter files for berth_sim and berth_mppi.",
+       "/cmd_thrust (or, with --thrust-topic, the drives' measured thrust); writes parameter files for berth_sim "
+       "and berth_mppi.",
        true},
       [](berth::cli::CommandLine& cl) {
         cl.addOption("--thrusters-from", "FILE",
@@ -202,6 +268,10 @@ int main(int argc, char** argv) {
         cl.addOption("--out", "DIR", "where the parameter files and the report go (created)");
         cl.addOption("--odom-topic", "NAME", "nav_msgs/msg/Odometry topic (default /odom)");
         cl.addOption("--cmd-topic", "NAME", "berth_msgs/msg/ThrustCommand topic (default /cmd_thrust)");
+        cl.addOption("--thrust-topic", "NAME",
+                     "berth_msgs/msg/ThrusterStatus topic (e.g. /thruster_status): fit to the thrust the drives "
+                     "delivered (actual, faults included) instead of the commands through the lag; the time "
+                     "constant is then not identified (the files keep thrusters.t0.time_constant)");
         cl.addOption("--truth", "FILE", "a berth_sim parameter file with the true vessel: the report compares");
       },
       run);

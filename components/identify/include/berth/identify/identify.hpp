@@ -1,5 +1,6 @@
 // System identification of Berth's 3-DOF vessel model (berth/core/vessel_model.hpp) from a
-// recording: body velocities (u, v, r) from odometry and the commanded thrusts. The thruster
+// recording: body velocities (u, v, r) from odometry and the commanded thrusts (or the thrusts
+// the drives measured: Recording::measured_thrust). The thruster
 // geometry is the user's (ThrusterLayout: positions, directions, limits); the fit finds the
 // masses and inertia including added mass, linear and quadratic damping per axis, and the
 // thrusters' first-order time constant (one for all four).
@@ -43,6 +44,18 @@ struct CommandSample {
 struct Recording {
   std::vector<VelocitySample> odom;     ///< in time order
   std::vector<CommandSample> commands;  ///< in time order
+  /// false: `commands` are the commanded thrusts (saturated to the limits, then through the
+  /// thrusters' first-order lag, whose time constant is fitted). true: they are the thrust the
+  /// drives measured and delivered (e.g. berth_msgs/msg/ThrusterStatus.actual): the model's input
+  /// as they are (held before the first and after the last sample), neither saturated nor lagged;
+  /// the time constant is then not identified (held at IdentifyOptions::initial_time_constant).
+  bool measured_thrust = false;
+  /// With measured thrust, optional (empty, or one per sample of `commands`): the command each
+  /// drive executed up to that sample (ThrusterStatus.commanded). With them the thrust between
+  /// two samples is the first-order approach towards the later sample's command that passes
+  /// through both (exact for a lagged drive, whatever its time constant); without them, or where
+  /// the thrust does not move towards the command (a fault, noise), it is linear between them.
+  std::vector<Thrusts> drive_commands;
 };
 
 /// The fitted quantities, in the order of `kParameterNames`.
@@ -58,7 +71,7 @@ struct IdentifyOptions {
   double huber_delta = 3.0;        ///< robust loss, in residual standard deviations
   double min_force_fraction = 0.05;  ///< an axis whose force varies less than this x its range is not excited
   double min_speed = 0.02;         ///< m/s (rad/s for yaw): an axis moving less (RMS) is not excited
-  bool fit_time_constant = true;   ///< false: keep `initial_time_constant`
+  bool fit_time_constant = true;   ///< false (or a measured-thrust recording): keep `initial_time_constant`
   bool fit_quadratic_damping = true;  ///< false: quadratic damping fixed at 0
   double initial_time_constant = 0.1;  ///< s, the fit's start value
   int max_iterations = 100;
@@ -70,7 +83,8 @@ struct AxisError {
 
 struct IdentifyResult {
   VesselParams vessel;
-  double time_constant = 0.0;                 ///< s
+  double time_constant = 0.0;                 ///< s (the held value with measured thrust)
+  bool measured_thrust = false;               ///< the input was measured thrust (Recording::measured_thrust)
   std::array<double, kParameterCount> value{};   ///< as kParameterNames
   std::array<double, kParameterCount> stddev{};  ///< 1 sigma; NaN where the covariance failed
   std::array<bool, kParameterCount> fitted{};    ///< false: held at its start value

@@ -55,18 +55,20 @@ std::vector<std::vector<double>> csvRows(const std::string& csv) {
 }
 
 DomainLease::DomainLease() {
-  // Domains 100..230 are for tests; ports 7400 + 250 d stay below 65535 up to d = 232. The free
-  // domain released longest ago is taken (a lock file's mtime is its last release): a domain a
-  // test has just left is not handed to the next one at once, so whatever of that test may still
-  // be on the wire (a retransmission, a process on its way out) cannot reach another test.
+  // One pool with the launch scripts (berth_lock_domain: the same lock files), domains 1..99:
+  // their ports (7400 + 250 d + ...) stay below Linux's ephemeral range (32768-60999), where any
+  // process's outgoing socket may hold a port a participant needs (a test on domain 135 once
+  // discovered nothing for 60 s). The free domain released longest ago is taken (a lock file's
+  // mtime is its last lease or release): a domain a test has just left is not handed to the
+  // next one at once, so whatever of that test may still be on the wire cannot reach another.
   struct Candidate {
     std::int64_t released_ns;
     int domain;
   };
   std::vector<Candidate> order;
-  for (int d = 100; d <= 230; ++d) {
+  for (int d = 1; d <= 99; ++d) {
     struct stat st {};
-    const std::string path = "/tmp/berth-test-domain-" + std::to_string(d) + ".lock";
+    const std::string path = "/tmp/berth-run-domain-" + std::to_string(d) + ".lock";
     const std::int64_t t = ::stat(path.c_str(), &st) == 0
                                ? static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec
                                : 0;
@@ -75,7 +77,7 @@ DomainLease::DomainLease() {
   std::sort(order.begin(), order.end(),
             [](const Candidate& a, const Candidate& b) { return std::tie(a.released_ns, a.domain) < std::tie(b.released_ns, b.domain); });
   for (const Candidate& c : order) {
-    const std::string path = "/tmp/berth-test-domain-" + std::to_string(c.domain) + ".lock";
+    const std::string path = "/tmp/berth-run-domain-" + std::to_string(c.domain) + ".lock";
     const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
@@ -86,7 +88,7 @@ DomainLease::DomainLease() {
     }
     ::close(fd);
   }
-  throw std::runtime_error("DomainLease: all test domains 100..230 are in use");
+  throw std::runtime_error("DomainLease: all DDS domains 1..99 are in use");
 }
 
 DomainLease::~DomainLease() {

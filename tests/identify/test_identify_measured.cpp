@@ -7,6 +7,7 @@
 #include "berth/identify/excitation.hpp"
 #include "berth/identify/identify.hpp"
 #include "berth/identify/recording.hpp"
+#include "test_vessels.hpp"
 #include "berth/record/bag.hpp"
 
 #include <gtest/gtest.h>
@@ -29,28 +30,10 @@ using berth::ThrusterLayout;
 using berth::Thrusts;
 using berth::VesselParams;
 using berth::VesselState;
+using berth::identify_test::layoutWithLag;
+using berth::identify_test::userVessel;
 
 namespace {
-
-VesselParams userVessel() {
-  VesselParams v;
-  v.m11 = 16.0;
-  v.m22 = 30.0;
-  v.m33 = 2.1;
-  v.d11 = 7.5;
-  v.d22 = 11.0;
-  v.d33 = 1.8;
-  v.d11q = 3.0;
-  v.d22q = 6.0;
-  v.d33q = 0.4;
-  return v;
-}
-
-ThrusterLayout layoutWithLag(double tau) {
-  ThrusterLayout l = ThrusterLayout::vesselDefault();
-  for (auto& t : l.thrusters) t.time_constant = tau;
-  return l;
-}
 
 // A drive fault: thruster `j` delivers `value` N whatever its command over [from, to) s.
 struct Fault {

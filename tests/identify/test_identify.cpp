@@ -8,6 +8,7 @@
 #include "berth/identify/excitation.hpp"
 #include "berth/identify/identify.hpp"
 #include "berth/identify/recording.hpp"
+#include "cdr_out.hpp"
 #include "test_vessels.hpp"
 
 #include <Eigen/Dense>
@@ -25,6 +26,7 @@ using berth::ThrusterLayout;
 using berth::Thrusts;
 using berth::VesselParams;
 using berth::VesselState;
+using berth::identify_test::CdrOut;
 using berth::identify_test::layoutWithLag;
 using berth::identify_test::userVessel;
 
@@ -220,21 +222,6 @@ TEST(IdentifyFiles, ParameterFilesLoadBackIntoTheModel) {
 }
 
 namespace {
-// CDR bytes as the wire has them (little-endian, alignment from the end of the 4-byte header).
-struct CdrOut {
-  std::vector<std::uint8_t> b{0, 1, 0, 0};
-  template <class T>
-  void put(T v) {
-    while ((b.size() - 4) % sizeof(T)) b.push_back(0);
-    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
-    b.insert(b.end(), p, p + sizeof(T));
-  }
-  void str(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size() + 1));
-    b.insert(b.end(), s.begin(), s.end());
-    b.push_back(0);
-  }
-};
 }  // namespace
 
 TEST(IdentifyFiles, DecodesOdometryTwistAndThrustCommandAndNamesTheBrokenField) {

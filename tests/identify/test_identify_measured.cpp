@@ -7,6 +7,7 @@
 #include "berth/identify/excitation.hpp"
 #include "berth/identify/identify.hpp"
 #include "berth/identify/recording.hpp"
+#include "cdr_out.hpp"
 #include "test_vessels.hpp"
 #include "berth/record/bag.hpp"
 
@@ -30,6 +31,7 @@ using berth::ThrusterLayout;
 using berth::Thrusts;
 using berth::VesselParams;
 using berth::VesselState;
+using berth::identify_test::CdrOut;
 using berth::identify_test::layoutWithLag;
 using berth::identify_test::userVessel;
 
@@ -190,26 +192,6 @@ TEST(IdentifyMeasuredThrust, RefusesARecordingWithoutMeasuredThrust) {
 
 namespace {
 
-// CDR bytes as the wire has them (little-endian, alignment from the end of the 4-byte header).
-struct CdrOut {
-  std::vector<std::uint8_t> b{0, 1, 0, 0};
-  template <class T>
-  void put(T v) {
-    while ((b.size() - 4) % sizeof(T)) b.push_back(0);
-    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
-    b.insert(b.end(), p, p + sizeof(T));
-  }
-  void str(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size() + 1));
-    b.insert(b.end(), s.begin(), s.end());
-    b.push_back(0);
-  }
-  void stamp(double t) {
-    const double sec = std::floor(t);
-    put<std::int32_t>(static_cast<std::int32_t>(sec));
-    put<std::uint32_t>(static_cast<std::uint32_t>(std::lround((t - sec) * 1e9)));
-  }
-};
 
 // berth_msgs/msg/ThrusterStatus as idl/berth_msgs/msg/ThrusterStatus.idl lays it out, for a drive
 // of `n` thrusters (4: the type; others: what a drive with another count would send).

@@ -159,6 +159,9 @@ if [ "$realism" != none ]; then
              --param filter.enabled=true --param supervisor.observer_feedforward=true
              --param supervisor.observer_time_constant=0.15)
 fi
+# In waves the controller is told so (a skipper knows the sea state): its wave predictor forecasts
+# the oscillating force and feeds it forward (docs/controller.md, "Waves").
+if [ "$disturbance" = waves ]; then mppi_cmd+=(--param waves.enabled=true); fi
 # Extra controller keys from the environment (e.g. BERTH_MPPI_PARAMS="latency.odometry_delay=0.1"),
 # for experiments and campaigns: each word becomes a --param of berth_mppi.
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done

@@ -23,6 +23,9 @@ struct Realism {
   double bias_x = 0.0, bias_y = 0.0, bias_psi = 0.0;
   double force_x = 0.0, force_y = 0.0;             ///< N, world frame
   double gust_sigma = 0.0, gust_time_constant = 5.0;  ///< Gauss-Markov gusts per world axis (N, s)
+  /// Waves as berth_sim makes them: three sinusoids of this amplitude (N) at 0.8, 1.0, 1.2 times
+  /// `wave_period` along `wave_direction` (world), a yaw moment of `wave_yaw` N m each, phases from the seed.
+  double wave_amplitude = 0.0, wave_period = 3.0, wave_direction = 0.7853981633974483, wave_yaw = 0.05;
   int failed = -1;                                 ///< thruster that fails (-1: none)
   double fail_time = 0.0, stuck = 0.0;
   double report_delay = 0.3;
@@ -59,6 +62,12 @@ inline RealismResult runRealism(const ControllerConfig& cfg, VesselState s, cons
   DockEstimate seen = dock;
   double gx = re.gust_sigma * n01(rng), gy = re.gust_sigma * n01(rng);
   const double ga = std::exp(-0.01 / re.gust_time_constant), gb = re.gust_sigma * std::sqrt(1.0 - ga * ga);
+  double wave_phase[3], wave_yaw_phase[3];
+  std::mt19937 wave_rng(re.seed + 977u);  // its own stream: the other draws stay as they were
+  for (int k = 0; k < 3; ++k) {
+    wave_phase[k] = 2.0 * M_PI * std::uniform_real_distribution<double>(0.0, 1.0)(wave_rng);
+    wave_yaw_phase[k] = 2.0 * M_PI * std::uniform_real_distribution<double>(0.0, 1.0)(wave_rng);
+  }
   RealismResult r;
   double hold_start = -1.0;
   const int steps = int(std::lround(seconds / 0.01));
@@ -103,9 +112,17 @@ inline RealismResult runRealism(const ControllerConfig& cfg, VesselState s, cons
     if (re.failed >= 0 && t >= re.fail_time) actual[std::size_t(re.failed)] = re.stuck;
     gx = ga * gx + gb * n01(rng);
     gy = ga * gy + gb * n01(rng);
-    const double c = std::cos(s.psi), sn = std::sin(s.psi), wx = re.force_x + gx, wy = re.force_y + gy;
+    double along = 0.0, wave_n = 0.0;
+    for (int k = 0; re.wave_amplitude > 0.0 && k < 3; ++k) {
+      const double w = 2.0 * M_PI / (re.wave_period * (0.8 + 0.2 * k));
+      along += re.wave_amplitude * std::sin(w * t + wave_phase[k]);
+      wave_n += re.wave_yaw * std::sin(w * t + wave_yaw_phase[k]);
+    }
+    const double c = std::cos(s.psi), sn = std::sin(s.psi);
+    const double wx = re.force_x + gx + along * std::cos(re.wave_direction);
+    const double wy = re.force_y + gy + along * std::sin(re.wave_direction);
     const BodyForce f = plant_layout.toBodyForce(actual);
-    vesselStepRk4(plant, s, BodyForce{f.X + c * wx + sn * wy, f.Y + c * wy - sn * wx, f.N}, 0.01);
+    vesselStepRk4(plant, s, BodyForce{f.X + c * wx + sn * wy, f.Y + c * wy - sn * wx, f.N + wave_n}, 0.01);
     if (hullTouchesWalls({s.x, s.y, s.psi}, fp, dock.walls)) r.contact = true;
     r.pos_err = std::hypot(s.x - dock.dock.x, s.y - dock.dock.y);
     r.head_err_deg = std::abs(radToDeg(wrapAngle(s.psi - dock.dock.psi)));

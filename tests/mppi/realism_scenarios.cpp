@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   int seeds = 3;
   double seconds = 90.0;
   int fail = -1, tell = 1;
-  double stuck = 0.0, fail_time = 15.0, dock_sigma = -1.0, deadband = -1.0, gust = -1.0, odom_sigma = -1.0, delay = -1.0;
+  double stuck = 0.0, fail_time = 15.0, dock_sigma = -1.0, deadband = -1.0, gust = -1.0, odom_sigma = -1.0, delay = -1.0, waves = -1.0;
   std::vector<std::string> overrides{"mppi.threads=2"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
     else if (k == "gust") gust = std::atof(v.c_str());
     else if (k == "deadband") deadband = std::atof(v.c_str());
     else if (k == "delay") delay = std::atof(v.c_str());
+    else if (k == "waves") waves = std::atof(v.c_str());
     else overrides.push_back(a);
   }
   const auto cfg = berth::mppi::loop::loadConfig(berth::mppi::defaultConfigFile(berth::mppi::Profile::kBerth), overrides);
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     if (gust >= 0.0) re.gust_sigma = gust;
     if (deadband >= 0.0) re.deadband = deadband;
     if (delay >= 0.0) re.odom_delay = re.command_latency = delay;
+    if (waves >= 0.0) re.wave_amplitude = waves;
     const auto r = berth::mppi::loop::runRealism(cfg, s0, berth::mppi::loop::defaultDock(), seconds, re);
     docked += r.docked;
     std::printf("seed %d: %s%s t=%.1f err %.3f m %.2f deg speed %.4f\n", k, r.docked ? "docked" : "NOT docked",

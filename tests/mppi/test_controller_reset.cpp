@@ -21,7 +21,7 @@ ControllerConfig statefulConfig() {
                           // depend on the size, and the ASan stage runs this 60x slower.
                           {"mppi.threads=2", "mppi.samples=512", "mppi.horizon=32", "filter.enabled=true", "supervisor.observer_feedforward=true",
                            "supervisor.observer_time_constant=0.15", "latency.odometry_delay=0.1",
-                           "latency.command_latency=0.1"});
+                           "latency.command_latency=0.1", "waves.enabled=true", "waves.warmup=1"});
 }
 
 // `cycles` control cycles of a closed loop on the one model from `start` (a constant push

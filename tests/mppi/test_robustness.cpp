@@ -209,6 +209,22 @@ TEST(ClosedLoop, DocksWithDelaysCompensatedUnderMismatchNoiseAndGusts) {
   EXPECT_FALSE(plain.docked);
 }
 
+// Waves as berth_sim's (three 0.5 N sinusoids around a 3 s period): the vessel reaches the berth
+// either way, but only the wave predictor's feed-forward holds the 0.02 m/s speed tolerance.
+TEST(ClosedLoop, WavesDockWithThePredictorAndNotWithout) {
+  loop::Realism re;
+  re.seed = 2;
+  re.wave_amplitude = 0.5;
+  const auto with = loop::runRealism(robustConfig({"waves.enabled=true"}), kFrontStart, loop::defaultDock(), 60.0, re);
+  EXPECT_FALSE(with.contact);
+  EXPECT_TRUE(with.docked) << "error " << with.pos_err << " m, speed " << with.speed;
+  EXPECT_LT(with.pos_err, 0.01);
+  const auto without = loop::runRealism(robustConfig(), kFrontStart, loop::defaultDock(), 60.0, re);
+  EXPECT_FALSE(without.contact);
+  EXPECT_FALSE(without.docked);
+  EXPECT_LT(without.pos_err, 0.1);  // at the berth, swaying
+}
+
 TEST(StateFilter, AveragesWhiteNoiseWithoutLagAndRejectsAJump) {
   StateFilterSettings s;
   s.enabled = true;

@@ -95,6 +95,15 @@ void readLatencySettings(params::Parameters& p, LatencySettings& lt) {
   lt.substeps = int(p.declareInt("latency.substeps", 10, 1, 1000, "integration steps per control period of the prediction"));
 }
 
+void readWaveSettings(params::Parameters& p, WavePredictorSettings& w) {
+  w.enabled = p.declareBool("waves.enabled", false,
+                            "forecast a periodic disturbance (waves) from the observer's samples and roll it out");
+  w.order = int(p.declareInt("waves.order", 32, 1, 128, "autoregressive order of the forecast (lags of one control period)"));
+  w.memory = p.declareDouble("waves.memory", 20.0, 1.0, 600.0, "time constant of the fit's forgetting (s)");
+  w.ridge = p.declareDouble("waves.ridge", 1e-4, 0.0, 100.0, "regularisation of the coefficients (relative to the force's power)");
+  w.warmup = p.declareDouble("waves.warmup", 5.0, 0.0, 600.0, "data before the harmonic terms are used (s)");
+}
+
 void readFilterSettings(params::Parameters& p, StateFilterSettings& f) {
   f.enabled = p.declareBool("filter.enabled", false,
                             "complementary filter of the odometry's position and heading with its velocities");
@@ -123,6 +132,9 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   readSupervisorSettings(p, paper, c.supervisor);
   readLatencySettings(p, c.latency);
   readFilterSettings(p, c.filter);
+  readWaveSettings(p, c.waves);
+  c.waves.max_force = c.supervisor.observer_max_force;
+  c.waves.dt = c.optimizer.dt;
   c.critics = makeCritics(p, c.profile);
   const auto& o = c.optimizer;
   if (o.smoothing && (o.smoothing_window % 2 == 0 || o.smoothing_order >= o.smoothing_window)) {

@@ -18,6 +18,7 @@ Controller::Controller(ControllerConfig config, const VesselParams& vessel, cons
       observer_({config_.supervisor.disturbance_observer, config_.supervisor.observer_time_constant,
                  config_.supervisor.observer_max_force, 2.0, 10},
                 vessel, layout),
+      waves_(config_.waves),
       latency_(config_.latency, vessel, layout, config_.optimizer.dt),
       filter_(config_.filter),
       dock_filter_(config_.filter) {}
@@ -29,11 +30,14 @@ void Controller::setThrusterHealth(const ThrusterHealth& health) {
 
 PredictedState Controller::prepare(const VesselState& measured, const Thrusts& actual_thrust, std::uint64_t cycle) {
   const double dt = config_.optimizer.dt;
+  cycle_time_ = double(cycle) * dt;
   if (!latency_.active()) {
     const Thrusts a = health_.apply(actual_thrust);
     observer_.update(measured, prev_actual_, a, dt);
     prev_actual_ = a;
-    optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
+    addWaveSample();
+    const auto slow = slowDisturbance();
+    optimizer_.setDisturbance(slow[0], slow[1], slow[2]);
     return {measured, a};
   }
   // The thrust believed at the measurement time (the commands act D after their cycle), then the
@@ -42,11 +46,43 @@ PredictedState Controller::prepare(const VesselState& measured, const Thrusts& a
     latency_.reset(actual_thrust);
     latency_fresh_ = false;
   }
-  const Thrusts a = latency_.advanceTo(double(cycle) * dt, health_);
+  const Thrusts a = latency_.advanceTo(cycle_time_, health_);
   observer_.update(measured, prev_actual_, a, dt);
   prev_actual_ = a;
-  optimizer_.setDisturbance(observer_.fx(), observer_.fy(), observer_.n());
-  return latency_.predict(measured, health_, observer_.fx(), observer_.fy(), observer_.n());
+  addWaveSample();
+  const auto slow = slowDisturbance();
+  optimizer_.setDisturbance(slow[0], slow[1], slow[2]);
+  const std::array<double, 3> over = disturbanceOver(cycle_time_, latency_.settings().total());
+  return latency_.predict(measured, health_, over[0], over[1], over[2]);
+}
+
+void Controller::addWaveSample() {
+  if (!waves_.enabled() || !observer_.hasSample()) return;
+  const auto& d = observer_.lastSample();  // the force over the period that ended at the measurement
+  waves_.add(cycle_time_ - 0.5 * config_.optimizer.dt, d[0], d[1], d[2]);
+}
+
+std::array<double, 3> Controller::disturbanceOver(double t, double span) const {
+  if (!waves_.enabled()) return {observer_.fx(), observer_.fy(), observer_.n()};
+  return waves_.forecast(t + 0.5 * span);
+}
+
+std::array<double, 3> Controller::slowDisturbance() const {
+  if (!waves_.enabled()) return {observer_.fx(), observer_.fy(), observer_.n()};
+  return waves_.mean();
+}
+
+Thrusts Controller::waveFeedForward(double psi) const {
+  if (!waves_.enabled()) return {};
+  // The command computed now acts from its cycle + the command latency, through the drives' lag:
+  // aim it at the wave force a lag later. The slow part stays with the rollouts.
+  double lag = 0.0;
+  for (const auto& th : layout_.thrusters) lag += 0.25 * th.time_constant;
+  const auto f = waves_.forecast(cycle_time_ + latency_.settings().total() + 0.5 * config_.optimizer.dt + lag);
+  const auto m = waves_.mean();
+  const double fx = f[0] - m[0], fy = f[1] - m[1], n = f[2] - m[2];
+  const double c = std::cos(psi), s = std::sin(psi);
+  return allocate(Eigen::Vector3d(-(c * fx + s * fy), -(c * fy - s * fx), -n), false);
 }
 
 void Controller::reset() {
@@ -57,6 +93,7 @@ void Controller::reset() {
   last_cycle_ = 0;
   predicted_ = {};
   ff_fx_ = ff_fy_ = ff_n_ = 0.0;
+  cycle_time_ = 0.0;
   explore_end_ = -1;
   explore_wall_mid_ = Vec2::Zero();
   latched_ = false;
@@ -64,6 +101,7 @@ void Controller::reset() {
 
 void Controller::resume() {
   observer_.reset();
+  waves_.reset();
   latency_fresh_ = true;
   filter_.reset();
   prev_actual_ = {};
@@ -71,6 +109,9 @@ void Controller::resume() {
   have_command_ = false;
   was_docking_ = false;
   last_command_ = {};
+  wave_ff_ = {};
+  planned_ = {};
+  has_planned_ = false;
   optimizer_.reset(last_command_);
 }
 
@@ -163,7 +204,9 @@ ControlResult Controller::compute(const VesselState& raw, const Thrusts& actual_
   const VesselState measured = filter_.update(raw, since);
   const DockEstimate dock = dock_filter_.update(raw_dock, since);
   const auto& sv = config_.supervisor;
-  const PredictedState start = prepare(measured, actual_measured, cycle);
+  PredictedState start = prepare(measured, actual_measured, cycle);
+  // The rollouts follow MPPI's commands alone: the last wave feed-forward leaves the thrust they start from.
+  for (int j = 0; j < 4; ++j) start.actual[j] -= wave_ff_[j];
   const VesselState& state = start.state;
   const Thrusts& actual_thrust = start.actual;
   predicted_ = state;
@@ -192,7 +235,9 @@ ControlResult Controller::compute(const VesselState& raw, const Thrusts& actual_
   }
   was_exploring_ = explore;
   res.entrance_latched = latched_;
-  last_command_ = res.thrusts;
+  last_command_ = has_planned_ ? planned_ : res.thrusts;  // MPPI's own sequence goes on without the feed-forward
+  if (!has_planned_) wave_ff_ = {};
+  has_planned_ = false;
   if (latency_.active()) latency_.record(double(cycle) * config_.optimizer.dt, res.thrusts);
   res.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
@@ -224,6 +269,16 @@ void Controller::fillDocking(const VesselState& state, const Thrusts& actual_thr
   optimizer_.optimize(state, actual_thrust, last_command_, ctx, cycle, noise_scale);
   res.mode = ControlMode::kDocking;
   res.thrusts = health_.apply(rateLimited(optimizer_.firstCommand()));
+  if (waves_.enabled()) {
+    // MPPI plans against the slow disturbance; the wave feed-forward comes on top of its command.
+    planned_ = res.thrusts;
+    wave_ff_ = waveFeedForward(state.psi);
+    Thrusts sum{};
+    for (int j = 0; j < 4; ++j) sum[j] = planned_[j] + wave_ff_[j];
+    res.thrusts = health_.apply(layout_.saturate(sum));
+    has_planned_ = true;
+  }
+
   res.best_cost = optimizer_.bestCost();
   res.lambda = optimizer_.lambda();
   res.ess_fraction = optimizer_.essFraction();

@@ -11,7 +11,9 @@ DisturbanceObserver::DisturbanceObserver(DisturbanceObserverSettings s, const Ve
 
 void DisturbanceObserver::reset() {
   have_prev_ = false;
+  have_sample_ = false;
   fx_ = fy_ = n_ = 0.0;
+  sample_ = {0.0, 0.0, 0.0};
 }
 
 void DisturbanceObserver::update(const VesselState& now, const Thrusts& thrust_before,
@@ -38,6 +40,9 @@ void DisturbanceObserver::update(const VesselState& now, const Thrusts& thrust_b
   const double ry = vessel_.m22 * (now.v - s.v) / dt;
   const double rn = vessel_.m33 * (now.r - s.r) / dt;
   const double c = std::cos(now.psi), sn = std::sin(now.psi);
+  // The force over this period alone: the estimate the prediction used plus what it missed.
+  sample_ = {fx_ + (c * rx - sn * ry), fy_ + (sn * rx + c * ry), n_ + rn};
+  have_sample_ = std::isfinite(sample_[0]) && std::isfinite(sample_[1]) && std::isfinite(sample_[2]);
   const double k = std::min(1.0, dt / s_.time_constant);
   fx_ += k * (c * rx - sn * ry);
   fy_ += k * (sn * rx + c * ry);

@@ -22,6 +22,7 @@
 #include "berth/mppi/tools/disturbance_observer.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
 #include "berth/mppi/tools/state_filter.hpp"
+#include "berth/mppi/tools/wave_predictor.hpp"
 #include "berth/mppi/models/thruster_health.hpp"
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
@@ -64,6 +65,7 @@ class Controller {
 
   bool entranceLatched() const { return latched_; }
   const DisturbanceObserver& disturbanceObserver() const { return observer_; }
+  const WavePredictor& wavePredictor() const { return waves_; }
   const ControllerConfig& config() const { return config_; }
   const Optimizer& optimizer() const { return optimizer_; }
 
@@ -75,9 +77,19 @@ class Controller {
   Thrusts allocate(const Eigen::Vector3d& tau, bool with_stuck) const;
   /// Feeds the change of the disturbance estimate forward into the warm start.
   void feedForwardDisturbance(double psi);
+
   Thrusts rateLimited(const Thrusts& command) const;
   /// Disturbance estimate and the state/thrust the rollouts start from (latency compensated).
   PredictedState prepare(const VesselState& measured, const Thrusts& actual_thrust, std::uint64_t cycle);
+  /// The observer's last sample into the wave predictor (when enabled).
+  void addWaveSample();
+  /// The disturbance over [t, t + span] (the latency prediction): the observer's estimate, or the
+  /// wave forecast at the middle.
+  std::array<double, 3> disturbanceOver(double t, double span) const;
+  /// What the rollouts hold over the horizon: the observer's estimate, or the wave predictor's mean.
+  std::array<double, 3> slowDisturbance() const;
+  /// Thrusts that cancel the forecast wave force (minus its mean) when the command acts.
+  Thrusts waveFeedForward(double psi) const;
   void fillDocking(const VesselState& s, const Thrusts& actual, const DockEstimate& dock, std::uint64_t cycle,
                    ControlResult& res);
 
@@ -87,6 +99,7 @@ class Controller {
   Footprint footprint_;
   Optimizer optimizer_;
   DisturbanceObserver observer_;
+  WavePredictor waves_;
   LatencyCompensator latency_;
   StateFilter filter_;
   DockFilter dock_filter_;
@@ -95,6 +108,10 @@ class Controller {
   ThrusterHealth health_;
   VesselState predicted_{};
   double ff_fx_ = 0.0, ff_fy_ = 0.0, ff_n_ = 0.0;  ///< estimate already fed forward
+  double cycle_time_ = 0.0;  ///< measurement time of the current cycle (s)
+  Thrusts wave_ff_{};        ///< the wave feed-forward in the last command
+  Thrusts planned_{};        ///< MPPI's own command of this cycle (without the feed-forward)
+  bool has_planned_ = false;
   Thrusts prev_actual_{};
   bool latched_ = false;
   bool have_command_ = false;

@@ -7,6 +7,7 @@
 #include "berth/core/parameters.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
 #include "berth/mppi/tools/state_filter.hpp"
+#include "berth/mppi/tools/wave_predictor.hpp"
 
 #include <array>
 #include <memory>
@@ -65,7 +66,8 @@ struct ControllerConfig {
   OptimizerSettings optimizer;
   SupervisorSettings supervisor;
   LatencySettings latency;
-  StateFilterSettings filter;  ///< navigation and dock-estimate filtering (off by default)  ///< known delays the rollouts start after (0: start at the measurement)
+  StateFilterSettings filter;  ///< navigation and dock-estimate filtering (off by default)
+  WavePredictorSettings waves; ///< forecast of a periodic disturbance over the horizon (off by default)
   std::vector<std::shared_ptr<const Critic>> critics;  ///< initialised, read-only cost terms
 };
 

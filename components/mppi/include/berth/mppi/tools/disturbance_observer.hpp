@@ -14,6 +14,8 @@
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
 
+#include <array>
+
 namespace berth::mppi {
 
 struct DisturbanceObserverSettings {
@@ -37,6 +39,10 @@ class DisturbanceObserver {
   double fx() const { return fx_; }  ///< world frame, N
   double fy() const { return fy_; }  ///< world frame, N
   double n() const { return n_; }    ///< yaw moment, N m
+  /// The unfiltered force of the last period (world Fx, Fy, N): what the wave predictor fits.
+  /// Valid after the second update() since reset().
+  bool hasSample() const { return have_sample_; }
+  const std::array<double, 3>& lastSample() const { return sample_; }
 
  private:
   DisturbanceObserverSettings s_;
@@ -45,6 +51,8 @@ class DisturbanceObserver {
   bool have_prev_ = false;
   VesselState prev_{};
   double fx_ = 0.0, fy_ = 0.0, n_ = 0.0;
+  bool have_sample_ = false;
+  std::array<double, 3> sample_{};
 };
 
 }  // namespace berth::mppi

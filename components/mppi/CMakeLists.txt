@@ -9,6 +9,7 @@ add_library(berth_mppi_lib STATIC
   src/tools/latency_compensator.cpp
   src/tools/state_filter.cpp
   src/tools/wave_predictor.cpp
+  src/tools/deadband_compensator.cpp
   src/tools/savitzky_golay.cpp)
 target_include_directories(berth_mppi_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(berth_mppi_lib PUBLIC berth_core Eigen3::Eigen Threads::Threads)

@@ -133,6 +133,9 @@ ControllerConfig controllerConfigFromParameters(params::Parameters& p) {
   readLatencySettings(p, c.latency);
   readFilterSettings(p, c.filter);
   readWaveSettings(p, c.waves);
+  c.deadband = p.declareDouble("compensation.deadband", 0.0, 0.0, 10.0,
+                               "the drives' dead-band (N): a smaller command gives no thrust; commands are "
+                               "rounded to 0 or at least this with the error carried over (0: off)");
   c.waves.max_force = c.supervisor.observer_max_force;
   c.waves.dt = c.optimizer.dt;
   c.critics = makeCritics(p, c.profile);

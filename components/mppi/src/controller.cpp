@@ -19,6 +19,7 @@ Controller::Controller(ControllerConfig config, const VesselParams& vessel, cons
                  config_.supervisor.observer_max_force, 2.0, 10},
                 vessel, layout),
       waves_(config_.waves),
+      deadband_(config_.deadband),
       latency_(config_.latency, vessel, layout, config_.optimizer.dt),
       filter_(config_.filter),
       dock_filter_(config_.filter) {}
@@ -102,6 +103,7 @@ void Controller::reset() {
 void Controller::resume() {
   observer_.reset();
   waves_.reset();
+  deadband_.reset();
   latency_fresh_ = true;
   filter_.reset();
   prev_actual_ = {};
@@ -235,9 +237,12 @@ ControlResult Controller::compute(const VesselState& raw, const Thrusts& actual_
   }
   was_exploring_ = explore;
   res.entrance_latched = latched_;
-  last_command_ = has_planned_ ? planned_ : res.thrusts;  // MPPI's own sequence goes on without the feed-forward
+  // MPPI's own sequence (and the rate limit) goes on from its command, without the wave
+  // feed-forward and the dead-band rounding; the drives get both.
+  last_command_ = has_planned_ ? planned_ : res.thrusts;
   if (!has_planned_) wave_ff_ = {};
   has_planned_ = false;
+  res.thrusts = deadband_.apply(res.thrusts, health_.failed);
   if (latency_.active()) latency_.record(double(cycle) * config_.optimizer.dt, res.thrusts);
   res.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -19,6 +19,7 @@
 #include "berth/mppi/models/controller_config.hpp"
 #include "berth/mppi/models/dock.hpp"
 #include "berth/mppi/optimizer.hpp"
+#include "berth/mppi/tools/deadband_compensator.hpp"
 #include "berth/mppi/tools/disturbance_observer.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
 #include "berth/mppi/tools/state_filter.hpp"
@@ -100,6 +101,7 @@ class Controller {
   Optimizer optimizer_;
   DisturbanceObserver observer_;
   WavePredictor waves_;
+  DeadbandCompensator deadband_;
   LatencyCompensator latency_;
   StateFilter filter_;
   DockFilter dock_filter_;

@@ -68,6 +68,7 @@ struct ControllerConfig {
   LatencySettings latency;
   StateFilterSettings filter;  ///< navigation and dock-estimate filtering (off by default)
   WavePredictorSettings waves; ///< forecast of a periodic disturbance over the horizon (off by default)
+  double deadband = 0.0;       ///< N, the drives' dead-band the commands are rounded for (0: none)
   std::vector<std::shared_ptr<const Critic>> critics;  ///< initialised, read-only cost terms
 };
 

@@ -147,17 +147,14 @@ if [ "$record" -eq 1 ] && [ "$realtime" -eq 0 ]; then sim_cmd+=(--param lockstep
 # sensor's model or its errors (perception takes each LaserScan's geometry from the message).
 if [ "$realism" != none ]; then sim_cmd+=(--param "realism.preset=$realism"); fi
 # With realism the controller is told what a team knows of its own boat (docs/controller.md,
-# "Robustness"): the navigation delay and the command latency of the preset (measured on the
-# bench), and it turns on its state filter and the faster disturbance observer with feed-forward.
-# The presets' LiDARs (rplidar_a2, hokuyo_ust20) scan at 10 Hz: in lockstep the controller waits
-# for the detection of every scan (sync.scan_period), or a cycle between two waited-for scans
-# would take whichever detection came first and the run would not be reproducible.
+# "Robustness"): config/realism/berth_mppi_<preset>.yaml, the preset's delays, the drives' lag and
+# dead-band (measured on the bench), its state filter and the faster disturbance observer with
+# feed-forward, and the 10 Hz scan period of the presets' LiDARs (in lockstep the controller
+# waits for the detection of every scan, or a cycle between two waited-for scans would take
+# whichever detection came first and the run would not be reproducible). The user's
+# --mppi-params file still overrides it.
 if [ "$realism" != none ]; then
-  mppi_cmd+=(--param sync.scan_period=0.1)
-  delay=0.1; [ "$realism" = harsh ] && delay=0.2
-  mppi_cmd+=(--param "latency.odometry_delay=$delay" --param "latency.command_latency=$delay"
-             --param filter.enabled=true --param supervisor.observer_feedforward=true
-             --param supervisor.observer_time_constant=0.15)
+  mppi_cmd=("${mppi_cmd[@]:0:5}" --params-file "$BERTH_ROOT/config/realism/berth_mppi_$realism.yaml" "${mppi_cmd[@]:5}")
 fi
 # In waves the controller is told so (a skipper knows the sea state): its wave predictor forecasts
 # the oscillating force and feeds it forward (docs/controller.md, "Waves").

@@ -199,7 +199,16 @@ void SimTopics::publishThrusterStatus(double t, const sim::Simulator& sim) {
                    : f == sim::ThrusterFault::stuck_value ? C::FAULT_STUCK_VALUE
                                                           : C::FAULT_NONE;
     m.fault_time()[k] = realism ? a.faultTime(i) : -1.0;
+    if (t < last_status_time_) logged_fault_time_[k] = -1.0;  // a new episode
+    if (f != sim::ThrusterFault::none && m.fault_time()[k] != logged_fault_time_[k]) {
+      logged_fault_time_[k] = m.fault_time()[k];
+      bd::logLine("berth_sim", "WARN",
+                  "thruster " + std::to_string(i) + " failed at t = " + formatFixed(m.fault_time()[k], 2) + " s: " +
+                      (f == sim::ThrusterFault::stuck_zero ? "stuck at zero" : "stuck at " + formatFixed(m.actual()[k], 2) + " N") +
+                      " (reported on /thruster_status)");
+    }
   }
+  last_status_time_ = t;
   thruster_pub_->publish(m);
 }
 

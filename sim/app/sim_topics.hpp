@@ -64,6 +64,8 @@ class SimTopics {
   std::unique_ptr<dds::Publisher<tf2_msgs::msg::TFMessage>> tf_pub_, tf_static_pub_;
   std::unique_ptr<dds::Publisher<berth_msgs::msg::EpisodeStatus>> episode_pub_;
   std::unique_ptr<dds::Publisher<berth_msgs::msg::ThrusterStatus>> thruster_pub_;
+  std::array<double, kThrusterCount> logged_fault_time_{-1.0, -1.0, -1.0, -1.0};  ///< the faults already logged
+  double last_status_time_ = -1.0;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::ThrustCommand>> cmd_sub_;
   std::unique_ptr<dds::Subscription<berth_msgs::msg::DockDetection>> det_sub_;
   std::unique_ptr<dds::EstopSubscription> estop_;

@@ -60,15 +60,12 @@ TEST(MppiProcess, DocksFromFrontWithTrueDockPose) {
 }
 
 // Issue #13: docking in an imperfect world. The controller is told what run_docking.sh tells it
-// with --realism (the preset's delays; state filter; fast observer with feed-forward).
+// with --realism: config/realism/berth_mppi_<preset>.yaml (the preset's delays, the drives' lag
+// and dead-band, state filter, fast observer with feed-forward, the LiDARs' 10 Hz scan period).
 namespace {
-std::vector<std::string> robustMppiArgs(const std::string& delay) {
-  return {"--param", "latency.odometry_delay=" + delay, "--param", "latency.command_latency=" + delay,
-          "--param", "filter.enabled=true", "--param", "supervisor.observer_feedforward=true",
-          "--param", "supervisor.observer_time_constant=0.15",
-          // The realism presets' LiDARs scan at 10 Hz; the controller waits for each scan, as
-          // run_docking.sh tells it for realism (docs/realism.md).
-          "--param", "sync.scan_period=0.1"};
+std::vector<std::string> robustMppiArgs(const std::string& preset) {
+  const std::string dir = BERTH_CONFIG_DIR;
+  return {"--params-file", dir + "/berth_mppi.yaml", "--params-file", dir + "/realism/berth_mppi_" + preset + ".yaml"};
 }
 void expectDockedNoContact(const DockingRun& r) {
   ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
@@ -82,6 +79,20 @@ void expectDockedNoContact(const DockingRun& r) {
 TEST(Docking, ModerateRealismFront) {
   DockingOptions o{{"--scenario", "front", "--seed", "1", "--param", "realism.preset=moderate", "--param",
                     "disturbance.preset=current_wind"},
-                   robustMppiArgs("0.1")};
+                   robustMppiArgs("moderate")};
   expectDockedNoContact(runDocking("docking_moderate_front", o));
+}
+
+// Harsh (waves, +-35 % mismatch, 0.2 s delays, a sparse 1-degree LiDAR with spray) with the
+// starboard surge thruster failing stuck mid-approach, from behind: the controller is told the
+// fault on /thruster_status and re-allocates to the other three.
+TEST(Docking, HarshRealismBehindWithAThrusterFailure) {
+  DockingOptions o{{"--scenario", "behind", "--seed", "4", "--param", "realism.preset=harsh", "--param",
+                    "disturbance.preset=waves", "--param", "realism.thrusters.failure.probability=1", "--param",
+                    "realism.thrusters.failure.thruster=0", "--param", "realism.thrusters.failure.mode=stuck"},
+                   robustMppiArgs("harsh")};
+  o.mppi_args.insert(o.mppi_args.end(), {"--param", "waves.enabled=true"});  // as run_docking.sh in waves
+  const DockingRun r = runDocking("docking_harsh_behind_failure", o);
+  expectDockedNoContact(r);
+  EXPECT_NE(r.sim_log.find("thruster 0 failed at t = "), std::string::npos) << diagnostics(r);  // it happened
 }

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <vector>
 
 namespace berth::perception {
@@ -114,6 +116,54 @@ TEST(DockTracker, NonFiniteMeasurementsAndPosesAreNotUsed) {
     EXPECT_FALSE(p.lastMeasurement().detected);
   }
   EXPECT_FALSE(p.process(nan, scan, Pose2{}).detected);
+}
+
+// Navigation noise moves every world-frame measurement: position noise shifts the dock, heading
+// noise swings it about the vessel (5 m away: 1 degree is 8.7 cm). With the detector's 1 cm
+// covariance alone the gate rejects most such measurements (and the track lives on restarts);
+// with the navigation's covariance added the tracker takes nearly all of them.
+double acceptedFraction(bool with_nav) {
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  const NavigationUncertainty nav{0.05, 1.0 * std::numbers::pi / 180.0};
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Pose2 vessel{5.0, -5.0, 0.0};
+  int accepted = 0, n = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double ex = nav.sigma_xy * n01(rng), ey = nav.sigma_xy * n01(rng), dpsi = nav.sigma_psi * n01(rng);
+    // The true dock (10, -5, 0) seen from a pose off by (ex, ey, dpsi): rotated about the vessel.
+    const double rx = 10.0 - vessel.x, ry = -5.0 - vessel.y;
+    DockMeasurement m = meas(vessel.x + ex + std::cos(dpsi) * rx - std::sin(dpsi) * ry,
+                             vessel.y + ey + std::sin(dpsi) * rx + std::cos(dpsi) * ry, dpsi, 0.01);
+    if (with_nav) addNavigationCovariance(m, vessel, nav);
+    const auto e = t.update(0.1 * i, m, vessel);
+    if (i >= 20) {
+      accepted += e.measured && !e.rejected;
+      ++n;
+    }
+  }
+  return double(accepted) / n;
+}
+
+TEST(DockPerception, NavigationCovarianceKeepsNoisyOdometryMeasurementsInTheGate) {
+  EXPECT_GT(acceptedFraction(true), 0.97);
+  EXPECT_LT(acceptedFraction(false), 0.5);
+}
+
+TEST(DockPerception, NavigationCovarianceHasTheLeverArmOfTheHeading) {
+  DockMeasurement m = meas(10.0, -5.0, 0.0, 0.0);
+  m.covariance.setZero();
+  addNavigationCovariance(m, {6.0, -5.0, 0.3}, {0.02, 0.01});
+  // The dock 4 m ahead along x: heading noise moves it along y by 4 * 0.01 m.
+  EXPECT_NEAR(m.covariance(0, 0), 0.02 * 0.02, 1e-12);
+  EXPECT_NEAR(m.covariance(1, 1), 0.02 * 0.02 + 0.04 * 0.04, 1e-12);
+  EXPECT_NEAR(m.covariance(2, 2), 1e-4, 1e-12);
+  EXPECT_NEAR(m.covariance(1, 2), 0.04 * 0.01, 1e-12);
+  EXPECT_NEAR(m.covariance(0, 1), 0.0, 1e-12);
+  DockMeasurement z = meas(10.0, -5.0, 0.0);
+  const Eigen::Matrix3d before = z.covariance;
+  addNavigationCovariance(z, {6.0, -5.0, 0.0}, {});
+  EXPECT_EQ(z.covariance, before);  // none given: unchanged
 }
 
 }  // namespace

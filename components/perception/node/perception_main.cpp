@@ -36,6 +36,7 @@ struct NodeConfig {
   double odom_buffer_s = 5.0;
   double max_future_s = 1.0;
   double diag_stale_s = 2.0;
+  bool odometry_covariance = true;
 };
 
 NodeConfig nodeConfig(berth::params::Parameters& p) {
@@ -50,6 +51,9 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
                                    "scans stamped this far after the newest odometry are dropped (s)");
   c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 2.0, 0.05, 600.0,
                                    "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
+  c.odometry_covariance = p.declareBool("node.odometry_covariance", true,
+                                        "add the odometry's pose covariance (its white noise) to each world-frame "
+                                        "dock measurement before the tracker gates it");
   return c;
 }
 
@@ -60,7 +64,17 @@ std::string fmt(double v, int prec = 4) { return berth::formatFixed(v, prec); }
 struct OdomSample {
   double t;
   Pose2 pose;
+  bp::NavigationUncertainty nav;  ///< from the sample's pose covariance
 };
+
+/// The white-noise standard deviations in an Odometry's pose covariance (x, y, yaw). Variances at
+/// or below 1e-6 (the floor drivers, and berth_sim without noise, write for "exact") and
+/// non-finite ones count as zero.
+bp::NavigationUncertainty navigationUncertainty(const nav_msgs::msg::Odometry& o) {
+  const auto& c = o.pose().covariance();
+  auto sd = [](double var) { return std::isfinite(var) && var > 1e-6 ? std::sqrt(var) : 0.0; };
+  return {std::sqrt(0.5 * (sd(c[0]) * sd(c[0]) + sd(c[7]) * sd(c[7]))), sd(c[35])};
+}
 
 class PerceptionNode {
  public:
@@ -90,7 +104,7 @@ class PerceptionNode {
             ++odom_epoch_;
           }
           last_odom_t_ = t;
-          odom_.push_back({t, p});
+          odom_.push_back({t, p, nc_.odometry_covariance ? navigationUncertainty(o) : bp::NavigationUncertainty{}});
           while (!odom_.empty() && odom_.front().t < t - nc_.odom_buffer_s) odom_.pop_front();
           cv_.notify_all();
         });
@@ -148,6 +162,7 @@ class PerceptionNode {
       return odom_epoch_ >= scan_epoch_ && !odom_.empty() && odom_.back().t >= t - 1e-9;
     });
     if (odom_.empty() || odom_epoch_ < scan_epoch_) return std::nullopt;
+    pose_nav_ = odom_.back().nav;  // the newest sample's (the noise is stationary)
     if (odom_.back().t <= t) return odom_.back().pose;  // newest is older: hold it
     if (odom_.front().t >= t) return odom_.front().pose;
     for (std::size_t i = 1; i < odom_.size(); ++i) {
@@ -229,7 +244,7 @@ class PerceptionNode {
     view.range_max = s.range_max();
     view.ranges = s.ranges().data();
     view.count = s.ranges().size();
-    const bp::DockEstimate e = perception_.process(t, view, *pose);
+    const bp::DockEstimate e = perception_.process(t, view, *pose, pose_nav_);
     fill(msg, e);
     det_pub_->publish(msg);
     publishMarkers(msg, e);
@@ -344,6 +359,7 @@ class PerceptionNode {
   std::unique_ptr<bd::Publisher<berth_msgs::msg::DockDetection>> det_pub_;
   std::unique_ptr<bd::Publisher<visualization_msgs::msg::MarkerArray>> marker_pub_;
   std::unique_ptr<bd::Subscription<nav_msgs::msg::Odometry>> odom_sub_;
+  bp::NavigationUncertainty pose_nav_;  ///< of the pose poseAt() last gave
   std::unique_ptr<bd::Subscription<sensor_msgs::msg::LaserScan>> scan_sub_;
   std::mutex m_;
   std::condition_variable cv_;

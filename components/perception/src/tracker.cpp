@@ -101,7 +101,18 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
 DockPerception::DockPerception(DetectorConfig config)
     : detector_(config), tracker_(config.tracker, config.dock, config.footprint) {}
 
-DockEstimate DockPerception::process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world) {
+void addNavigationCovariance(DockMeasurement& m, const Pose2& v, const NavigationUncertainty& nav) {
+  if (!(nav.sigma_xy > 0.0) && !(nav.sigma_psi > 0.0)) return;
+  const double sxy = std::isfinite(nav.sigma_xy) ? nav.sigma_xy : 0.0;
+  const double spsi = std::isfinite(nav.sigma_psi) ? nav.sigma_psi : 0.0;
+  const Eigen::Vector3d j(-(m.dock.y - v.y), m.dock.x - v.x, 1.0);
+  m.covariance(0, 0) += sxy * sxy;
+  m.covariance(1, 1) += sxy * sxy;
+  m.covariance += spsi * spsi * j * j.transpose();
+}
+
+DockEstimate DockPerception::process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world,
+                                     const NavigationUncertainty& nav) {
   const auto t0 = std::chrono::steady_clock::now();
   const Pose2& v = vessel_pose_world;
   if (!std::isfinite(stamp) || !v.finite()) {
@@ -109,6 +120,7 @@ DockEstimate DockPerception::process(double stamp, const ScanView& scan, const P
     return DockEstimate{};
   }
   last_ = detector_.detect(scan, vessel_pose_world);
+  if (last_.detected) addNavigationCovariance(last_, vessel_pose_world, nav);
   DockEstimate e = tracker_.update(stamp, last_, vessel_pose_world);
   e.observed_walls = last_.observed_walls;
   e.processing_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -60,13 +60,28 @@ class DockTracker {
   Eigen::Matrix3d last_rejected_cov_ = Eigen::Matrix3d::Identity();
 };
 
+/// The navigation solution's own uncertainty at a scan (standard deviations of its white noise,
+/// e.g. from nav_msgs/Odometry's pose covariance). A dock measured in the world frame carries it:
+/// the vessel's position error moves the dock with it, its heading error swings the dock about
+/// the vessel (the lever arm), so the tracker's gate must allow for it.
+struct NavigationUncertainty {
+  double sigma_xy = 0.0;   ///< m, per axis
+  double sigma_psi = 0.0;  ///< rad
+};
+
+/// Adds the navigation uncertainty to a world-frame dock measurement's covariance of (x, y, theta):
+/// sigma_xy^2 diag(1, 1, 0) + sigma_psi^2 J J^T with J = (-(y_d - y_v), x_d - x_v, 1).
+void addNavigationCovariance(DockMeasurement& m, const Pose2& vessel, const NavigationUncertainty& nav);
+
 class DockPerception {
  public:
   explicit DockPerception(DetectorConfig config = {});
 
   /// A non-finite stamp or vessel pose gives a not-detected answer and leaves the track as it is
-  /// (the node rejects such odometry before it gets here).
-  DockEstimate process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world);
+  /// (the node rejects such odometry before it gets here). `nav`: the vessel pose's uncertainty,
+  /// added to the measurement before the tracker gates it (zero: the detector's covariance alone).
+  DockEstimate process(double stamp, const ScanView& scan, const Pose2& vessel_pose_world,
+                       const NavigationUncertainty& nav = {});
   /// The detector's raw result of the last process() call.
   const DockMeasurement& lastMeasurement() const { return last_; }
   DockDetector& detector() { return detector_; }

@@ -93,6 +93,29 @@ berth_stop_all() {
   BERTH_PIDS=()
 }
 
+# berth_kill_tree PID: SIGTERM to PID and every descendant at once (listed first, so a parent
+# such as xargs cannot start a new child from one it lost), then up to 3 s for them to exit and
+# SIGKILL for what is left. `kill PID` alone leaves the grandchildren running.
+berth_tree_of() {
+  local c
+  echo "$1"
+  for c in $(pgrep -P "$1" 2>/dev/null); do berth_tree_of "$c"; done
+}
+berth_kill_tree() {
+  local pids p alive
+  pids=$(berth_tree_of "$1")
+  # shellcheck disable=SC2086
+  kill -TERM $pids 2>/dev/null || true
+  for _ in $(seq 1 30); do
+    alive=0
+    for p in $pids; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && return 0
+    sleep 0.1
+  done
+  # shellcheck disable=SC2086
+  kill -KILL $pids 2>/dev/null || true
+}
+
 # The launch scripts' process handling, set up once the output folder exists: on exit, interrupt
 # or termination every started process is stopped; berth_launch NAME CMD... starts one in the
 # background with its log kept whole in $out/NAME.log (and, unless $quiet is 1, prefixed with

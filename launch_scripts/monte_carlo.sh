@@ -421,7 +421,7 @@ run_local() {
   : >"$out/done.txt"
   local_backend "$out/done.txt" &
   lpid=$!
-  trap 'kill $lpid 2>/dev/null; pkill -P $lpid 2>/dev/null; exit 130' INT TERM
+  trap 'echo "[berth] interrupted: stopping the local episodes" >&2; berth_kill_tree $lpid; exit 130' INT TERM
   poll_local() { p_done=$(wc -l <"$out/done.txt"); kill -0 "$lpid" 2>/dev/null; }
   progress "$todo" poll_local
   wait "$lpid" || true

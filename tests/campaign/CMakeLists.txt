@@ -11,6 +11,9 @@ add_test(NAME Campaign.BadInputKilledTasksAndResume
          COMMAND ${BERTH_CAMPAIGN_PYTHON3} ${campaign_tool} bad-input ${CMAKE_BINARY_DIR})
 add_test(NAME Campaign.SweepOnSlurm
          COMMAND ${BERTH_CAMPAIGN_PYTHON3} ${campaign_tool} sweep ${CMAKE_BINARY_DIR})
+add_test(NAME Campaign.InterruptedLocalCampaignLeavesNoProcess
+         COMMAND ${BERTH_CAMPAIGN_PYTHON3} ${campaign_tool} local-interrupt ${CMAKE_BINARY_DIR})
+set_tests_properties(Campaign.InterruptedLocalCampaignLeavesNoProcess PROPERTIES LABELS "integration" TIMEOUT 120)
 # 6 + 6 + 6 episodes (three regions), two at a time: ~50 s alone on 2 cores.
 set_tests_properties(Campaign.SlurmBackendEqualsLocal PROPERTIES LABELS "integration" TIMEOUT 300 SKIP_RETURN_CODE 77)
 set_tests_properties(Campaign.BadInputKilledTasksAndResume Campaign.SweepOnSlurm

@@ -50,6 +50,24 @@ stop_all() {
     [ -n "$p" ] && kill -KILL "$p" 2>/dev/null || true
     rm -f "$dir/$name.pid"
   done
+  kill_strays
+}
+
+# kill_strays: a daemon of this cluster whose pid file was never written or is gone (a try of the
+# start loop killed by pid file, a slurmd that forked before writing it) still has this folder on
+# its command line (-f STATE_DIR/slurm.conf, --key-file=STATE_DIR/...): stop those too.
+kill_strays() {  # kill_strays [NAMES]: NAMES an alternation of daemon names (default all four)
+  local stray names=${1:-slurmd|slurmctld|munged|slurmstepd}
+  stray=$(pgrep -f -- "^(/usr/sbin/)?($names)( .*)? .*${dir}/" 2>/dev/null || true)
+  [ -n "$stray" ] || return 0
+  # shellcheck disable=SC2086
+  kill -TERM $stray 2>/dev/null || true
+  for _ in $(seq 1 20); do
+    pgrep -f -- "^(/usr/sbin/)?($names)( .*)? .*${dir}/" >/dev/null 2>&1 || return 0
+    sleep 0.1
+  done
+  # shellcheck disable=SC2086
+  kill -KILL $stray 2>/dev/null || true
 }
 
 cannot() {  # cannot REASON: Slurm cannot start here
@@ -185,6 +203,7 @@ for try in 1 2 3; do
   fi
   echo "slurm_node.sh: try $try: $why" >&2
   for name in slurmd slurmctld; do p=$(pid_of "$name"); [ -n "$p" ] && kill -KILL "$p" 2>/dev/null; rm -f "$dir/$name.pid"; done
+  kill_strays "slurmd|slurmctld|slurmstepd"  # munged stays for the next try
   sleep 0.5
 done
 [ "$state" = idle ] || cannot "$why"

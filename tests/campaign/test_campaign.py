@@ -26,6 +26,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -355,15 +356,48 @@ def sweep(tmp, env_base):
     print("test_campaign.py: 4 combinations, each with its own trajectory; sweep summary per combination and value")
 
 
+def local_interrupt(tmp, env_base):
+    """SIGTERM to a running local campaign stops every process it started (xargs would otherwise
+    go on starting batches), within a few seconds; no Slurm needed."""
+    env = {k: v for k, v in os.environ.items() if k not in ("CI", "BERTH_MPPI_PARAMS", "BERTH_SIM_PARAMS")}
+    env.update(env_base)
+    out = os.path.join(tmp, "interrupted")
+    p = subprocess.Popen([MC, "--no-build", "--scenario", "front", "--runs", "12", "--batch", "2", "--seed0", "5000",
+                          "--out", out], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def ours():
+        q = subprocess.run(["pgrep", "-f", "--", out], stdout=subprocess.PIPE, text=True)
+        return [int(x) for x in q.stdout.split()]
+
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not any("berth_sim" in open(f"/proc/{x}/cmdline").read()
+                                                  for x in ours() if os.path.exists(f"/proc/{x}/cmdline")):
+        time.sleep(0.2)
+    expect(len(ours()) > 0, "the campaign's episodes never started")
+    p.send_signal(signal.SIGTERM)
+    log, _ = p.communicate(timeout=30)
+    expect(p.returncode == 130, f"an interrupted campaign must exit 130, got {p.returncode}", log)
+    t0 = time.monotonic()
+    while ours() and time.monotonic() - t0 < 10:
+        time.sleep(0.2)
+    left = ours()
+    if left:
+        cmds = "\n".join(open(f"/proc/{x}/cmdline").read().replace("\0", " ") for x in left if os.path.exists(f"/proc/{x}/cmdline"))
+        subprocess.run(["pkill", "-KILL", "-f", "--", out])
+        fail(f"{len(left)} process(es) of the interrupted campaign still run 10 s after it exited", cmds + "\n" + log)
+    print("test_campaign.py: SIGTERM stopped the campaign and every process it started", flush=True)
+
+
 def main(argv):
-    if len(argv) != 3 or argv[1] not in ("slurm-equals-local", "bad-input", "sweep"):
+    if len(argv) != 3 or argv[1] not in ("slurm-equals-local", "bad-input", "sweep", "local-interrupt"):
         print(__doc__, file=sys.stderr)
         return 2
     env_base = {"BERTH_BUILD": os.path.abspath(argv[2])}
     tmp = tempfile.mkdtemp(prefix=f"berth-campaign-{argv[1]}-")
     ok = False
     try:
-        {"slurm-equals-local": slurm_equals_local, "bad-input": bad_input, "sweep": sweep}[argv[1]](tmp, env_base)
+        {"slurm-equals-local": slurm_equals_local, "bad-input": bad_input, "sweep": sweep,
+         "local-interrupt": local_interrupt}[argv[1]](tmp, env_base)
         ok = True
     except SystemExit as e:
         ok = e.code == SKIP

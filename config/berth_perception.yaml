@@ -50,4 +50,5 @@ berth_perception:
       process_noise_theta_deg: 0.11
       gate_chi2: 16.27           # 3 dof, 99.9 %
       reinit_after_rejections: 5
+      reinit_min_s: 3.0          # s the consistent rejections must span (a multipath jump is shorter)
       min_quality: 0.3

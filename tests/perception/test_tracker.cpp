@@ -58,6 +58,7 @@ TEST(DockTracker, KeepsTheEstimateWhileHidden) {
 TEST(DockTracker, RejectsAnOutlierThenRestartsOnConsistentOnes) {
   TrackerConfig cfg;
   cfg.reinit_after_rejections = 3;
+  cfg.reinit_min_s = 0.0;  // the count alone (the time span: below)
   DockTracker t(cfg, DockTemplate{});
   const Pose2 v{6.0, -5.0, 0.0};
   t.update(0.0, meas(10.0, -5.0, 0.0), v);
@@ -71,6 +72,27 @@ TEST(DockTracker, RejectsAnOutlierThenRestartsOnConsistentOnes) {
   e = t.update(0.8, meas(11.0, -5.0, 0.0), v);  // third consistent rejection: the track was wrong
   EXPECT_TRUE(e.measured);
   EXPECT_NEAR(e.dock.x, 11.0, 1e-6);
+}
+
+// A jump of the navigation solution (multipath, 0.5 m for 2 s) moves every world-frame
+// measurement consistently: the track must not follow it there and back, only a disagreement
+// lasting reinit_min_s (3 s) restarts it.
+TEST(DockTracker, ANavigationJumpShorterThanReinitMinSDoesNotMoveTheTrack) {
+  DockTracker t(TrackerConfig{}, DockTemplate{});
+  const Pose2 v{6.0, -5.0, 0.0};
+  double t_s = 0.0;
+  for (; t_s < 2.0; t_s += 0.1) t.update(t_s, meas(10.0, -5.0, 0.0), v);
+  DockEstimate e;
+  for (const double until = t_s + 2.0; t_s < until; t_s += 0.1) {  // 20 consistent rejections in 2 s
+    e = t.update(t_s, meas(10.5, -5.0, 0.0), v);
+    EXPECT_TRUE(e.rejected);
+    EXPECT_NEAR(e.dock.x, 10.0, 1e-6);
+  }
+  e = t.update(t_s, meas(10.0, -5.0, 0.0), v);  // the jump is over
+  EXPECT_TRUE(e.measured);
+  for (const double until = t_s + 3.5; t_s < until; t_s += 0.1) e = t.update(t_s, meas(10.5, -5.0, 0.0), v);
+  EXPECT_TRUE(e.measured);  // 3.5 s of it: the dock really is there
+  EXPECT_NEAR(e.dock.x, 10.5, 0.02);
 }
 
 TEST(DockTracker, IgnoresLowQualityAndWrapsAngles) {

@@ -109,6 +109,9 @@ void declareTracker(params::Parameters& p, DetectorConfig& c) {
   c.tracker.reinit_after_rejections = static_cast<int>(p.declareInt(
       "tracker.reinit_after_rejections", c.tracker.reinit_after_rejections, 1, 1000000,
       "consistent rejected measurements in a row that restart the track"));
+  c.tracker.reinit_min_s = p.declareDouble("tracker.reinit_min_s", c.tracker.reinit_min_s, 0.0, 600.0,
+                                           "... and the time they must span (s): a shorter disagreement (a jump "
+                                           "of the navigation solution) does not restart it");
   c.tracker.min_quality = p.declareDouble("tracker.min_quality", c.tracker.min_quality, 0.0, 1.0,
                                           "measurements of lower quality are ignored");
 }

@@ -67,9 +67,11 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
           consistent = q.dot((last_rejected_cov_ + m.covariance).ldlt().solve(q)) <= config_.gate_chi2;
         }
         rejections_ = consistent ? rejections_ + 1 : 1;
+        if (rejections_ == 1) first_rejected_stamp_ = stamp;
         last_rejected_ = m.dock;
         last_rejected_cov_ = m.covariance;
-        if (rejections_ >= config_.reinit_after_rejections) {
+        if (rejections_ >= config_.reinit_after_rejections &&
+            stamp - first_rejected_stamp_ >= config_.reinit_min_s - 1e-9) {
           initialise(stamp, m);
           e.measured = true;
           e.rejected = false;

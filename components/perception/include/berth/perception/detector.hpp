@@ -40,6 +40,8 @@ struct TrackerConfig {
   double process_noise_theta = 0.002;  ///< of its orientation (rad/sqrt(s))
   double gate_chi2 = 16.27;            ///< Mahalanobis gate (chi^2, 3 dof, 99.9 %)
   int reinit_after_rejections = 5;     ///< consistent rejected measurements in a row that restart the track
+  double reinit_min_s = 3.0;           ///< ... and the time they must span (s): a shorter disagreement is a
+                                       ///< navigation glitch (a multipath jump), the dock does not move
   double min_quality = 0.3;            ///< measurements below this quality are ignored
 };
 

@@ -2,8 +2,9 @@
 // Kalman filter on (x, y, theta) with a small random-walk process noise, measurement covariance
 // from the template fit, a Mahalanobis gate against outliers. The estimate is kept through scans
 // in which the dock is hidden; `age` says how old it is (the controller decides what is too old).
-// `reinit_after_rejections` mutually consistent rejected measurements in a row restart the track
-// (a wrong first lock cannot stick). Walls and clearances are recomputed every update for the
+// `reinit_after_rejections` mutually consistent rejected measurements in a row, spanning at least
+// `reinit_min_s`, restart the track (a wrong first lock cannot stick; a jump of the navigation
+// solution shorter than that, which moves every world-frame measurement, does not move the dock). Walls and clearances are recomputed every update for the
 // current vessel pose, also when nothing was measured.
 //
 // DockPerception runs DockDetector then DockTracker on each scan.
@@ -56,6 +57,7 @@ class DockTracker {
   double last_measured_stamp_ = 0.0;
   double quality_ = 0.0;
   int rejections_ = 0;
+  double first_rejected_stamp_ = 0.0;  ///< of the run of consistent rejections
   Pose2 last_rejected_;
   Eigen::Matrix3d last_rejected_cov_ = Eigen::Matrix3d::Identity();
 };

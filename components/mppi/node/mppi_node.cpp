@@ -204,7 +204,12 @@ mppi::DockEstimate MppiNode::estimateAt(double t) {
   if (nc_.lockstep && scan_time) {
     const bool got = cv_.wait_for(l, std::chrono::milliseconds(static_cast<long>(nc_.detection_wait_s * 1000)),
                                   [&] { return detection_.stamp >= t - 1e-6 || dds::ShutdownSignal::requested(); });
-    if (!got) missing_detection_.warn("no DockDetection for the scan at t = " + fmt(t, 2) + " s; using the last one");
+    if (!got) {
+      missing_detection_.warn("no DockDetection for the scan at t = " + fmt(t, 2) + " s after " +
+                              fmt(nc_.detection_wait_s, 1) + " s (sync.detection_wait_s); using the last one. If the "
+                              "LiDAR scans less often than every sync.scan_period (" + fmt(nc_.scan_period, 3) +
+                              " s), set that to its scan period: each missing scan costs this wait");
+    }
   }
   Detection d = detection_;
   l.unlock();

@@ -2,13 +2,24 @@
 """Write docs/results.md from campaign folders made by monte_carlo.sh.
 
 Usage: results_page.py OUT.md CAMPAIGN_DIR [CAMPAIGN_DIR ...]
+       results_page.py --update-realism OUT.md CAMPAIGN_DIR [CAMPAIGN_DIR ...]
 
-Each CAMPAIGN_DIR holds summary.json (profile, disturbance, per-region statistics). The page
-puts the campaigns side by side with the results the paper's public code recorded.
+Each CAMPAIGN_DIR holds summary.json (profile, disturbance, realism, per-region statistics). The
+page puts the campaigns without realism side by side with the results the paper's public code
+recorded, and those with a realism preset (monte_carlo.sh --realism) in the "Imperfect world"
+section, next to a campaign of the same profile without realism if one is given, with the
+controller's cycle times read from the campaign's berth_mppi logs. --update-realism rewrites only
+that section of an existing page (between its <!-- realism:begin --> and <!-- realism:end -->
+lines), keeping the rest.
 """
+import glob
 import json
 import os
+import re
+import statistics
 import sys
+
+REALISM_BEGIN, REALISM_END = "<!-- realism:begin -->", "<!-- realism:end -->"
 
 PAPER = [  # seed-facts: results the paper's public code recorded (its own success test)
     ("Scenario 1 (front)", "front", 0.122, 12.7, 0.084, "yes"),
@@ -61,18 +72,91 @@ def f(x, nd=3):
     return "–" if x is None else f"{x:.{nd}f}"
 
 
-def main():
-    if len(sys.argv) < 3:
-        print(__doc__, file=sys.stderr)
-        sys.exit(2)
-    out = sys.argv[1]
+def cycle_times(d):
+    """(median of the processes' median cycle time, median and max of their p99) in ms, or None."""
+    med, p99 = [], []
+    for log in glob.glob(os.path.join(d, "batches", "*", "*", "mppi.log")) + glob.glob(os.path.join(d, "*", "*", "mppi.log")):
+        for line in open(log, errors="replace"):
+            m = re.search(r"final: cycle time median ([0-9.]+) ms, p99 ([0-9.]+) ms", line)
+            if m:
+                med.append(float(m.group(1)))
+                p99.append(float(m.group(2)))
+    if not med:
+        return None
+    return statistics.median(med), statistics.median(p99), max(p99)
+
+
+def realism_section(camps):
+    """The "Imperfect world" section: realism campaigns by preset and region, the baseline first."""
+    real = [c for c in camps if c.get("realism", "none") != "none"]
+    base = [c for c in camps if c.get("realism", "none") == "none" and c["disturbance"] == "none"]
+    L = [REALISM_BEGIN, "## Imperfect world (realism presets)", "",
+         "`monte_carlo.sh --realism moderate|harsh` ([realism](realism.md): plant mismatch, slower and",
+         "dead-banded drives with gain errors, delayed noisy biased odometry with multipath jumps, other",
+         "LiDARs with dropouts, spray and a mount error, command latency; harsh: one thruster failing with",
+         "probability 0.2 per run). The controller is told what a team measures on its own boat",
+         "(`config/realism/berth_mppi_<preset>.yaml`: the delays, the drives' lag and dead-band) and",
+         "nothing of the per-episode errors; errors against the truth. `none` is the idealised world.", "",
+         "| preset (disturbance) | region | runs | success (Berth) | collisions | timeouts | pos err median (m) | pos err p95 (m) | heading median (°) | final speed median (m/s) | time to dock median (s) | did not dock (seed:outcome) |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in base[:1] + real:
+        preset = c.get("realism", "none")
+        for region in ("front", "side", "behind"):
+            s = c["regions"].get(region)
+            if not s:
+                continue
+            fails = ", ".join(s["failures"][:6]) + (" …" if len(s["failures"]) > 6 else "")
+            L.append(f"| {preset} ({c['disturbance']}) | {region} | {s['runs']} | {100 * s['success_rate']:.0f} % | "
+                     f"{s['collisions']} | {s['timeouts']} | {f(s['position_error_median'])} | {f(s['position_error_p95'])} | "
+                     f"{f(s['angle_error_deg_median'], 2)} | {f(s['final_speed_median'], 4)} | "
+                     f"{f(s['time_to_dock_median'], 1)} | {fails or '–'} |")
+    cyc = [(c.get("realism", "none"), c["_cycles"]) for c in base[:1] + real if c.get("_cycles")]
+    if cyc:
+        L += ["", "The controller's compute time per cycle (`berth_mppi`'s own log, each process's median and",
+              "p99 over its episodes; three episode lanes on the 2 cores):", "",
+              "| preset | cycle median (ms) | p99, median over processes (ms) | p99, worst process (ms) |", "|---|---|---|---|"]
+        for preset, (m, p, worst) in cyc:
+            L.append(f"| {preset} | {m:.2f} | {p:.2f} | {worst:.2f} |")
+    L += ["", "Why each run that did not dock failed, and what each measure of the controller and the",
+          "perception changed: [controller](controller.md#campaigns-of-50-runs-per-region),",
+          "[perception](perception.md#navigation-noise-in-the-trackers-gate).", "", REALISM_END]
+    return L
+
+
+def load(dirs):
     camps = []
-    for d in sys.argv[2:]:
+    for d in dirs:
         p = os.path.join(d, "summary.json")
         if not os.path.exists(p):
             print(f"results_page.py: {p}: missing (run monte_carlo.sh first)", file=sys.stderr)
             sys.exit(2)
-        camps.append(json.load(open(p)))
+        c = json.load(open(p))
+        c["_cycles"] = cycle_times(d)
+        camps.append(c)
+    return camps
+
+
+def update_realism(out, dirs):
+    text = open(out).read().splitlines() if os.path.exists(out) else []
+    if REALISM_BEGIN not in text or REALISM_END not in text:
+        print(f"results_page.py: {out}: no {REALISM_BEGIN} ... {REALISM_END} section to update", file=sys.stderr)
+        sys.exit(2)
+    a, b = text.index(REALISM_BEGIN), text.index(REALISM_END)
+    text[a:b + 1] = realism_section(load(dirs))
+    open(out, "w").write("\n".join(text) + "\n")
+    print(out)
+
+
+def main():
+    if len(sys.argv) >= 4 and sys.argv[1] == "--update-realism":
+        update_realism(sys.argv[2], sys.argv[3:])
+        return
+    if len(sys.argv) < 3 or sys.argv[1].startswith("-"):
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    out = sys.argv[1]
+    everything = load(sys.argv[2:])
+    camps = [c for c in everything if c.get("realism", "none") == "none"]
     L = ["# Results", "",
          "Monte Carlo campaigns of full three-process docking runs (berth_sim + berth_perception +",
          "berth_mppi over Fast DDS, lockstep, LiDAR σ = 0.1 m, default world), made with",
@@ -121,6 +205,8 @@ def main():
         if fails:
             L += ["", "Runs that did not dock (seed:outcome): " + "; ".join(fails)]
         L.append("")
+    if any(c.get("realism", "none") != "none" for c in everything):
+        L += realism_section(everything) + [""]
     L += ANALYSIS.splitlines()
     open(out, "w").write("\n".join(L) + "\n")
     print(out)

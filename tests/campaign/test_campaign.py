@@ -19,6 +19,8 @@ CI (CI=true), where that is a failure.
   test_campaign.py sweep BUILD_DIR                --sweep over an mppi and a sim key (2 x 2
       combinations, one front episode each) on Slurm: a folder and summary per combination, the
       sweep's summary tabulates each combination and each value, the values reach the components
+  test_campaign.py local-interrupt BUILD_DIR      (no Slurm) SIGTERM to a running local campaign:
+      it exits 130 and no process it started (xargs, batches, the components) is left 10 s later
 """
 import csv
 import io

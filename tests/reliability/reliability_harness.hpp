@@ -36,6 +36,13 @@ class Observer {
           std::lock_guard<std::mutex> l(m_);
           modes_.emplace_back(bd::fromTimeMsg(c.header().stamp()), c.mode());
         });
+    det_ = part_.subscribe<berth_msgs::msg::DockDetection>(
+        "/dock/detection", bd::QosProfile::kDefault, [this](const berth_msgs::msg::DockDetection& d, const auto&) {
+          if (!d.detected()) return;
+          const double measured_at = bd::fromTimeMsg(d.header().stamp()) - d.age();
+          std::lock_guard<std::mutex> l(m_);
+          last_measured_ = std::max(last_measured_, measured_at);
+        });
     diag_ = part_.subscribe<diagnostic_msgs::msg::DiagnosticArray>(
         "/diagnostics", bd::QosProfile::kDefault, [this](const diagnostic_msgs::msg::DiagnosticArray& a, const auto&) {
           std::lock_guard<std::mutex> l(m_);
@@ -47,6 +54,13 @@ class Observer {
         });
   }
   double simTime() const { return sim_time_.load(); }
+  /// Sim time of the newest scan that measured the dock, from /dock/detection (stamp - age); -1
+  /// before any. Unlike simTime() (the /clock this process has read, which lags under load) it is
+  /// the perception's own time.
+  double lastMeasuredDetection() {
+    std::lock_guard<std::mutex> l(m_);
+    return last_measured_;
+  }
   /// Waits until sim time reaches t (wall timeout).
   bool waitSimTime(double t, std::chrono::milliseconds timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -86,6 +100,8 @@ class Observer {
   std::mutex m_;
   std::vector<std::pair<double, std::uint8_t>> modes_;
   std::map<std::string, Status> status_;
+  double last_measured_ = -1.0;
+  std::unique_ptr<berth::dds::Subscription<berth_msgs::msg::DockDetection>> det_;
   std::unique_ptr<berth::dds::Subscription<rosgraph_msgs::msg::Clock>> clock_;
   std::unique_ptr<berth::dds::Subscription<berth_msgs::msg::ThrustCommand>> cmd_;
   std::unique_ptr<berth::dds::Subscription<diagnostic_msgs::msg::DiagnosticArray>> diag_;

@@ -65,8 +65,22 @@ TEST(Faults, KilledPerceptionEstimateAgesThenHoldsThenRestartDocks) {
   constexpr double kMaxAge = 6.0;
   ASSERT_TRUE(run.start(kRate, {"--scenario", "front", "--seed", "11"}, {"--param", "supervisor.max_estimate_age=6"}));
   ASSERT_TRUE(obs.waitSimTime(3.0, 30s)) << run.logs();
-  const double t_kill = obs.simTime();
+  // The pipeline must be live before the kill: under load the controller's first odometry can
+  // come seconds after the simulator started (discovery), and then the estimate it holds is
+  // already old. Wait for 10 cycles in docking mode.
+  const auto docking_cycles = [&] {
+    int n = 0;
+    for (const auto& [t, mode] : obs.modes()) n += mode == C::MODE_DOCKING;
+    return n;
+  };
+  for (int i = 0; i < 300 && docking_cycles() < 10; ++i) std::this_thread::sleep_for(100ms);
+  ASSERT_GE(docking_cycles(), 10) << "the controller never docked before the kill" << run.logs();
   procs.signal(s.perception, SIGKILL);
+  std::this_thread::sleep_for(500ms);  // what the perception sent before it died has arrived
+  // The estimate ages from the last scan that measured the dock (the observer's /clock lags the
+  // simulator under load, so the kill's sim time is taken from the perception's last detection).
+  const double t_kill = obs.lastMeasuredDetection();
+  ASSERT_GT(t_kill, 0.0) << "no detection before the kill" << run.logs();
   ASSERT_TRUE(procs.waitForLog(s.mppi, "dock estimate stale", 30s)) << run.logs();
   std::smatch m;
   const std::string mlog = procs.log(s.mppi);

@@ -53,7 +53,13 @@ int run(berth::ComponentContext& ctx) {
   bd::ShutdownSignal::install();
   bi::Excitation excitation(ec, layout);
   bd::Participant part(ctx.domainId(), kNode);
-  auto pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault);
+  // Waiting for readers means a recorder is among them (the identification loop): keep every
+  // command until each reader has it (KEEP_ALL; the writer blocks, up to 10 s, for a reader that
+  // lags). With the default depth of 10 a recorder slowed by a loaded machine lost commands the
+  // fit then missed (a CI run: 939 of 1210).
+  bd::EndpointOptions wopts;
+  wopts.keep_all = wait_readers > 0;
+  auto pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault, wopts);
   for (int i = 0; pub->matched() < wait_readers; ++i) {
     if (i == 200) {
       throw std::runtime_error("--wait-readers " + std::to_string(wait_readers) + ": only " +

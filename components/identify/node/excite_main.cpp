@@ -25,6 +25,17 @@ namespace {
 
 constexpr const char* kNode = "berth_excite";
 
+/// /cmd_thrust. Waiting for readers means a recorder is among them (the identification loop):
+/// keep every command until each reader has it (KEEP_ALL; the writer blocks, up to 10 s, for a
+/// reader that lags). With the default depth of 10 a recorder slowed by a loaded machine lost
+/// commands the fit then missed (a CI run: 939 of 1210).
+std::unique_ptr<bd::Publisher<berth_msgs::msg::ThrustCommand>> commandPublisher(bd::Participant& part,
+                                                                                long wait_readers) {
+  bd::EndpointOptions o;
+  o.keep_all = wait_readers > 0;
+  return part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault, o);
+}
+
 int run(berth::ComponentContext& ctx) {
   auto& p = ctx.params();
   auto& cl = ctx.commandLine();
@@ -53,13 +64,7 @@ int run(berth::ComponentContext& ctx) {
   bd::ShutdownSignal::install();
   bi::Excitation excitation(ec, layout);
   bd::Participant part(ctx.domainId(), kNode);
-  // Waiting for readers means a recorder is among them (the identification loop): keep every
-  // command until each reader has it (KEEP_ALL; the writer blocks, up to 10 s, for a reader that
-  // lags). With the default depth of 10 a recorder slowed by a loaded machine lost commands the
-  // fit then missed (a CI run: 939 of 1210).
-  bd::EndpointOptions wopts;
-  wopts.keep_all = wait_readers > 0;
-  auto pub = part.publisher<berth_msgs::msg::ThrustCommand>("/cmd_thrust", bd::QosProfile::kDefault, wopts);
+  auto pub = commandPublisher(part, wait_readers);
   for (int i = 0; pub->matched() < wait_readers; ++i) {
     if (i == 200) {
       throw std::runtime_error("--wait-readers " + std::to_string(wait_readers) + ": only " +

@@ -28,6 +28,7 @@ using berth::VesselParams;
 using berth::VesselState;
 using berth::identify_test::CdrOut;
 using berth::identify_test::layoutWithLag;
+using berth::identify_test::relErr;
 using berth::identify_test::userVessel;
 
 namespace {
@@ -75,15 +76,9 @@ bi::Recording record(const VesselParams& vessel, const ThrusterLayout& layout, d
   return rec;
 }
 
-double relErr(double got, double want) { return std::abs(got - want) / std::abs(want); }
-
 void expectWithin(const bi::IdentifyResult& r, const VesselParams& v, double tau, double tol) {
   const double truth[bi::kParameterCount] = {v.m11, v.m22, v.m33, v.d11, v.d22, v.d33, v.d11q, v.d22q, v.d33q, tau};
-  for (int i = 0; i < bi::kParameterCount; ++i) {
-    EXPECT_LT(relErr(r.value[static_cast<std::size_t>(i)], truth[i]), tol)
-        << bi::kParameterNames[static_cast<std::size_t>(i)] << " = " << r.value[static_cast<std::size_t>(i)]
-        << ", truth " << truth[i];
-  }
+  berth::identify_test::expectParametersWithin(r, truth, bi::kParameterCount, tol);
 }
 
 }  // namespace

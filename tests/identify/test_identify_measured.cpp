@@ -33,6 +33,7 @@ using berth::VesselParams;
 using berth::VesselState;
 using berth::identify_test::CdrOut;
 using berth::identify_test::layoutWithLag;
+using berth::identify_test::relErr;
 using berth::identify_test::userVessel;
 
 namespace {
@@ -98,7 +99,6 @@ Recorded record(const VesselParams& vessel, const ThrusterLayout& layout, double
   return out;
 }
 
-double relErr(double got, double want) { return std::abs(got - want) / std::abs(want); }
 
 // The largest relative error of the nine vessel parameters (the time constant is not identified).
 double worstVesselError(const bi::IdentifyResult& r, const VesselParams& v, std::string* which = nullptr) {
@@ -114,11 +114,7 @@ double worstVesselError(const bi::IdentifyResult& r, const VesselParams& v, std:
 
 void expectVesselWithin(const bi::IdentifyResult& r, const VesselParams& v, double tol) {
   const double truth[9] = {v.m11, v.m22, v.m33, v.d11, v.d22, v.d33, v.d11q, v.d22q, v.d33q};
-  for (int i = 0; i < 9; ++i) {
-    EXPECT_LT(relErr(r.value[static_cast<std::size_t>(i)], truth[i]), tol)
-        << bi::kParameterNames[static_cast<std::size_t>(i)] << " = " << r.value[static_cast<std::size_t>(i)]
-        << ", truth " << truth[i];
-  }
+  berth::identify_test::expectParametersWithin(r, truth, 9, tol);
 }
 
 }  // namespace

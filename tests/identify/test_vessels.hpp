@@ -1,9 +1,16 @@
-// The user-chosen vessel (not the default) and a thruster layout with a given lag, shared by
-// the identification tests (test_identify.cpp, test_identify_measured.cpp).
+// The user-chosen vessel (not the default), a thruster layout with a given lag and the check of
+// identified values against the truth, shared by the identification tests (test_identify.cpp,
+// test_identify_measured.cpp).
 #pragma once
 
 #include "berth/core/thrusters.hpp"
 #include "berth/core/vessel_model.hpp"
+#include "berth/identify/identify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
 
 namespace berth::identify_test {
 
@@ -25,6 +32,17 @@ inline ThrusterLayout layoutWithLag(double tau) {
   ThrusterLayout l = ThrusterLayout::vesselDefault();
   for (auto& t : l.thrusters) t.time_constant = tau;
   return l;
+}
+
+inline double relErr(double got, double want) { return std::abs(got - want) / std::abs(want); }
+
+/// The first `n` identified values (in kParameterNames order) each within `tol` (relative) of truth[i].
+inline void expectParametersWithin(const identify::IdentifyResult& r, const double* truth, int n, double tol) {
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    EXPECT_LT(relErr(r.value[k], truth[i]), tol)
+        << identify::kParameterNames[k] << " = " << r.value[k] << ", truth " << truth[i];
+  }
 }
 
 }  // namespace berth::identify_test

@@ -147,10 +147,12 @@ Thrusts Controller::allocate(const Eigen::Vector3d& tau, bool with_stuck) const 
 }
 
 void Controller::feedForwardDisturbance(double psi) {
-  const double dfx = observer_.fx() - ff_fx_, dfy = observer_.fy() - ff_fy_, dn = observer_.n() - ff_n_;
-  ff_fx_ = observer_.fx();
-  ff_fy_ = observer_.fy();
-  ff_n_ = observer_.n();
+  // The rollouts' disturbance (the wave predictor's mean when on): its change since the last cycle.
+  const auto d = slowDisturbance();
+  const double dfx = d[0] - ff_fx_, dfy = d[1] - ff_fy_, dn = d[2] - ff_n_;
+  ff_fx_ = d[0];
+  ff_fy_ = d[1];
+  ff_n_ = d[2];
   if (!config_.supervisor.observer_feedforward) return;
   const double c = std::cos(psi), s = std::sin(psi);
   // The change of the world-frame estimate in the body frame, countered by the thrusters.
@@ -253,7 +255,8 @@ void Controller::fillDocking(const VesselState& state, const Thrusts& actual_thr
   const auto& sv = config_.supervisor;
   if (!was_docking_) {
     optimizer_.reset(last_command_);  // no stale warm start after a pause
-    ff_fx_ = observer_.fx(), ff_fy_ = observer_.fy(), ff_n_ = observer_.n();  // in last_command_ already
+    const auto d = slowDisturbance();  // in last_command_ already
+    ff_fx_ = d[0], ff_fy_ = d[1], ff_n_ = d[2];
   } else {
     feedForwardDisturbance(state.psi);
   }

@@ -77,7 +77,7 @@ class Controller {
   /// Least-norm thrusts for a body force over the healthy thrusters (the failed ones' stuck thrust given).
   Thrusts allocate(const Eigen::Vector3d& tau, bool with_stuck) const;
   /// Feeds the change of the disturbance estimate forward into the warm start.
-  void feedForwardDisturbance(double psi);
+  void feedForwardDisturbance(double psi);  // (the change of slowDisturbance(), what the rollouts hold)
 
   Thrusts rateLimited(const Thrusts& command) const;
   /// Disturbance estimate and the state/thrust the rollouts start from (latency compensated).

@@ -20,9 +20,7 @@ berth_sim:
       length: 1.5
       beam: 1.0
     world:
-      preset: paper              # paper | clutter (adds a quay wall and a moored boat)
-      dock:
-        pose: [10.0, -5.0, 0.0]  # centre x m, y m, berthed heading rad (the berth opens towards -x)
+      file: paper                # paper | clutter | marina (config/worlds/NAME.yaml) or a world file's path (docs/worlds.md)
     # lidar.model (paper | rplidar_a2 | hokuyo_ust20) gives lidar.num_rays, angle_min,
     # angle_increment, range_min, range_max, rate_hz and noise_sigma their defaults; it defaults to
     # the realism preset's sensor (none: paper = 3600 rays, 50 m, 5 Hz, sigma 0.1 m), so it is

@@ -18,6 +18,17 @@ BERTH_PACKAGES=(
 
 berth_log() { echo "[berth] $*" >&2; }
 
+# The world file for --world NAME|FILE (docs/worlds.md): NAME is config/worlds/NAME.yaml. Prints
+# its absolute path; returns 1 (and prints nothing) when there is no such file.
+berth_world_file() {
+  local w=$1 f
+  if [[ "$w" =~ ^[A-Za-z0-9_-]+$ ]]; then f="${BERTH_CONFIG_DIR:-$BERTH_ROOT/config}/worlds/$w.yaml"; else f=$w; fi
+  [ -f "$f" ] || return 1
+  echo "$(cd "$(dirname "$f")" && pwd)/$(basename "$f")"
+}
+# The worlds shipped in config/worlds, for error messages: "paper, clutter, marina".
+berth_world_names() { (cd "$BERTH_ROOT/config/worlds" && ls -- *.yaml | sed 's/\.yaml$//' | paste -sd, - | sed 's/,/, /g'); }
+
 berth_sudo() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
     berth_log "need root or sudo to run: $*"; exit 1; fi

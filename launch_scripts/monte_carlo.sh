@@ -5,7 +5,7 @@
 # as one Slurm job array, an episode per array task (--backend slurm; docs/campaigns.md).
 #
 #   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind] [--runs N] [--jobs J]
-#       [--profile berth|paper] [--disturbance NAME] [--world paper|clutter] [--seed0 S]
+#       [--profile berth|paper] [--disturbance NAME] [--world NAME|FILE] [--seed0 S]
 #       [--out DIR] [--no-build] [--realism none|moderate|harsh] [--sim-params F] [--mppi-params F]
 #       [--backend local|slurm] [--partition P] [--time T] [--max-parallel M] [--cpus-per-task C]
 #       [--net-isolation auto|on|off] [--resume] [--sweep COMPONENT:KEY=V1,V2,...]... [--batch N]
@@ -168,7 +168,8 @@ if [ -z "$disturbance" ]; then
 fi
 case "$disturbance" in none|current|wind|waves|current_wind) ;;
   *) bad "--disturbance '$disturbance': expected none, current, wind, waves or current_wind" ;; esac
-case "$world" in paper|clutter) ;; *) bad "--world '$world': expected paper or clutter" ;; esac
+world_file=$(berth_world_file "$world") || bad "--world '$world': no such world (expected one of $(berth_world_names), or a world file's path)"
+[ "$world" = "$(basename "$world" .yaml)" ] || world=$world_file  # a path: absolute, for the batches and Slurm
 case "$scenario" in
   all) regions=(front side behind) ;;
   front|side|side_south|behind) regions=("$scenario") ;;

@@ -46,6 +46,31 @@ def read_csv(path, required=True):
     return out
 
 
+def draw_berths(ax, world):
+    """Moored boats (tan) and, where the world has more than one berth, each berth's outline:
+    green when free, red when occupied, the one the episode judges drawn bold and named."""
+    for i, b in enumerate(world.get("boats", [])):
+        ax.add_patch(Polygon(rect(b["x"], b["y"], b["yaw"], b["length"], b["beam"]), closed=True, color="tan",
+                             ec="saddlebrown", label="moored boats" if i == 0 else None))
+    berths = world.get("berths", [])
+    if len(berths) < 2:
+        return
+    shown = set()
+    for b in berths:
+        kind = "occupied" if b["occupied"] else "free"
+        colour = "tab:red" if b["occupied"] else "tab:green"
+        if b["type"] == "slip":
+            pts = rect(b["x"], b["y"], b["theta"], b["length"], b["width"] - 0.3)
+        else:  # alongside: the vessel's place, 1.5 m x 1.0 m
+            pts = rect(b["x"], b["y"], b["theta"], 1.5, 1.0)
+        label = None if kind in shown else "%s berth" % kind
+        shown.add(kind)
+        ax.add_patch(Polygon(pts, closed=True, fill=False, ec=colour, ls="--", lw=2.2 if b["target"] else 1.0,
+                             label=label))
+        ax.annotate(b["id"] + (" (target)" if b["target"] else ""), (b["x"], b["y"]), fontsize=7, ha="center",
+                    va="center", color=colour)
+
+
 def rect(cx, cy, yaw, length, width):
     c, s = math.cos(yaw), math.sin(yaw)
     pts = []
@@ -94,6 +119,7 @@ def main():
                              color="0.25", label="walls (truth)" if i == 0 else None))
     for dk in world["docks"]:
         ax.plot(dk["x"], dk["y"], "k+", ms=12, mew=2, label="dock centre (truth)")
+    draw_berths(ax, world)
 
     # Detected walls and entry point: the last detection that measured the dock.
     measured = [r for r in dets if r.get("measured", 0) > 0.5]

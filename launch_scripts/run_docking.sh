@@ -6,7 +6,7 @@
 #
 #   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
-#       [--world paper|clutter] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
+#       [--world NAME|FILE] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
 #       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE]
 #   --episodes FILE: several lockstep episodes, a line `SCENARIO SEED OUT_DIR` each, run one after
@@ -68,7 +68,8 @@ if [ -z "$disturbance" ]; then  # the issue's targets: moderate with current + w
 fi
 case "$disturbance" in none|current|wind|waves|current_wind) ;;
   *) echo "run_docking.sh: --disturbance '$disturbance': expected none, current, wind, waves or current_wind" >&2; exit 2 ;; esac
-case "$world" in paper|clutter) ;; *) echo "run_docking.sh: --world '$world': expected paper or clutter" >&2; exit 2 ;; esac
+world_file=$(berth_world_file "$world") || {
+  echo "run_docking.sh: --world '$world': no such world (expected one of $(berth_world_names), or a world file's path)" >&2; exit 2; }
 if [ -n "$start" ] && [ -n "$scenario" ]; then echo "run_docking.sh: give --scenario or --start, not both" >&2; exit 2; fi
 if [ -n "$start" ] && ! [[ "$start" =~ ^-?[0-9.]+,-?[0-9.]+,-?[0-9.]+$ ]]; then
   echo "run_docking.sh: --start '$start': expected X,Y,PSI_DEG (three numbers)" >&2; exit 2
@@ -126,7 +127,7 @@ mppi_params=$BERTH_ROOT/config/berth_mppi.yaml
 [ "$profile" = paper ] && mppi_params=$BERTH_ROOT/config/berth_mppi_paper.yaml
 # Each component's command line. Real time: the simulator free-runs (--realtime) and the
 # controller stops waiting for each scan's detection (sync.lockstep, a key only it declares).
-sim_cmd=("$BIN/berth_sim" --domain "$domain" --param "disturbance.preset=$disturbance" --param "world.preset=$world")
+sim_cmd=("$BIN/berth_sim" --domain "$domain" --param "disturbance.preset=$disturbance" --param "world.file=$world_file")
 if [ -n "$episodes" ]; then sim_cmd+=(--episodes "$episodes")
 else
   sim_cmd+=(--seed "$seed" --out "$out")

@@ -11,9 +11,10 @@ add_library(berth_simlib STATIC
   src/realism.cpp
   src/scenarios.cpp
   src/simulator.cpp
-  src/world.cpp)
+  src/world.cpp
+  src/world_file.cpp)
 target_include_directories(berth_simlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(berth_simlib PUBLIC berth_core)
+target_link_libraries(berth_simlib PUBLIC berth_core PRIVATE yaml-cpp)
 # No fused multiply-adds in the sim: symmetric thrust must give exactly zero yaw moment (straight
 # surge is unstable, so a 1e-17 residue turns the vessel), and results must not depend on FMA.
 target_compile_options(berth_simlib PRIVATE ${BERTH_WARNINGS} -ffp-contract=off)

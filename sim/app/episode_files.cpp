@@ -22,13 +22,26 @@ std::string worldJson(const sim::Simulator& sim, const Pose2& start) {
     j += std::string(i ? ", " : "") + "{\"x\": " + episodeFixed(w.x) + ", \"y\": " + episodeFixed(w.y) + ", \"yaw\": " + episodeFixed(w.yaw, 6) +
          ", \"length\": " + episodeFixed(w.length) + ", \"thickness\": " + episodeFixed(w.thickness) + "}";
   }
-  j += "], \"docks\": [";
-  const auto& docks = sim.world().docks;
-  for (std::size_t i = 0; i < docks.size(); ++i) {
-    const auto& d = docks[i];
-    const Vec2 e = d.entryPoint();
-    j += std::string(i ? ", " : "") + "{\"x\": " + episodeFixed(d.pose.x) + ", \"y\": " + episodeFixed(d.pose.y) + ", \"theta\": " +
-         episodeFixed(d.pose.psi, 6) + ", \"entry\": [" + episodeFixed(e.x()) + ", " + episodeFixed(e.y()) + "]}";
+  // "docks": the berth the episode judges (the plot's dock centre); "berths": every berth, with
+  // its type, size, occupancy and whether it is the target; "boats": the moored boats.
+  const auto& world = sim.world();
+  const DockSpec& t = world.targetDock();
+  const Vec2 te = t.entryPoint();
+  j += "], \"docks\": [{\"x\": " + episodeFixed(t.pose.x) + ", \"y\": " + episodeFixed(t.pose.y) + ", \"theta\": " +
+       episodeFixed(t.pose.psi, 6) + ", \"entry\": [" + episodeFixed(te.x()) + ", " + episodeFixed(te.y()) + "]}], \"berths\": [";
+  for (std::size_t i = 0; i < world.berths.size(); ++i) {
+    const auto& b = world.berths[i];
+    j += std::string(i ? ", " : "") + "{\"id\": \"" + b.id + "\", \"type\": \"" + sim::toString(b.type) + "\", \"x\": " +
+         episodeFixed(b.dock.pose.x) + ", \"y\": " + episodeFixed(b.dock.pose.y) + ", \"theta\": " + episodeFixed(b.dock.pose.psi, 6) +
+         ", \"length\": " + episodeFixed(b.dock.side_length) + ", \"width\": " + episodeFixed(2.0 * b.dock.half_width) +
+         ", \"occupied\": " + (b.occupied ? "true" : "false") + ", \"target\": " + (i == world.target ? "true" : "false") + "}";
+  }
+  j += "], \"boats\": [";
+  for (std::size_t i = 0; i < world.boats.size(); ++i) {
+    const auto& m = world.boats[i];
+    j += std::string(i ? ", " : "") + "{\"id\": \"" + m.id + "\", \"x\": " + episodeFixed(m.hull.x) + ", \"y\": " +
+         episodeFixed(m.hull.y) + ", \"yaw\": " + episodeFixed(m.hull.yaw, 6) + ", \"length\": " + episodeFixed(m.hull.length) +
+         ", \"beam\": " + episodeFixed(m.hull.thickness) + ", \"berth\": \"" + m.berth + "\"}";
   }
   const auto& fp = sim.config().footprint;
   j += "], \"footprint\": {\"length\": " + episodeFixed(fp.length) + ", \"beam\": " + episodeFixed(fp.beam) + "}, \"start\": [" +

@@ -14,7 +14,9 @@ namespace berth::sim {
 namespace {
 const SimulatorConfig& checked(const SimulatorConfig& c) {
   if (!(c.physics_dt > 0.0)) throw std::invalid_argument("Simulator: physics_dt must be positive");
-  if (c.world.docks.empty()) throw std::invalid_argument("Simulator: the world has no dock");
+  if (c.world.berths.empty() || c.world.target >= c.world.berths.size()) {
+    throw std::invalid_argument("Simulator: the world has no berth to judge the episode by");
+  }
   return c;
 }
 
@@ -29,7 +31,7 @@ std::size_t historyCapacity(const SimulatorConfig& c) {
 Simulator::Simulator(SimulatorConfig config)
     : config_((checked(config), std::move(config))),
       lidar_(config_.lidar),
-      episode_(config_.episode, config_.world.docks.front(), config_.physics_dt),
+      episode_(config_.episode, config_.world.targetDock(), config_.physics_dt),
       disturbance_(makeDisturbance(config_.disturbance, config_.vessel)),
       b_(config_.thrusters.allocationMatrix()),
       plant_(config_.vessel),

@@ -2,65 +2,104 @@
 
 #include "berth/core/parameters.hpp"
 
+#include <cstdlib>
+
 namespace berth::sim {
 
-void World::addDock(const DockSpec& dock) {
-  docks.push_back(dock);
-  for (const Wall& w : dock.walls()) walls.push_back(w);
+const char* toString(BerthType t) { return t == BerthType::kSlip ? "slip" : "alongside"; }
+
+void World::rebuildWalls() {
+  walls.clear();
+  for (const Berth& b : berths) {
+    if (b.type != BerthType::kSlip) continue;
+    const auto own = b.dock.walls();
+    for (int k = 0; k < 3; ++k) {
+      if (b.own_walls[k]) walls.push_back(own[k]);
+    }
+  }
+  walls.insert(walls.end(), structures.begin(), structures.end());
+  for (const MooredBoat& m : boats) walls.push_back(m.hull);
+}
+
+void World::addDock(const DockSpec& dock, const std::string& id) {
+  Berth b;
+  b.id = id;
+  b.dock = dock;
+  berths.push_back(b);
+  rebuildWalls();
 }
 
 World World::paper() {
   World w;
-  w.addDock(DockSpec{});
+  w.addDock(DockSpec{}, "paper");
   return w;
 }
 
-std::vector<Wall> World::clutterObstacles() {
-  return {Wall{10.0, -13.0, 0.0, 30.0, 0.3},  // quay wall, south of all start regions
-          Wall{2.5, -1.0, 0.2, 3.0, 1.2}};    // moored boat, north-west of the approach
+std::string worldFilePath(const std::string& name_or_path) {
+  bool name = !name_or_path.empty();
+  for (char c : name_or_path) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) name = false;
+  }
+  if (!name) return name_or_path;
+  const char* env = std::getenv("BERTH_CONFIG_DIR");
+  const std::string dir = (env && *env) ? env : BERTH_CONFIG_DIR;
+  return dir + "/worlds/" + name_or_path + ".yaml";
 }
 
-World World::clutter() {
-  World w = paper();
-  for (const Wall& o : clutterObstacles()) w.walls.push_back(o);
-  return w;
+namespace {
+
+// world.dock.* given: reshape the target slip (an alongside berth has only its pose).
+void reshapeTarget(params::Parameters& p, World& w) {
+  Berth& b = w.berths.at(w.target);
+  DockSpec& d = b.dock;
+  const auto pose = p.declareDoubleList("world.dock.pose", {d.pose.x, d.pose.y, d.pose.psi}, 3, -1e4, 1e4,
+                                        "the target berth's centre and berthed heading [x m, y m, theta RAD]");
+  d.pose = {pose[0], pose[1], wrapAngle(pose[2])};
+  d.side_length = p.declareDouble("world.dock.side_length", d.side_length, 0.1, 100.0, "side wall length (m)");
+  d.half_width =
+      p.declareDouble("world.dock.half_width", d.half_width, 0.1, 50.0, "berth axis to side-wall centre line (m)");
+  d.back_offset =
+      p.declareDouble("world.dock.back_offset", d.back_offset, 0.0, 100.0, "centre to back-wall centre line (m)");
+  d.thickness = p.declareDouble("world.dock.thickness", d.thickness, 0.01, 10.0, "wall thickness (m)");
+  d.entry_distance =
+      p.declareDouble("world.dock.entry_distance", d.entry_distance, 0.0, 100.0, "centre to entry point (m)");
 }
+
+std::size_t targetIndex(params::Parameters& p, const World& w, const std::string& file) {
+  const std::string id = p.declareString("world.target", "", {}, "the berth the episode judges (id; empty: the file's)");
+  if (id.empty()) return w.target;
+  std::string ids;
+  for (std::size_t i = 0; i < w.berths.size(); ++i) {
+    if (w.berths[i].id == id) return i;
+    ids += (i ? ", " : "") + w.berths[i].id;
+  }
+  throw params::ParameterError("parameter 'world.target' = " + id + ": no such berth in " + file +
+                               " (expected one of " + ids + ")");
+}
+
+}  // namespace
 
 World worldFromParameters(params::Parameters& p) {
-  const std::string preset =
-      p.declareString("world.preset", "paper", {"paper", "clutter"}, "obstacle preset: the one dock, or dock + clutter");
-  const DockSpec d0;
-  DockSpec dock;
-  const auto pose = p.declareDoubleList("world.dock.pose", {d0.pose.x, d0.pose.y, d0.pose.psi}, 3, -1e4, 1e4,
-                                        "dock centre and berthed heading [x m, y m, theta RAD]");
-  dock.pose = {pose[0], pose[1], wrapAngle(pose[2])};
-  dock.side_length = p.declareDouble("world.dock.side_length", d0.side_length, 0.1, 100.0, "side wall length (m)");
-  dock.half_width = p.declareDouble("world.dock.half_width", d0.half_width, 0.1, 50.0,
-                                    "berth axis to side-wall centre line (m)");
-  dock.back_offset =
-      p.declareDouble("world.dock.back_offset", d0.back_offset, 0.0, 100.0, "centre to back-wall centre line (m)");
-  dock.thickness = p.declareDouble("world.dock.thickness", d0.thickness, 0.01, 10.0, "wall thickness (m)");
-  dock.entry_distance =
-      p.declareDouble("world.dock.entry_distance", d0.entry_distance, 0.0, 100.0, "centre to entry point (m)");
+  const std::string file = p.declareString(
+      "world.file", "paper", {}, "world file: NAME (config/worlds/NAME.yaml: paper, clutter, marina) or a path");
+  const std::string path = worldFilePath(file);
+  World w = loadWorldFile(path);
+  w.target = targetIndex(p, w, path);
+  reshapeTarget(p, w);
   const auto extra = p.declareDoubleList("world.extra_walls", {}, 0, -1e4, 1e4,
                                          "extra walls, 5 numbers each: x, y, yaw (rad), length, thickness");
   if (extra.size() % 5 != 0) {
     throw params::ParameterError("parameter 'world.extra_walls' has " + std::to_string(extra.size()) +
                                  " numbers: expected a multiple of 5 (x, y, yaw, length, thickness per wall)");
   }
-
-  World w;
-  w.addDock(dock);
-  if (preset == "clutter") {
-    for (const Wall& o : World::clutterObstacles()) w.walls.push_back(o);
-  }
   for (std::size_t i = 0; i < extra.size(); i += 5) {
     if (extra[i + 3] <= 0.0 || extra[i + 4] <= 0.0) {
       throw params::ParameterError("parameter 'world.extra_walls': wall " + std::to_string(i / 5) +
                                    " needs a positive length and thickness");
     }
-    w.walls.push_back(Wall{extra[i], extra[i + 1], extra[i + 2], extra[i + 3], extra[i + 4]});
+    w.structures.push_back(Wall{extra[i], extra[i + 1], extra[i + 2], extra[i + 3], extra[i + 4]});
   }
+  w.rebuildWalls();
   return w;
 }
 

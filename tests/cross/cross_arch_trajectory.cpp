@@ -49,7 +49,7 @@ void printNoise() {
 void printSimulator() {
   sim::SimulatorConfig c;
   c.seed = 7;
-  c.world = sim::World::clutter();
+  c.world = sim::loadWorldFile(sim::worldFilePath("clutter"));
   c.lidar.num_rays = 720;
   c.lidar.angle_increment = 2 * std::numbers::pi / 720;
   c.odometry_noise.position = 0.02;

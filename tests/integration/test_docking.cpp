@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 using namespace berth::testing;
 
 namespace {
@@ -95,4 +97,19 @@ TEST(Docking, HarshRealismBehindWithAThrusterFailure) {
   const DockingRun r = runDocking("docking_harsh_behind_failure", o);
   expectDockedNoContact(r);
   EXPECT_NE(r.sim_log.find("thruster 0 failed at t = "), std::string::npos) << diagnostics(r);  // it happened
+}
+
+// Issue #14, worlds as files: the marina of config/worlds/marina.yaml, docking from the basin into
+// S1 (the file's target: 4 m x 3.5 m, the template's size), with slip S2 on shared piers beside it
+// and the rest of the row, two occupied slips, quays and moored boats around.
+TEST(Docking, MarinaSlipS1FromTheBasin) {
+  const DockingRun r =
+      runDocking("docking_marina_s1", {{"--start", "11,5,0", "--param", "world.file=marina", "--seed", "3"}});
+  expectDockedWithinTargets(r);
+  // Docked where S1 is (18.05, 6.25), not in the paper's slip at (10, -5): the world was loaded.
+  const std::string last = r.trajectory_csv.substr(r.trajectory_csv.rfind('\n', r.trajectory_csv.size() - 2) + 1);
+  double t = 0, x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf", &t, &x, &y), 3) << last;
+  EXPECT_NEAR(x, 18.05, 0.05) << last;
+  EXPECT_NEAR(y, 6.25, 0.05) << last;
 }

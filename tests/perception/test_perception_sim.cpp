@@ -28,7 +28,7 @@ TEST(PerceptionSim, FrontSideBehindAndClutter) {
   Rng rng(3, rng_stream::kLidar);
   DockDetector det;
   for (const testing::Scene& w : {testing::Scene::preset("paper"), testing::Scene::preset("clutter")}) {
-    const auto& dock = w.docks().front();
+    const auto& dock = w.targetDock();
     for (const Pose2& p : {Pose2{5.0, -5.0, 0.0}, Pose2{7.0, -6.5, 0.5}, Pose2{-8.0, -4.0, 0.1}}) {
       const auto m = det.detect(s.take(w, p, rng), p);
       EXPECT_TRUE(m.detected) << p.x << ", " << p.y;
@@ -57,7 +57,7 @@ TEST(PerceptionSim, TrackerHoldsTheDockWhenItHides) {
   DockEstimate e;
   for (int i = 0; i < 5; ++i, t += 0.2) e = perc.process(t, s.take(w, {10.0, 0.5, 0.0}, rng), {10.0, 0.5, 0.0});
   EXPECT_TRUE(e.detected);
-  EXPECT_LT((e.dock.position() - w.docks().front().pose.position()).norm(), 0.03);
+  EXPECT_LT((e.dock.position() - w.targetDock().pose.position()).norm(), 0.03);
   EXPECT_GT(e.age, 0.0);
   EXPECT_GT(e.walls[0].clearance, 2.0);
 }

@@ -112,6 +112,11 @@ TEST(BadCommandLine, Sim) {
   cases.push_back({"bad scenario", {"berth_sim", "--scenario", "nowhere"}, {"--scenario nowhere: ", "unknown scenario 'nowhere'", usage}});
   cases.push_back({"start and scenario", {"berth_sim", "--start", "1,2,3", "--scenario", "front"}, {"give --start or --scenario, not both"}});
   cases.push_back({"bad ROS_DOMAIN_ID", {"/usr/bin/env", "ROS_DOMAIN_ID=zz", binDir() + "/berth_sim"}, {"ROS_DOMAIN_ID 'zz': expected an integer in [0, 232]"}});
+  // World files (docs/worlds.md): a misspelt key and a world that does not exist.
+  const std::string world = BERTH_TEST_OUT_DIR "/rel_cli_sim_world.yaml";
+  std::ofstream(world) << "berths:\n  - {id: A, pose: [1, 2, 0], length: 4, widht: 3}\n";
+  cases.push_back({"bad world file", {"berth_sim", "--param", "world.file=" + world}, {world + ": berths[0] (A): widht: expected one of the keys"}});
+  cases.push_back({"no such world", {"berth_sim", "--param", "world.file=atlantis"}, {"worlds/atlantis.yaml: cannot open world file"}});
   runCases("rel_cli_sim", cases);
 }
 
@@ -133,7 +138,7 @@ TEST(BadCommandLine, RunDockingScript) {
                {"bad seed", {script, "--no-build", "--seed", "x"}, {"--seed 'x': expected a non-negative integer"}},
                {"bad profile", {script, "--no-build", "--profile", "fast"}, {"--profile 'fast': expected berth or paper"}},
                {"bad disturbance", {script, "--no-build", "--disturbance", "storm"}, {"--disturbance 'storm': expected"}},
-               {"bad world", {script, "--no-build", "--world", "mars"}, {"--world 'mars': expected paper or clutter"}},
+               {"bad world", {script, "--no-build", "--world", "mars"}, {"--world 'mars': no such world (expected one of clutter, marina, paper, or a world file's path)"}},
                {"bad start", {script, "--no-build", "--start", "1,2"}, {"--start '1,2': expected X,Y,PSI_DEG"}},
                {"bad domain", {script, "--no-build", "--domain", "999"}, {"--domain '999': expected an integer in [0, 232]"}},
                {"scenario and start", {script, "--no-build", "--scenario", "front", "--start", "1,2,3"}, {"give --scenario or --start, not both"}},

@@ -1,5 +1,5 @@
 # Tests of berth_simlib (no DDS). One executable per module; bench only with BERTH_BUILD_BENCHMARKS.
-foreach(name lidar collision episode simulator scenarios realism)
+foreach(name lidar collision episode simulator scenarios realism world)
   add_executable(test_sim_${name} test_sim_${name}.cpp)
   target_link_libraries(test_sim_${name} PRIVATE berth_simlib GTest::gtest_main)
   target_compile_options(test_sim_${name} PRIVATE ${BERTH_WARNINGS})

@@ -58,7 +58,7 @@ ScanStats scanCost(const World& world) {
 }  // namespace
 
 int main() {
-  const World paper = World::paper(), clutter = World::clutter();
+  const World paper = World::paper(), clutter = loadWorldFile(worldFilePath("clutter"));
   const ScanStats sp = scanCost(paper), sc = scanCost(clutter);
   JsonObjectWriter w;
   w.string("benchmark", "berth_sim")

@@ -97,7 +97,7 @@ TEST(Scenarios, RejectionAvoidsWalls) {
 
 TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
   const auto s = loadScenarios(kFile);
-  const World w = World::clutter();
+  const World w = loadWorldFile(worldFilePath("clutter"));
   const Footprint hull;
   for (const auto& r : s) {
     for (std::uint64_t seed = 0; seed < 50; ++seed) {
@@ -105,6 +105,9 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
     }
     // The obstacles keep a margin from every start region (treated as a rectangle).
     const Rectangle box{Vec2{r.x_min, r.y_min}, Vec2{r.x_max, r.y_min}, Vec2{r.x_max, r.y_max}, Vec2{r.x_min, r.y_max}};
-    for (const Wall& o : World::clutterObstacles()) EXPECT_GT(rectangleDistance(box, o.corners()), 1.0) << r.name;
+    ASSERT_EQ(w.walls.size(), 5u);  // the slip's three, the quay, the moored boat
+    for (std::size_t k = 3; k < w.walls.size(); ++k) {
+      EXPECT_GT(rectangleDistance(box, w.walls[k].corners()), 1.0) << r.name;
+    }
   }
 }

@@ -96,7 +96,7 @@ TEST(Simulator, SameSeedSameBytesDifferentSeedDiffers) {
 
 TEST(Simulator, StepScanAndCsvDoNotAllocate) {
   SimulatorConfig c = noisyConfig(5);
-  c.world = World::clutter();
+  c.world = loadWorldFile(worldFilePath("clutter"));
   c.disturbance.kind = DisturbanceSpec::Kind::current_wind;
   Simulator sim(c);
   sim.reset(Pose2{5.0, -5.0, 0.0});
@@ -230,7 +230,7 @@ TEST(Simulator, ParametersFillTheConfig) {
       t2:
         time_constant: 0.2
     world:
-      preset: clutter
+      file: clutter
       dock:
         pose: [0.0, 0.0, 1.5707963267948966]
       extra_walls: [1.0, 2.0, 0.0, 3.0, 0.2]
@@ -249,10 +249,13 @@ TEST(Simulator, ParametersFillTheConfig) {
   EXPECT_EQ(c.thrusters.thrusters[2].time_constant, 0.2);
   EXPECT_EQ(c.thrusters.thrusters[0].time_constant, 0.05);
   EXPECT_EQ(c.thrusters.thrusters[2].x, 0.45);
-  ASSERT_EQ(c.world.docks.size(), 1u);
-  EXPECT_NEAR(c.world.docks[0].entryPoint().y(), -2.0, 1e-12);
-  EXPECT_EQ(c.world.walls.size(), 3u + World::clutterObstacles().size() + 1u);
-  EXPECT_EQ(c.world.walls.back().length, 3.0);
+  ASSERT_EQ(c.world.berths.size(), 1u);
+  EXPECT_NEAR(c.world.targetDock().entryPoint().y(), -2.0, 1e-12);
+  // The slip's three walls, the quay, the extra wall, the moored boat (boats come last).
+  ASSERT_EQ(c.world.walls.size(), 3u + 1u + 1u + 1u);
+  EXPECT_EQ(c.world.walls[4].length, 3.0);
+  EXPECT_EQ(c.world.walls[4].thickness, 0.2);
+  EXPECT_EQ(c.world.walls.back().thickness, 1.2);
   EXPECT_EQ(c.lidar.num_rays, 720);
   EXPECT_NEAR(c.lidar.angle_increment, 2 * std::numbers::pi / 720, 1e-15);
   EXPECT_EQ(c.disturbance.kind, DisturbanceSpec::Kind::current_wind);
@@ -271,7 +274,9 @@ TEST(Simulator, BadParametersNameTheKey) {
     return "";
   };
   EXPECT_NE(errorOf("    world:\n      extra_walls: [1.0, 2.0, 3.0]\n").find("world.extra_walls"), std::string::npos);
-  EXPECT_NE(errorOf("    world:\n      preset: harbour\n").find("world.preset"), std::string::npos);
+  EXPECT_NE(errorOf("    world:\n      preset: paper\n").find("world.preset"), std::string::npos);
+  EXPECT_NE(errorOf("    world:\n      file: harbour\n").find("worlds/harbour.yaml: cannot open world file"), std::string::npos);
+  EXPECT_NE(errorOf("    world:\n      target: S9\n").find("world.target"), std::string::npos);
   EXPECT_NE(errorOf("    lidar:\n      nosie_sigma: 0.1\n").find("lidar.nosie_sigma"), std::string::npos);
   EXPECT_NE(errorOf("    physics:\n      dt: -1\n").find("physics.dt"), std::string::npos);
 }

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
 
   for (const char* preset : {"paper", "clutter"}) {
     const testing::Scene world = testing::Scene::preset(preset);
-    const DockSpec& dock = world.docks().front();
+    const DockSpec& dock = world.targetDock();
     const auto dock_walls = dock.walls();
     for (const Region& reg : regions) {
       Row row;

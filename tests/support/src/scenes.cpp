@@ -9,17 +9,12 @@ namespace berth::testing {
 
 Scene Scene::preset(const std::string& name) {
   Scene s;
-  if (name == "paper") {
-    s.world_ = std::make_shared<const sim::World>(sim::World::paper());
-  } else if (name == "clutter") {
-    s.world_ = std::make_shared<const sim::World>(sim::World::clutter());
-  } else {
-    throw std::invalid_argument("Scene::preset: unknown world '" + name + "' (expected paper or clutter)");
-  }
+  // config/worlds/NAME.yaml (throws params::ParameterError naming the file when there is none)
+  s.world_ = std::make_shared<const sim::World>(sim::loadWorldFile(sim::worldFilePath(name)));
   return s;
 }
 
-const std::vector<DockSpec>& Scene::docks() const { return world_->docks; }
+const DockSpec& Scene::targetDock() const { return world_->targetDock(); }
 const std::vector<Wall>& Scene::walls() const { return world_->walls; }
 
 struct SceneLidar::Impl {

@@ -1,15 +1,14 @@
-// The static world of the simulator: walls as oriented rectangles, the U-shaped berth that
-// produces three of them, and two presets.
+// The static world of the simulator: berths, the walls everything is made of (oriented
+// rectangles), and moored boats. Worlds are files (config/worlds/*.yaml, docs/worlds.md):
+// `paper` is the one U-shaped slip of the paper, `clutter` adds a quay wall and a moored boat,
+// `marina` a quay with a row of slips on shared finger piers and a stretch for alongside berthing.
 //
 // The dock and wall types are the ground floor's (berth/core/dock.hpp).
-//
-// Presets: `paper` is the one dock; `clutter` adds a 30 m quay wall along y = -13 (south of every
-// start region) and a moored 3 m x 1.2 m boat north-west of the dock at (2.5, -1.0), clear of the
-// front approach box x in [4, 8], y in [-7, -3] and of the side start region.
 #pragma once
 
 #include "berth/core/dock.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -19,22 +18,62 @@ class Parameters;
 
 namespace berth::sim {
 
-struct World {
-  std::vector<DockSpec> docks;
-  std::vector<Wall> walls;  ///< every wall: the docks' walls and any other obstacle
+enum class BerthType {
+  kSlip,       ///< a U: two side walls and a back wall; `dock` gives its size
+  kAlongside,  ///< a pose at a stand-off from a quay face; `dock.pose` only
+};
+const char* toString(BerthType t);
 
-  void addDock(const DockSpec& dock);
-
-  static World paper();
-  static World clutter();
-  /// The obstacles `clutter` adds to `paper`.
-  static std::vector<Wall> clutterObstacles();
+struct Berth {
+  std::string id;
+  BerthType type = BerthType::kSlip;
+  DockSpec dock;          ///< the berthed pose, and for a slip the U's dimensions
+  /// Which of its walls a slip adds (left side, right side, back; see DockSpec::walls): a row of
+  /// slips on shared finger piers lists the piers as structures instead.
+  std::array<bool, 3> own_walls{true, true, true};
+  bool occupied = false;  ///< a moored boat lies in it (set by the world file's `boats`)
 };
 
-/// Reads world.preset (paper|clutter), world.dock.pose ([x, y, theta] in m, m, RAD),
-/// world.dock.{side_length, half_width, back_offset, thickness, entry_distance} and
-/// world.extra_walls (flat list, 5 numbers per wall: x, y, yaw, length, thickness).
-/// The dock keys reshape the preset's dock. Throws params::ParameterError on a bad value.
+struct MooredBoat {
+  std::string id;
+  Wall hull;          ///< also one of World::walls
+  std::string berth;  ///< the berth it lies in, or empty
+};
+
+struct World {
+  std::vector<Berth> berths;
+  std::vector<Wall> structures;  ///< quays, piers, clutter: walls of no berth
+  std::vector<MooredBoat> boats;
+  std::size_t target = 0;  ///< index of the berth the episode test judges
+  /// Every wall the LiDAR sees and the hull can touch: the berths' own, the structures, the boats'
+  /// hulls. Made by rebuildWalls() (addDock calls it).
+  std::vector<Wall> walls;
+
+  void rebuildWalls();
+
+  /// The berth the episode judges (the world has at least one: the Simulator checks).
+  const DockSpec& targetDock() const { return berths.at(target).dock; }
+  /// Adds a slip with all three of its walls.
+  void addDock(const DockSpec& dock, const std::string& id = "slip");
+
+  /// The paper's world: one DockSpec{} slip in open water (the default of berth_sim).
+  static World paper();
+};
+
+/// A world file's path: NAME (letters, digits, '_', '-') is $BERTH_CONFIG_DIR/worlds/NAME.yaml,
+/// anything else a path as given.
+std::string worldFilePath(const std::string& name_or_path);
+/// Reads and validates a world file (format: docs/worlds.md). Throws params::ParameterError naming
+/// the file, the entry and the key, with the value expected.
+World loadWorldFile(const std::string& path);
+/// The same from YAML text; `origin` names it in errors.
+World parseWorld(const std::string& yaml, const std::string& origin);
+
+/// Reads world.file (NAME|PATH, default paper), world.target (a berth id, default the file's
+/// target), world.dock.{pose ([x, y, theta] in m, m, RAD), side_length, half_width, back_offset,
+/// thickness, entry_distance} (each one given reshapes the target slip) and world.extra_walls
+/// (flat list, 5 numbers per wall: x, y, yaw, length, thickness). Throws params::ParameterError
+/// on a bad value or file.
 World worldFromParameters(params::Parameters& p);
 
 }  // namespace berth::sim

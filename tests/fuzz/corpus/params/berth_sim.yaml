@@ -20,9 +20,7 @@ berth_sim:
       length: 1.5
       beam: 1.0
     world:
-      preset: paper              # paper | clutter (adds a quay wall and a moored boat)
-      dock:
-        pose: [10.0, -5.0, 0.0]  # centre x m, y m, berthed heading rad (the berth opens towards -x)
+      file: paper                # paper | clutter | marina (config/worlds/NAME.yaml) or a world file's path (docs/worlds.md)
     lidar:
       num_rays: 3600
       range_max: 50.0

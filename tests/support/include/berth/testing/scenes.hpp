@@ -17,14 +17,16 @@ struct World;
 
 namespace berth::testing {
 
-/// One of the simulator's worlds: its docks and every wall (the docks' and any other obstacle).
+/// One of the simulator's worlds: its target berth and every wall (the berths', the structures', the
+/// moored boats').
 class Scene {
  public:
-  /// The simulator's presets: "paper" (the paper's one dock) or "clutter" (a quay wall and a
-  /// moored boat added); throws std::invalid_argument for any other name.
+  /// A world of config/worlds: "paper" (the paper's one slip), "clutter" (a quay wall and a moored
+  /// boat added), "marina"; throws params::ParameterError for a name without a file.
   static Scene preset(const std::string& name);
 
-  const std::vector<DockSpec>& docks() const;
+  /// The berth the simulator's episode would judge (the world file's target).
+  const DockSpec& targetDock() const;
   const std::vector<Wall>& walls() const;
   const sim::World& world() const { return *world_; }
 

@@ -164,6 +164,7 @@ EXAMPLES = [
     ("run_default", r"launch_scripts/run_docking\.sh", check_plot, docking_run),
     ("run_behind", r"launch_scripts/run_docking\.sh --scenario behind --seed 7", docked, docking_run),
     ("run_paper", r"launch_scripts/run_docking\.sh --start 4,-6,20 --profile paper", check_paper, docking_run),
+    ("run_marina", r"launch_scripts/run_docking\.sh --world marina --start 11,5,0", docked, docking_run),
     ("run_realtime", r"launch_scripts/run_docking\.sh --scenario \w+( --disturbance \w+)? --realtime", check_realtime, docking_run),
     ("run_record", r"launch_scripts/run_docking\.sh --record", check_record, docking_run),
     ("detect_bag", r"build/bin/berth_detect --bag runs/front-berth-seed1/bag", check_detect_bag, after_recorded_run),

@@ -164,6 +164,7 @@ if [ "$disturbance" = waves ]; then mppi_cmd+=(--param waves.enabled=true); fi
 # for experiments and campaigns: each word becomes a --param of berth_mppi.
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done
 for kv in ${BERTH_SIM_PARAMS:-}; do sim_cmd+=(--param "$kv"); done  # likewise for berth_sim
+for kv in ${BERTH_PERCEPTION_PARAMS:-}; do perception_cmd+=(--param "$kv"); done  # and for berth_perception
 
 if [ "$check" -eq 1 ]; then
   bad=0

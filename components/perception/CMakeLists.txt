@@ -12,6 +12,7 @@ add_library(berth_perception_lib STATIC
   src/dock_model.cpp
   src/candidate_walls.cpp
   src/pose_hypotheses.cpp
+  src/size_search.cpp
   src/hypothesis_score.cpp
   src/dock_estimate.cpp
   src/detector.cpp

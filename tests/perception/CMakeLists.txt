@@ -17,6 +17,11 @@ target_compile_definitions(test_perception PRIVATE
 add_dependencies(test_perception berth_detect)
 gtest_discover_tests(test_perception PROPERTIES LABELS "unit")
 
+add_executable(test_size_search test_size_search.cpp)
+target_link_libraries(test_size_search PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
+target_compile_options(test_size_search PRIVATE ${BERTH_WARNINGS})
+gtest_discover_tests(test_size_search PROPERTIES LABELS "unit")
+
 add_executable(test_perception_sim test_perception_sim.cpp)
 target_link_libraries(test_perception_sim PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
 target_compile_options(test_perception_sim PRIVATE ${BERTH_WARNINGS})

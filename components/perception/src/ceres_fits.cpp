@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -65,6 +66,36 @@ class TemplateCost final : public ceres::SizedCostFunction<1, 3> {
       J[0][1] = -s * gx - c * gy;
       J[0][2] = gx * ly - gy * lx;
     }
+    return true;
+  }
+
+ private:
+  const DockTemplate* tpl_;
+  const std::array<double, 3>* side_;
+  double x_, y_;
+  SharedTrig* trig_;
+};
+
+// The template residual with the half width as a second parameter block.
+class SizedTemplateCost final : public ceres::SizedCostFunction<1, 3, 1> {
+ public:
+  SizedTemplateCost(const DockTemplate* tpl, const std::array<double, 3>* side, double x, double y, SharedTrig* trig)
+      : tpl_(tpl), side_(side), x_(x), y_(y), trig_(trig) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    const double* pose = p[0];
+    const DockTemplate t = resized(*tpl_, p[1][0], tpl_->side_length);
+    trig_->at(pose[2]);
+    const double c = trig_->c, s = trig_->s;
+    const double dx = x_ - pose[0], dy = y_ - pose[1];
+    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+    double gx = 0.0, gy = 0.0, ghw = 0.0;
+    r[0] = detail::templateFaceResidual(t, *side_, lx, ly, nullptr, &gx, &gy, &ghw);
+    if (J && J[0]) {
+      J[0][0] = -c * gx + s * gy;
+      J[0][1] = -s * gx - c * gy;
+      J[0][2] = gx * ly - gy * lx;
+    }
+    if (J && J[1]) J[1][0] = ghw;
     return true;
   }
 
@@ -187,6 +218,40 @@ TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& po
   cov(2, 2) += cfg.min_sigma_theta * cfg.min_sigma_theta;
   fit.covariance = 0.5 * (cov + cov.transpose());
   return fit;
+}
+
+SizeFit fitDockSize(const DockTemplate& tpl, const std::vector<Vec2>& points, const Vec2& sensor, const Pose2& initial,
+                    const TemplateFitConfig& cfg, const SizeBounds& bounds) {
+  SizeFit out{tpl, initial, false};
+  if (points.size() < 6) return out;
+  double pose[3] = {initial.x, initial.y, initial.psi};
+  double size[1] = {std::clamp(tpl.half_width, bounds.min_half_width, bounds.max_half_width)};
+  const auto side = detail::sensorSides(resized(tpl, size[0], tpl.side_length), initial.toLocal(sensor));
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
+  ceres::Problem problem(po);
+  ceres::CauchyLoss loss(cfg.loss_scale);
+  SharedTrig trig;
+  std::deque<SizedTemplateCost> costs;
+  for (const Vec2& p : points) {
+    costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
+    problem.AddResidualBlock(&costs.back(), &loss, pose, size);
+  }
+  problem.SetParameterLowerBound(size, 0, bounds.min_half_width);
+  problem.SetParameterUpperBound(size, 0, bounds.max_half_width);
+  ceres::Solver::Options o = solverOptions(cfg.max_iterations);
+  o.linear_solver_type = ceres::DENSE_QR;  // a direction the view leaves free makes J^T J singular
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  if (!std::isfinite(pose[0]) || !std::isfinite(pose[1]) || !std::isfinite(pose[2]) || !std::isfinite(size[0])) {
+    return out;
+  }
+  out.tpl = resized(tpl, size[0], tpl.side_length);
+  out.dock = {pose[0], pose[1], wrapAngle(pose[2])};
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  return out;
 }
 
 }  // namespace berth::perception

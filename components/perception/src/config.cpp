@@ -88,6 +88,21 @@ void declareTemplate(params::Parameters& p, DetectorConfig& c) {
   c.dock.wall_thickness = p.declareDouble("template.wall_thickness", c.dock.wall_thickness, 0.0, 10.0, "wall thickness t (m)");
   c.dock.entry_distance = p.declareDouble("template.entry_distance", c.dock.entry_distance, 0.0, 100.0,
                                           "entry point distance outside the centre, d_entry (m)");
+  c.estimate_size = p.declareBool("template.estimate_size", c.estimate_size,
+                                  "estimate the slip's width and length (within template.size.*) instead of "
+                                  "assuming the template's (berths of any size)");
+  c.size.min_half_width = p.declareDouble("template.size.min_half_width", c.size.min_half_width, 0.1, 50.0,
+                                          "size search: smallest half width w (m)");
+  c.size.max_half_width = p.declareDouble("template.size.max_half_width", c.size.max_half_width, 0.1, 50.0,
+                                          "size search: largest half width w (m)");
+  c.size.min_side_length = p.declareDouble("template.size.min_side_length", c.size.min_side_length, 0.1, 100.0,
+                                           "size search: shortest side wall L (m)");
+  c.size.max_side_length = p.declareDouble("template.size.max_side_length", c.size.max_side_length, 0.1, 100.0,
+                                           "size search: longest side wall L (m)");
+  if (c.size.min_half_width > c.size.max_half_width || c.size.min_side_length > c.size.max_side_length) {
+    throw params::ParameterError("parameters 'template.size.*': expected min_half_width <= max_half_width and "
+                                 "min_side_length <= max_side_length");
+  }
   c.fit.loss_scale = p.declareDouble("template.loss_scale", c.fit.loss_scale, 0.001, 5.0, "Cauchy scale of the template fit (m)");
   c.fit.max_iterations = static_cast<int>(
       p.declareInt("template.max_iterations", c.fit.max_iterations, 1, 1000, "template fit iterations at most"));

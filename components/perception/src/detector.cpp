@@ -84,13 +84,33 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   const Clustering clusters = dbscan(P, cfg.dbscan);
   m.clusters = clusters.num_clusters;
   std::vector<Pose2> hyps;
-  for (const ClusterGroup& g : candidateGroups(P, clusters, cfg)) {
+  std::vector<SizedHypothesis> sized;
+  // The size search groups clusters as large as its largest slip (and a quay is longer than that).
+  const DetectorConfig grouping = cfg.estimate_size ? largestSlip(cfg) : DetectorConfig{};
+  const DetectorConfig& gc = cfg.estimate_size ? grouping : cfg;
+  for (const ClusterGroup& g : candidateGroups(P, clusters, gc)) {
     groupPoints(P, clusters.labels, g, w.group);
-    if (static_cast<int>(w.group.size()) < 2 * cfg.min_wall_points || isStraightQuay(w.group, cfg.dock)) continue;
+    if (static_cast<int>(w.group.size()) < 2 * cfg.min_wall_points || isStraightQuay(w.group, gc.dock)) continue;
     const std::vector<FoundWall> walls = findWalls(w.group, cfg, w.walls);
     for (const FoundWall& fw : walls) m.observed_walls.push_back({vessel.toParent(fw.a), vessel.toParent(fw.b)});
+    if (cfg.estimate_size) {
+      const std::vector<SizedHypothesis> group_sized = sizedHypotheses(walls, cfg);
+      sized.insert(sized.end(), group_sized.begin(), group_sized.end());
+      continue;
+    }
     const std::vector<Pose2> group_hyps = poseHypotheses(walls, cfg);
     hyps.insert(hyps.end(), group_hyps.begin(), group_hyps.end());
+  }
+  if (cfg.estimate_size) {
+    m.hypotheses = static_cast<int>(sized.size());
+    const SizedChoice c = chooseSized(scan, w.points, cfg, sized, w.scoring, w.fit);
+    if (!c.found) return finish();
+    DetectorConfig at = cfg;
+    at.dock = c.tpl;
+    fillMeasurement(c.best, decide(c.best, c.runner_up, at), vessel, at, m);
+    m.tpl = c.tpl;
+    m.size_measured = m.detected && c.length_from_ends && m.visible_walls == 3;
+    return finish();
   }
   hyps = distinctPoses(hyps);
   m.hypotheses = static_cast<int>(hyps.size());
@@ -102,6 +122,7 @@ DockMeasurement DockDetector::detect(const ScanView& scan, const Pose2& vessel) 
   const RefinedPose best = polishBest(scoring, refined[0], w.fit);
   const auto runner_up = refined.size() > 1 ? std::optional<double>(refined[1].score.value) : std::nullopt;
   fillMeasurement(best, decide(best, runner_up, cfg), vessel, cfg, m);
+  m.tpl = cfg.dock;
   return finish();
 }
 

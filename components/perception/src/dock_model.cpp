@@ -35,6 +35,16 @@ double DockTemplate::radius() const {
   return std::hypot(x, y);
 }
 
+DockTemplate resized(const DockTemplate& tpl, double hw, double len) {
+  if (hw == tpl.half_width && len == tpl.side_length) return tpl;
+  DockTemplate out = tpl;
+  out.half_width = hw;
+  out.side_length = len;
+  out.back_offset = tpl.side_length > 0.0 ? tpl.back_offset * len / tpl.side_length : 0.5 * len;
+  out.entry_distance = tpl.entry_distance - 0.5 * tpl.side_length + 0.5 * len;  // same stand-off from the open face
+  return out;
+}
+
 double templateResidual(const DockTemplate& tpl, const Vec2& point, const Vec2& sensor, WallRole* wall) {
   int k = 0;
   const double r = detail::templateFaceResidual(tpl, detail::sensorSides(tpl, sensor), point.x(), point.y(), &k);

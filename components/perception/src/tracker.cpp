@@ -2,18 +2,36 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 namespace berth::perception {
 
 DockTracker::DockTracker(TrackerConfig config, DockTemplate tpl, Footprint footprint)
-    : config_(config), tpl_(tpl), footprint_(footprint) {}
+    : config_(config), base_(tpl), tpl_(tpl), footprint_(footprint) {}
 
 void DockTracker::reset() {
   initialised_ = false;
   rejections_ = 0;
   quality_ = 0.0;
+  tpl_ = base_;
+  size_count_ = 0;
+}
+
+void DockTracker::addSize(const DockMeasurement& m) {
+  if (!config_.track_size) return;
+  if (!m.size_measured) {  // until the whole slip has been seen, the latest view of all three walls
+    if (size_count_ == 0 && m.visible_walls == 3) tpl_ = resized(base_, m.tpl.half_width, m.tpl.side_length);
+    return;
+  }
+  // The mean of the measured sizes, over the last ~20 once there are that many.
+  size_count_ = std::min(size_count_ + 1, 20);
+  const double k = 1.0 / size_count_;
+  const double hw = size_count_ == 1 ? m.tpl.half_width : tpl_.half_width + k * (m.tpl.half_width - tpl_.half_width);
+  const double len =
+      size_count_ == 1 ? m.tpl.side_length : tpl_.side_length + k * (m.tpl.side_length - tpl_.side_length);
+  tpl_ = resized(base_, hw, len);
 }
 
 void DockTracker::initialise(double stamp, const DockMeasurement& m) {
@@ -23,6 +41,8 @@ void DockTracker::initialise(double stamp, const DockMeasurement& m) {
   last_measured_stamp_ = stamp;
   quality_ = m.quality;
   rejections_ = 0;
+  size_count_ = 0;
+  addSize(m);
 }
 
 DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasurement>& meas, const Pose2& vessel) {
@@ -39,9 +59,14 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
                       meas->dock.finite() && meas->covariance.allFinite();
   if (usable) {
     const DockMeasurement& m = *meas;
+    // With the size unknown, a track starts only from a view of the whole U (both side walls and
+    // the back: its orientation and width are known; its length may still be short).
+    const bool can_start = !config_.track_size || m.size_measured || m.visible_walls == 3;
     if (!initialised_) {
-      initialise(stamp, m);
-      e.measured = true;
+      if (can_start) {
+        initialise(stamp, m);
+        e.measured = true;
+      }
     } else {
       const Eigen::Vector3d nu(m.dock.x - dock_.x, m.dock.y - dock_.y, wrapAngle(m.dock.psi - dock_.psi));
       const Eigen::Matrix3d S = P_ + m.covariance;
@@ -56,6 +81,7 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
         last_measured_stamp_ = stamp;
         quality_ = m.quality;
         rejections_ = 0;
+        addSize(m);
         e.measured = true;
       } else {
         e.rejected = true;
@@ -70,7 +96,7 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
         if (rejections_ == 1) first_rejected_stamp_ = stamp;
         last_rejected_ = m.dock;
         last_rejected_cov_ = m.covariance;
-        if (rejections_ >= config_.reinit_after_rejections &&
+        if (can_start && rejections_ >= config_.reinit_after_rejections &&
             stamp - first_rejected_stamp_ >= config_.reinit_min_s - 1e-9) {
           initialise(stamp, m);
           e.measured = true;
@@ -88,6 +114,7 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
   e.dock = dock_;
   e.entry = tpl_.entryPoint(dock_);
   e.walls = dockWalls(tpl_, dock_, vessel, footprint_, &e.min_clearance);
+  e.tpl = tpl_;
   if (e.measured) {
     for (int k = 0; k < 3; ++k) {
       e.walls[static_cast<std::size_t>(k)].num_points = meas->walls[static_cast<std::size_t>(k)].num_points;
@@ -100,8 +127,16 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
   return e;
 }
 
+namespace {
+TrackerConfig withSizeTracking(const DetectorConfig& c) {
+  TrackerConfig t = c.tracker;
+  t.track_size = c.estimate_size;
+  return t;
+}
+}  // namespace
+
 DockPerception::DockPerception(DetectorConfig config)
-    : detector_(config), tracker_(config.tracker, config.dock, config.footprint) {}
+    : detector_(config), tracker_(withSizeTracking(config), config.dock, config.footprint) {}
 
 void addNavigationCovariance(DockMeasurement& m, const Pose2& v, const NavigationUncertainty& nav) {
   if (!(nav.sigma_xy > 0.0) && !(nav.sigma_psi > 0.0)) return;

@@ -14,6 +14,14 @@ Scene Scene::preset(const std::string& name) {
   return s;
 }
 
+Scene Scene::slip(const DockSpec& dock) {
+  Scene s;
+  sim::World w;
+  w.addDock(dock);
+  s.world_ = std::make_shared<const sim::World>(std::move(w));
+  return s;
+}
+
 const DockSpec& Scene::targetDock() const { return world_->targetDock(); }
 const std::vector<Wall>& Scene::walls() const { return world_->walls; }
 

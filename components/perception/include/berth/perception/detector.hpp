@@ -43,6 +43,10 @@ struct TrackerConfig {
   double reinit_min_s = 3.0;           ///< ... and the time they must span (s): a shorter disagreement is a
                                        ///< navigation glitch (a multipath jump), the dock does not move
   double min_quality = 0.3;            ///< measurements below this quality are ignored
+  /// Set with template.estimate_size: a track starts only from a measurement with all three walls
+  /// in view, and the size the walls and the entry point are drawn with is the mean of those that
+  /// measured it (DockMeasurement::size_measured; before the first, the latest three-wall view's).
+  bool track_size = false;
 };
 
 struct DetectorConfig {
@@ -65,6 +69,11 @@ struct DetectorConfig {
   // template fit and decision
   DockTemplate dock;
   TemplateFitConfig fit;
+  /// Size search (template.estimate_size; issue #14, berths of any size): hypotheses also from
+  /// wall pairs of any separation and walls of any length within `size`, each ranked and refined
+  /// with its own size, the best fitted with its width and length free.
+  bool estimate_size = false;
+  SizeBounds size;
   double fit_gate = 0.5;          ///< points within this of the template take part in the fit (m)
   double inlier_threshold = 0.25; ///< |residual| of a supporting point (m)
   int max_fit_points = 300;
@@ -108,6 +117,10 @@ struct DockMeasurement {
   double min_clearance = 0.0;
   double quality = 0.0;  ///< [0, 1]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, theta), world frame
+  DockTemplate tpl;       ///< the slip's size as measured (the configured one without the size search)
+  /// The size search saw the whole slip: both side walls and the back (width) and an open end
+  /// (length). A corner alone leaves the size, and which wall is the back, open.
+  bool size_measured = false;
   int num_points = 0;     ///< points supporting the template
   int visible_walls = 0;
   double processing_time_ms = 0.0;

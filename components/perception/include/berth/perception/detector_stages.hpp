@@ -93,6 +93,22 @@ std::vector<FoundWall> findWalls(const std::vector<Vec2>& group, const DetectorC
 /// could play (back wall or either side wall, both directions).
 std::vector<Pose2> poseHypotheses(const std::vector<FoundWall>& walls, const DetectorConfig& cfg);
 
+/// `cfg` for the size search's candidate groups: the template at the largest size it may report,
+/// max_dock_extent at least that slip's diagonal + 1 m.
+DetectorConfig largestSlip(const DetectorConfig& cfg);
+
+/// A dock pose with the slip size it was made for.
+struct SizedHypothesis {
+  Pose2 pose;
+  DockTemplate tpl;
+};
+
+/// The size search's hypotheses: poseHypotheses with the configured size, plus those of every
+/// size the walls show within cfg.size: a parallel pair of any separation as side walls (width
+/// from the separation, length from the pair's extent), a perpendicular pair as a corner (width
+/// from the back wall's length, length from the side wall's).
+std::vector<SizedHypothesis> sizedHypotheses(const std::vector<FoundWall>& walls, const DetectorConfig& cfg);
+
 /// `poses` without those within 0.3 m and 10° of an earlier one.
 std::vector<Pose2> distinctPoses(const std::vector<Pose2>& poses);
 
@@ -202,5 +218,34 @@ Decision decide(const RefinedPose& best, std::optional<double> runner_up_score, 
 /// Stage 6: `best` and `decision` into `m`, transformed to the world frame with `vessel` (eq. 17-18).
 void fillMeasurement(const RefinedPose& best, const Decision& decision, const Pose2& vessel, const DetectorConfig& cfg,
                      DockMeasurement& m);
+
+// --- The size search (template.estimate_size).
+
+/// The slip's length from where its side walls end (the size search). In the frame of `pose` (the
+/// dock in the vessel frame, fitted at `tpl`'s length): a ray whose return lies on a side wall's
+/// face (within 0.3 m of where the ray crosses it), next to a ray that crosses the face's line
+/// further out and passes it (a longer range, or none), marks the wall's open end halfway between
+/// the two crossings. The crossing points are exact (ray direction and fitted face), so the range
+/// noise does not move the end. The outermost mark of the two side walls and the back wall's
+/// returns (their median) give the length; nullopt when no end is seen, or no back (min_wall_points
+/// returns clear of the side walls): the length stays.
+struct LengthFromEnds {
+  Pose2 pose;
+  DockTemplate tpl;
+};
+std::optional<LengthFromEnds> openEndLength(const ScoringScan& s, const Pose2& pose, const DockTemplate& tpl);
+
+/// The size search's pick (template.estimate_size): the hypotheses grouped by size, each group
+/// ranked and refined with its size, the best over all groups polished, its size fitted
+/// (fitDockSize) and its pose polished again at that size. `found` false: none good enough.
+struct SizedChoice {
+  bool found = false;
+  RefinedPose best;
+  DockTemplate tpl;
+  std::optional<double> runner_up;  ///< the best other refined hypothesis's score
+  bool length_from_ends = false;    ///< openEndLength saw an open end
+};
+SizedChoice chooseSized(const ScanView& scan, const ScanPoints& points, const DetectorConfig& cfg,
+                        const std::vector<SizedHypothesis>& hypotheses, ScoringBuffers& buffers, FitScratch& scratch);
 
 }  // namespace berth::perception

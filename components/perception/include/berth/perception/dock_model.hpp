@@ -63,4 +63,27 @@ struct TemplateFit {
 TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& points, const Vec2& sensor,
                             const Pose2& initial, const TemplateFitConfig& config);
 
+/// The slip sizes the size search may report (template.size.*): berths of any size.
+struct SizeBounds {
+  double min_half_width = 0.9, max_half_width = 3.0;    ///< m
+  double min_side_length = 2.0, max_side_length = 8.0;  ///< m
+};
+
+/// `tpl` with half_width `hw` and side_length `len`: back_offset in proportion to the length, the
+/// entry point as far outside the open face as before.
+DockTemplate resized(const DockTemplate& tpl, double hw, double len);
+
+struct SizeFit {
+  DockTemplate tpl;  ///< the fitted width (resized(tpl, w, tpl.side_length))
+  Pose2 dock;
+  bool converged = false;
+};
+
+/// Fits the pose and the half width together from `initial`, the width within `bounds`; the
+/// length stays the template's. (Range noise along a wall seen at a grazing angle scatters points
+/// past its open end, so a fitted length would grow by the noise: the length is measured from the
+/// rays instead, openEndLength in detector_stages.hpp.)
+SizeFit fitDockSize(const DockTemplate& tpl, const std::vector<Vec2>& points, const Vec2& sensor, const Pose2& initial,
+                    const TemplateFitConfig& config, const SizeBounds& bounds);
+
 }  // namespace berth::perception

@@ -23,6 +23,7 @@ struct DockEstimate {
   Pose2 dock;             ///< world frame
   Vec2 entry = Vec2::Zero();
   std::array<DockWall, 3> walls{};
+  DockTemplate tpl;  ///< the slip's size the walls and the entry point are drawn with
   double min_clearance = 0.0;
   double quality = 0.0;  ///< quality of the last accepted measurement
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
@@ -43,12 +44,18 @@ class DockTracker {
   bool initialised() const { return initialised_; }
   const Pose2& dock() const { return dock_; }
   const Eigen::Matrix3d& covariance() const { return P_; }
+  /// The slip's size: the configured template, or with track_size the measured one.
+  const DockTemplate& size() const { return tpl_; }
 
  private:
   void initialise(double stamp, const DockMeasurement& m);
+  /// With track_size: the tracked size follows the accepted measurements' (DockMeasurement::tpl).
+  void addSize(const DockMeasurement& m);
 
   TrackerConfig config_;
-  DockTemplate tpl_;
+  DockTemplate base_;  ///< the configured template
+  DockTemplate tpl_;   ///< the size the estimate's walls and entry point are drawn with
+  int size_count_ = 0;
   Footprint footprint_;
   bool initialised_ = false;
   Pose2 dock_;

@@ -24,6 +24,8 @@ class Scene {
   /// A world of config/worlds: "paper" (the paper's one slip), "clutter" (a quay wall and a moored
   /// boat added), "marina"; throws params::ParameterError for a name without a file.
   static Scene preset(const std::string& name);
+  /// The paper's world with its slip reshaped to `dock` (a slip of another size).
+  static Scene slip(const DockSpec& dock);
 
   /// The berth the simulator's episode would judge (the world file's target).
   const DockSpec& targetDock() const;

@@ -45,6 +45,22 @@ void DockTracker::initialise(double stamp, const DockMeasurement& m) {
   addSize(m);
 }
 
+bool DockTracker::rejectRestarts(double stamp, const DockMeasurement& m, bool can_start) {
+  // Rejections that agree with each other mean the track, not the measurements, is wrong.
+  bool consistent = rejections_ == 0;
+  if (!consistent) {
+    const Eigen::Vector3d q(m.dock.x - last_rejected_.x, m.dock.y - last_rejected_.y,
+                            wrapAngle(m.dock.psi - last_rejected_.psi));
+    consistent = q.dot((last_rejected_cov_ + m.covariance).ldlt().solve(q)) <= config_.gate_chi2;
+  }
+  rejections_ = consistent ? rejections_ + 1 : 1;
+  if (rejections_ == 1) first_rejected_stamp_ = stamp;
+  last_rejected_ = m.dock;
+  last_rejected_cov_ = m.covariance;
+  return can_start && rejections_ >= config_.reinit_after_rejections &&
+         stamp - first_rejected_stamp_ >= config_.reinit_min_s - 1e-9;
+}
+
 DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasurement>& meas, const Pose2& vessel) {
   DockEstimate e;
   if (initialised_) {
@@ -83,25 +99,11 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
         rejections_ = 0;
         addSize(m);
         e.measured = true;
+      } else if (rejectRestarts(stamp, m, can_start)) {
+        initialise(stamp, m);
+        e.measured = true;
       } else {
         e.rejected = true;
-        // Rejections that agree with each other mean the track, not the measurements, is wrong.
-        bool consistent = rejections_ == 0;
-        if (!consistent) {
-          const Eigen::Vector3d q(m.dock.x - last_rejected_.x, m.dock.y - last_rejected_.y,
-                                  wrapAngle(m.dock.psi - last_rejected_.psi));
-          consistent = q.dot((last_rejected_cov_ + m.covariance).ldlt().solve(q)) <= config_.gate_chi2;
-        }
-        rejections_ = consistent ? rejections_ + 1 : 1;
-        if (rejections_ == 1) first_rejected_stamp_ = stamp;
-        last_rejected_ = m.dock;
-        last_rejected_cov_ = m.covariance;
-        if (can_start && rejections_ >= config_.reinit_after_rejections &&
-            stamp - first_rejected_stamp_ >= config_.reinit_min_s - 1e-9) {
-          initialise(stamp, m);
-          e.measured = true;
-          e.rejected = false;
-        }
       }
     }
     if (e.measured) {

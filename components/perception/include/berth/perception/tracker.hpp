@@ -51,6 +51,8 @@ class DockTracker {
   void initialise(double stamp, const DockMeasurement& m);
   /// With track_size: the tracked size follows the accepted measurements' (DockMeasurement::tpl).
   void addSize(const DockMeasurement& m);
+  /// Counts a measurement the gate rejected; true when the consistent rejections now restart the track.
+  bool rejectRestarts(double stamp, const DockMeasurement& m, bool can_start);
 
   TrackerConfig config_;
   DockTemplate base_;  ///< the configured template

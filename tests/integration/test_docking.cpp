@@ -113,3 +113,21 @@ TEST(Docking, MarinaSlipS1FromTheBasin) {
   EXPECT_NEAR(x, 18.05, 0.05) << last;
   EXPECT_NEAR(y, 6.25, 0.05) << last;
 }
+
+// Issue #14, berths of any size: a 3 m x 2.4 m slip (the template is 4 m x 3.5 m), from the front,
+// found and measured by the size search (template.estimate_size). Without it the vessel does not
+// dock there (SizeSearch.WithoutTheSearchAnotherSizeIsMissedOrMisplaced); from the side and from
+// behind it does not find a view that measures the size yet (docs/perception.md, "Size search").
+namespace {
+DockingOptions smallSlip(const std::string& scenario, const std::string& seed) {
+  DockingOptions o{{"--scenario", scenario, "--seed", seed, "--param", "world.dock.half_width=1.2", "--param",
+                    "world.dock.side_length=3.0", "--param", "world.dock.back_offset=1.5", "--param",
+                    "world.dock.entry_distance=1.5"}};
+  o.perception_args = {"--param", "template.estimate_size=true"};
+  return o;
+}
+}  // namespace
+
+TEST(Docking, SizeSearchSmallSlipFront) {
+  expectDockedWithinTargets(runDocking("docking_size_small_front", smallSlip("front", "2")));
+}

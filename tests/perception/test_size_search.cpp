@@ -1,7 +1,7 @@
 // The size search (template.estimate_size; issue #14, berths of any size): slips of other sizes
 // than the template's, seen by the simulator's LiDAR (3600 rays, sigma 0.1 m), measured to a few
 // centimetres; a view that cannot tell the length does not claim it; the tracker starts from a
-// view of the whole U and draws the walls at the measured size.
+// view that measured the size and draws the walls at it.
 #include "berth/perception/detector_stages.hpp"
 #include "berth/perception/tracker.hpp"
 #include "berth/testing/scenes.hpp"
@@ -120,7 +120,7 @@ TEST(SizeSearch, OpenEndsComeFromTheRaysNotTheNoisyPoints) {
   EXPECT_LT((vessel.compose(l->pose).position() - truth.pose.position()).norm(), 0.02);
 }
 
-TEST(SizeSearch, TheTrackerStartsFromTheWholeUAndDrawsTheWallsAtTheMeasuredSize) {
+TEST(SizeSearch, TheTrackerStartsFromAMeasuredSizeAndDrawsTheWallsAtIt) {
   SimScan s;
   Rng rng(6, rng_stream::kLidar);
   const DockSpec truth = slipOf(3.0, 2.4);

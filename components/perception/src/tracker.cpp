@@ -21,10 +21,7 @@ void DockTracker::reset() {
 
 void DockTracker::addSize(const DockMeasurement& m) {
   if (!config_.track_size) return;
-  if (!m.size_measured) {  // until the whole slip has been seen, the latest view of all three walls
-    if (size_count_ == 0 && m.visible_walls == 3) tpl_ = resized(base_, m.tpl.half_width, m.tpl.side_length);
-    return;
-  }
+  if (!m.size_measured) return;
   // The mean of the measured sizes, over the last ~20 once there are that many.
   size_count_ = std::min(size_count_ + 1, 20);
   const double k = 1.0 / size_count_;
@@ -75,9 +72,11 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
                       meas->dock.finite() && meas->covariance.allFinite();
   if (usable) {
     const DockMeasurement& m = *meas;
-    // With the size unknown, a track starts only from a view of the whole U (both side walls and
-    // the back: its orientation and width are known; its length may still be short).
-    const bool can_start = !config_.track_size || m.size_measured || m.visible_walls == 3;
+    // With the size unknown, a track starts only from a view that measured it (the whole U and an
+    // open end): a corner alone leaves the size and which wall is the back open. Starting from any
+    // three-wall view instead docked 90-95 % from the side in 20-run campaigns, with collisions
+    // where the back and the open face were swapped (docs/perception.md, "Size search").
+    const bool can_start = !config_.track_size || m.size_measured;
     if (!initialised_) {
       if (can_start) {
         initialise(stamp, m);

@@ -43,9 +43,9 @@ struct TrackerConfig {
   double reinit_min_s = 3.0;           ///< ... and the time they must span (s): a shorter disagreement is a
                                        ///< navigation glitch (a multipath jump), the dock does not move
   double min_quality = 0.3;            ///< measurements below this quality are ignored
-  /// Set with template.estimate_size: a track starts only from a measurement with all three walls
-  /// in view, and the size the walls and the entry point are drawn with is the mean of those that
-  /// measured it (DockMeasurement::size_measured; before the first, the latest three-wall view's).
+  /// Set with template.estimate_size: a track starts only from a measurement that measured the
+  /// slip's size (DockMeasurement::size_measured), and the walls and the entry point are drawn at
+  /// the mean size of those.
   bool track_size = false;
 };
 

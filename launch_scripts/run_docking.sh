@@ -8,7 +8,9 @@
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world NAME|FILE] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
-#       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE]
+#       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE] [--any-size]
+#   --any-size: a slip of unknown size (docs/perception.md, "Size search"): the perception measures
+#   it (template.estimate_size) and the controller looks along two side walls (supervisor.explore_axis)
 #   --episodes FILE: several lockstep episodes, a line `SCENARIO SEED OUT_DIR` each, run one after
 #   the other by the same three processes (the simulator restarts sim time at 0 for each, and the
 #   perception and the controller reset on it: each episode's files are those of a fresh run with
@@ -27,11 +29,11 @@ set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/common.sh"
 
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
-out="" build=1 plot=1 quiet=0 secure=0 check=0 foxglove="" sim_params="" mppi_params_extra="" episodes="" seed_given=0
+out="" build=1 plot=1 quiet=0 secure=0 check=0 any_size=0 foxglove="" sim_params="" mppi_params_extra="" episodes="" seed_given=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -50,6 +52,7 @@ while [ $# -gt 0 ]; do
     --quiet) quiet=1; shift ;;
     --secure) secure=1; shift ;;
     --check) check=1; shift ;;
+    --any-size) any_size=1; shift ;;
     --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
     --sim-params) need --sim-params "${2:-}"; sim_params=$2; shift 2 ;;
     --mppi-params) need --mppi-params "${2:-}"; mppi_params_extra=$2; shift 2 ;;
@@ -165,6 +168,10 @@ if [ "$disturbance" = waves ]; then mppi_cmd+=(--param waves.enabled=true); fi
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done
 for kv in ${BERTH_SIM_PARAMS:-}; do sim_cmd+=(--param "$kv"); done  # likewise for berth_sim
 for kv in ${BERTH_PERCEPTION_PARAMS:-}; do perception_cmd+=(--param "$kv"); done  # and for berth_perception
+if [ "$any_size" -eq 1 ]; then
+  perception_cmd+=(--param template.estimate_size=true)
+  mppi_cmd+=(--param supervisor.explore_axis=true)
+fi
 
 if [ "$check" -eq 1 ]; then
   bad=0

@@ -10,7 +10,8 @@ add_library(berth_mppi_lib STATIC
   src/tools/state_filter.cpp
   src/tools/wave_predictor.cpp
   src/tools/deadband_compensator.cpp
-  src/tools/savitzky_golay.cpp)
+  src/tools/savitzky_golay.cpp
+  src/tools/explore_vantage.cpp)
 target_include_directories(berth_mppi_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(berth_mppi_lib PUBLIC berth_core Eigen3::Eigen Threads::Threads)
 # GCC 12 reports false maybe-uninitialized warnings inside avx512fintrin.h for Eigen packets.

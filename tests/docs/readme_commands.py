@@ -245,6 +245,7 @@ LAUNCHER_OPTION_SETS = [
     ["--scenario", "behind", "--realtime", "--disturbance", "current_wind"],
     ["--realism", "moderate"], ["--realism", "harsh", "--scenario", "behind", "--realtime"],
     ["--foxglove"], ["--foxglove", "9001", "--realtime"], ["--realtime", "--foxglove", "--record"],
+    ["--any-size", "--world", "marina"], ["--any-size", "--realism", "moderate"],
     # a vessel of one's own and the model berth_identify writes for it (tests/identify/)
     ["--sim-params", os.path.join(ROOT, "tests", "identify", "user_vessel.yaml"),
      "--mppi-params", os.path.join(ROOT, "tests", "identify", "identified_mppi_example.yaml")],

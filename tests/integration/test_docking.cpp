@@ -114,20 +114,27 @@ TEST(Docking, MarinaSlipS1FromTheBasin) {
   EXPECT_NEAR(y, 6.25, 0.05) << last;
 }
 
-// Issue #14, berths of any size: a 3 m x 2.4 m slip (the template is 4 m x 3.5 m), from the front,
-// found and measured by the size search (template.estimate_size). Without it the vessel does not
-// dock there (SizeSearch.WithoutTheSearchAnotherSizeIsMissedOrMisplaced); from the side and from
-// behind it does not find a view that measures the size yet (docs/perception.md, "Size search").
+// Issue #14, berths of any size (run_docking.sh --any-size): slips of 3 m x 2.4 m and 6 m x 4 m
+// (the template is 4 m x 3.5 m), found and measured by the size search (template.estimate_size),
+// looked into along their axis when only the side walls show (supervisor.explore_axis). Without
+// the search the vessel does not dock there (SizeSearch.WithoutTheSearchAnotherSizeIsMissedOrMisplaced);
+// without explore_axis, the 6 m slip from the side times out (docs/perception.md, "Size search").
 namespace {
-DockingOptions smallSlip(const std::string& scenario, const std::string& seed) {
-  DockingOptions o{{"--scenario", scenario, "--seed", seed, "--param", "world.dock.half_width=1.2", "--param",
-                    "world.dock.side_length=3.0", "--param", "world.dock.back_offset=1.5", "--param",
-                    "world.dock.entry_distance=1.5"}};
+DockingOptions slipOfSize(const std::string& scenario, const std::string& seed, double length, double width) {
+  const auto kv = [](const char* key, double v) { return std::string(key) + "=" + std::to_string(v); };
+  DockingOptions o{{"--scenario", scenario, "--seed", seed, "--param", kv("world.dock.half_width", 0.5 * width),
+                    "--param", kv("world.dock.side_length", length), "--param", kv("world.dock.back_offset", 0.5 * length),
+                    "--param", kv("world.dock.entry_distance", 0.5 * length)}};
   o.perception_args = {"--param", "template.estimate_size=true"};
+  o.mppi_args = {"--param", "supervisor.explore_axis=true"};
   return o;
 }
 }  // namespace
 
-TEST(Docking, SizeSearchSmallSlipFront) {
-  expectDockedWithinTargets(runDocking("docking_size_small_front", smallSlip("front", "2")));
+TEST(Docking, AnySizeSmallSlipFront) {
+  expectDockedWithinTargets(runDocking("docking_size_small_front", slipOfSize("front", "2", 3.0, 2.4)));
+}
+
+TEST(Docking, AnySizeLongSlipSide) {
+  expectDockedWithinTargets(runDocking("docking_size_long_side", slipOfSize("side", "1", 6.0, 4.0)));
 }

@@ -71,6 +71,9 @@ void readSupervisorSettings(params::Parameters& p, bool paper, SupervisorSetting
   sv.explore_out = p.declareDouble("supervisor.explore_out", 2.0, 0.5, 50.0, "vantage out from the wall line (m)");
   sv.explore_reached = p.declareDouble("supervisor.explore_reached", 0.6, 0.05, 10.0,
                                        "vantage reached within (m); then the other end is tried");
+  sv.explore_axis = p.declareBool("supervisor.explore_axis", false,
+                                  "two walls seen that could be a slip's sides: look along their mid-line from beyond "
+                                  "an end (for perception's template.estimate_size)");
   sv.disturbance_observer = p.declareBool("supervisor.disturbance_observer", !paper,
                                          "estimate the external force (current, wind) and roll it out (integral action)");
   sv.observer_time_constant = p.declareDouble("supervisor.observer_time_constant", 1.0, 0.1, 100.0,

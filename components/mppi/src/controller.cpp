@@ -22,7 +22,9 @@ Controller::Controller(ControllerConfig config, const VesselParams& vessel, cons
       deadband_(config_.deadband),
       latency_(config_.latency, vessel, layout, config_.optimizer.dt),
       filter_(config_.filter),
-      dock_filter_(config_.filter) {}
+      dock_filter_(config_.filter),
+      explore_({config_.supervisor.explore_along, config_.supervisor.explore_out, config_.supervisor.explore_reached,
+                config_.supervisor.explore_axis}) {}
 
 void Controller::setThrusterHealth(const ThrusterHealth& health) {
   health_ = health;
@@ -95,8 +97,7 @@ void Controller::reset() {
   predicted_ = {};
   ff_fx_ = ff_fy_ = ff_n_ = 0.0;
   cycle_time_ = 0.0;
-  explore_end_ = -1;
-  explore_wall_mid_ = Vec2::Zero();
+  explore_.reset();
   latched_ = false;
 }
 
@@ -161,35 +162,11 @@ void Controller::feedForwardDisturbance(double psi) {
 }
 
 bool Controller::vantagePoint(const VesselState& s, const DockEstimate& seen, DockEstimate& goal) {
-  // The longest wall seen: look around the end of it that is nearer, from the vessel's side.
-  const Segment* best = nullptr;
-  for (const auto& w : seen.observed_walls) {
-    if (w.length() > 0.5 && (!best || w.length() > best->length())) best = &w;
-  }
-  if (!best) return false;
-  const auto& sv = config_.supervisor;
-  const Vec2 p{s.x, s.y};
-  const Vec2 u = (best->b - best->a) / best->length();
-  Vec2 n{-u.y(), u.x()};
-  if ((p - best->a).dot(n) < 0) n = -n;
-  const Vec2 va = best->a - sv.explore_along * u + sv.explore_out * n;
-  const Vec2 vb = best->b + sv.explore_along * u + sv.explore_out * n;
-  // Keep the chosen end while the same wall is in view (its ends move a little between scans);
-  // once its vantage is reached without a detection, try the other end.
-  const Vec2 mid = best->midpoint();
-  if (explore_end_ < 0 || (mid - explore_wall_mid_).norm() > 2.0) {
-    explore_end_ = (va - p).norm() <= (vb - p).norm() ? 0 : 1;
-  }
-  explore_wall_mid_ = mid;
-  Vec2 target = explore_end_ == 0 ? va : vb;
-  if ((target - p).norm() < sv.explore_reached) {
-    explore_end_ = 1 - explore_end_;
-    target = explore_end_ == 0 ? va : vb;
-  }
-  const Vec2 end = explore_end_ == 0 ? best->a : best->b;
+  Pose2 v;
+  if (!explore_.next({s.x, s.y}, seen.observed_walls, v)) return false;
   goal.valid = true;
-  goal.dock = {target.x(), target.y(), std::atan2(end.y() - target.y(), end.x() - target.x())};
-  goal.entry = target;
+  goal.dock = v;
+  goal.entry = v.position();
   goal.walls = seen.observed_walls;
   goal.age = 0.0;
   return true;

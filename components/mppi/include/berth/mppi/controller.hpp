@@ -21,6 +21,7 @@
 #include "berth/mppi/optimizer.hpp"
 #include "berth/mppi/tools/deadband_compensator.hpp"
 #include "berth/mppi/tools/disturbance_observer.hpp"
+#include "berth/mppi/tools/explore_vantage.hpp"
 #include "berth/mppi/tools/latency_compensator.hpp"
 #include "berth/mppi/tools/state_filter.hpp"
 #include "berth/mppi/tools/wave_predictor.hpp"
@@ -119,8 +120,7 @@ class Controller {
   bool have_command_ = false;
   bool was_docking_ = false;
   bool was_exploring_ = false;
-  int explore_end_ = -1;  ///< which end of the observed wall is being looked around (-1: none)
-  Vec2 explore_wall_mid_ = Vec2::Zero();
+  ExploreVantage explore_;
   Thrusts last_command_{};
 };
 

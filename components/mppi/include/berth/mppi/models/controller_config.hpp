@@ -50,6 +50,9 @@ struct SupervisorSettings {
   double explore_along = 2.5;      ///< vantage point: this far beyond the wall's end (m) ...
   double explore_out = 2.0;        ///< ... and this far out from the wall line, on the vessel's side (m)
   double explore_reached = 0.6;    ///< vantage reached within (m): try the other end next
+  /// Two walls seen that could be a U's side walls: the vantage on their mid-line beyond an end
+  /// (where a slip of unknown size shows whole) instead of beside the longest wall's end.
+  bool explore_axis = false;
   bool disturbance_observer = true;      ///< estimate current/wind and feed it to the rollouts
   double observer_time_constant = 1.0;   ///< s
   double observer_max_force = 5.0;       ///< N

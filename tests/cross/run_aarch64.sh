@@ -20,7 +20,7 @@ source "$(dirname "$0")/../../launch_scripts/common.sh"
 build=${BERTH_AARCH64_BUILD:-$BERTH_ROOT/build-aarch64}
 deps=$build/arm64-deps
 tests=(berth_core_tests test_sim_lidar test_sim_collision test_sim_episode test_sim_simulator
-  test_sim_scenarios test_sim_realism berth_mppi_tests)
+  test_sim_scenarios test_sim_realism test_sim_world berth_mppi_tests)
 # qemu-user emulates the float SIMD through softfloat: the MPPI rollouts run ~200x slower than
 # natively. The closed-loop runs (ClosedLoop.*: 0.7-4 s each natively, 1.5-20 min each under
 # qemu) are left to the native stages; the cross-architecture comparison below runs a 5 s closed

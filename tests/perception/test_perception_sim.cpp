@@ -1,6 +1,7 @@
 // The detector and tracker on the simulator's LiDAR (3600 rays, sigma 0.1 m), seeded.
 #include "berth/perception/tracker.hpp"
 #include "berth/testing/scenes.hpp"
+#include "sim_scan.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,14 +10,7 @@
 namespace berth::perception {
 namespace {
 
-struct SimScan {
-  testing::SceneLidar lidar;
-  std::vector<float> ranges;
-  ScanView take(const testing::Scene& w, const Pose2& pose, Rng& rng) {
-    lidar.scan(w, pose, rng, ranges);
-    return {lidar.angleMin(), lidar.angleIncrement(), lidar.rangeMin(), lidar.rangeMax(), ranges.data(), ranges.size()};
-  }
-};
+using test::SimScan;
 
 double centreError(const DockMeasurement& m, const DockSpec& d) { return (m.dock.position() - d.pose.position()).norm(); }
 double headingErrorDeg(const DockMeasurement& m, const DockSpec& d) {

@@ -5,6 +5,7 @@
 #include "berth/perception/detector_stages.hpp"
 #include "berth/perception/tracker.hpp"
 #include "berth/testing/scenes.hpp"
+#include "sim_scan.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,14 +14,7 @@
 namespace berth::perception {
 namespace {
 
-struct SimScan {
-  testing::SceneLidar lidar;
-  std::vector<float> ranges;
-  ScanView take(const testing::Scene& w, const Pose2& pose, Rng& rng) {
-    lidar.scan(w, pose, rng, ranges);
-    return {lidar.angleMin(), lidar.angleIncrement(), lidar.rangeMin(), lidar.rangeMax(), ranges.data(), ranges.size()};
-  }
-};
+using test::SimScan;
 
 DockSpec slipOf(double length, double width) {
   DockSpec d;

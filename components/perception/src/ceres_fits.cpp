@@ -13,6 +13,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <type_traits>
 
 namespace berth::perception {
 namespace {
@@ -49,22 +50,40 @@ class LineCost final : public ceres::SizedCostFunction<1, 2> {
   SharedTrig* trig_;
 };
 
-class TemplateCost final : public ceres::SizedCostFunction<1, 3> {
+// The residual of the point (x, y) for the dock at `pose` (x, y, theta), its gradient with
+// respect to the pose into jp[3] when given, and with respect to the half width into g_hw.
+double templatePointResidual(const DockTemplate& tpl, const std::array<double, 3>& side, double x, double y,
+                             const double* pose, SharedTrig& trig, double* jp, double* g_hw) {
+  trig.at(pose[2]);
+  const double c = trig.c, s = trig.s;
+  const double dx = x - pose[0], dy = y - pose[1];
+  const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+  double gx = 0.0, gy = 0.0;
+  const double r = detail::templateFaceResidual(tpl, side, lx, ly, nullptr, &gx, &gy, g_hw);
+  if (jp) {
+    jp[0] = -c * gx + s * gy;
+    jp[1] = -s * gx - c * gy;
+    jp[2] = gx * ly - gy * lx;
+  }
+  return r;
+}
+
+// The template residual of one point: a parameter block for the pose, and with kWidth a second
+// one for the half width (the size fit).
+template <bool kWidth>
+class TemplateCost final
+    : public std::conditional_t<kWidth, ceres::SizedCostFunction<1, 3, 1>, ceres::SizedCostFunction<1, 3>> {
  public:
   TemplateCost(const DockTemplate* tpl, const std::array<double, 3>* side, double x, double y, SharedTrig* trig)
       : tpl_(tpl), side_(side), x_(x), y_(y), trig_(trig) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const double* pose = p[0];
-    trig_->at(pose[2]);
-    const double c = trig_->c, s = trig_->s;
-    const double dx = x_ - pose[0], dy = y_ - pose[1];
-    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
-    double gx = 0.0, gy = 0.0;
-    r[0] = detail::templateFaceResidual(*tpl_, *side_, lx, ly, nullptr, &gx, &gy);
-    if (J && J[0]) {
-      J[0][0] = -c * gx + s * gy;
-      J[0][1] = -s * gx - c * gy;
-      J[0][2] = gx * ly - gy * lx;
+    if constexpr (kWidth) {
+      double ghw = 0.0;
+      r[0] = templatePointResidual(resized(*tpl_, p[1][0], tpl_->side_length), *side_, x_, y_, p[0], *trig_,
+                                   J ? J[0] : nullptr, &ghw);
+      if (J && J[1]) J[1][0] = ghw;
+    } else {
+      r[0] = templatePointResidual(*tpl_, *side_, x_, y_, p[0], *trig_, J ? J[0] : nullptr, nullptr);
     }
     return true;
   }
@@ -76,35 +95,14 @@ class TemplateCost final : public ceres::SizedCostFunction<1, 3> {
   SharedTrig* trig_;
 };
 
-// The template residual with the half width as a second parameter block.
-class SizedTemplateCost final : public ceres::SizedCostFunction<1, 3, 1> {
- public:
-  SizedTemplateCost(const DockTemplate* tpl, const std::array<double, 3>* side, double x, double y, SharedTrig* trig)
-      : tpl_(tpl), side_(side), x_(x), y_(y), trig_(trig) {}
-  bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const double* pose = p[0];
-    const DockTemplate t = resized(*tpl_, p[1][0], tpl_->side_length);
-    trig_->at(pose[2]);
-    const double c = trig_->c, s = trig_->s;
-    const double dx = x_ - pose[0], dy = y_ - pose[1];
-    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
-    double gx = 0.0, gy = 0.0, ghw = 0.0;
-    r[0] = detail::templateFaceResidual(t, *side_, lx, ly, nullptr, &gx, &gy, &ghw);
-    if (J && J[0]) {
-      J[0][0] = -c * gx + s * gy;
-      J[0][1] = -s * gx - c * gy;
-      J[0][2] = gx * ly - gy * lx;
-    }
-    if (J && J[1]) J[1][0] = ghw;
-    return true;
-  }
-
- private:
-  const DockTemplate* tpl_;
-  const std::array<double, 3>* side_;
-  double x_, y_;
-  SharedTrig* trig_;
-};
+/// The problems here own neither their costs (a deque on the stack) nor their loss.
+ceres::Problem::Options borrowedCosts() {
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
+  return po;
+}
 
 ceres::Solver::Options solverOptions(int max_iterations) {
   ceres::Solver::Options o;
@@ -123,11 +121,7 @@ ceres::Solver::Options solverOptions(int max_iterations) {
 Line2 refineLine(const std::vector<Vec2>& points, const Line2& initial, double loss_scale) {
   if (points.size() < 3) return initial;
   double line[2] = {initial.alpha, initial.d};
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.disable_all_safety_checks = true;
-  ceres::Problem problem(po);
+  ceres::Problem problem(borrowedCosts());
   ceres::HuberLoss loss(loss_scale);
   SharedTrig trig;
   std::deque<LineCost> costs;
@@ -148,14 +142,10 @@ TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& po
   if (points.size() < 4) return fit;
   double pose[3] = {initial.x, initial.y, initial.psi};
   const auto side = detail::sensorSides(tpl, initial.toLocal(sensor));
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.disable_all_safety_checks = true;
-  ceres::Problem problem(po);
+  ceres::Problem problem(borrowedCosts());
   ceres::CauchyLoss loss(cfg.loss_scale);
   SharedTrig trig;
-  std::deque<TemplateCost> costs;
+  std::deque<TemplateCost<false>> costs;
   for (const Vec2& p : points) {
     costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
     problem.AddResidualBlock(&costs.back(), &loss, pose);
@@ -227,14 +217,10 @@ SizeFit fitDockSize(const DockTemplate& tpl, const std::vector<Vec2>& points, co
   double pose[3] = {initial.x, initial.y, initial.psi};
   double size[1] = {std::clamp(tpl.half_width, bounds.min_half_width, bounds.max_half_width)};
   const auto side = detail::sensorSides(resized(tpl, size[0], tpl.side_length), initial.toLocal(sensor));
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.disable_all_safety_checks = true;
-  ceres::Problem problem(po);
+  ceres::Problem problem(borrowedCosts());
   ceres::CauchyLoss loss(cfg.loss_scale);
   SharedTrig trig;
-  std::deque<SizedTemplateCost> costs;
+  std::deque<TemplateCost<true>> costs;
   for (const Vec2& p : points) {
     costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
     problem.AddResidualBlock(&costs.back(), &loss, pose, size);

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -472,18 +473,32 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
   };
   EXPECT_GE(from_sqlite.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_sqlite);
   EXPECT_GE(from_mcap.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_mcap);
-  std::size_t common = 0, detected = 0;
-  for (const auto& [stamp, a] : from_sqlite) {
+  // While both replays have answered the same scans, the tracker has had the same inputs and
+  // must give the same estimate (1e-9); once a scan went unanswered in one of them (the replay's
+  // /scan is best effort: under a loaded machine or ASan a scan can be missed), its history
+  // differs by that one measurement and the estimates may differ by the tracker's step (~1 cm).
+  std::size_t common = 0, detected = 0, same_history = 0;
+  bool histories_equal = true;
+  for (const auto& s : in_sqlite["/scan"]) {
+    const std::int64_t stamp = scanStampNs(s);
+    const auto a = from_sqlite.find(stamp);
     const auto b = from_mcap.find(stamp);
-    if (b == from_mcap.end()) continue;
+    if ((a == from_sqlite.end()) != (b == from_mcap.end())) histories_equal = false;
+    if (a == from_sqlite.end() || b == from_mcap.end()) continue;
     ++common;
-    EXPECT_EQ(a.detected(), b->second.detected()) << stamp;
-    if (!a.detected() || !b->second.detected()) continue;
+    EXPECT_EQ(a->second.detected(), b->second.detected()) << stamp;
+    if (!a->second.detected() || !b->second.detected()) continue;
     ++detected;
-    EXPECT_LT(std::hypot(a.center().x() - b->second.center().x(), a.center().y() - b->second.center().y()), 0.01)
-        << stamp;
-    EXPECT_NEAR(a.orientation(), b->second.orientation(), 0.01) << stamp;
+    same_history += histories_equal;
+    const double tol = histories_equal ? 1e-9 : 0.05;
+    EXPECT_LT(std::hypot(a->second.center().x() - b->second.center().x(),
+                         a->second.center().y() - b->second.center().y()),
+              tol)
+        << stamp << (histories_equal ? " (same scans answered so far)" : "");
+    EXPECT_NEAR(a->second.orientation(), b->second.orientation(), histories_equal ? 1e-9 : 0.02) << stamp;
   }
+  std::printf("[bag replay] %zu scans answered by both, %zu with the dock, %zu of those with the same history\n", common,
+              detected, same_history);
   EXPECT_GE(common, scans * 9 / 10);
   EXPECT_GE(detected, common / 2) << "the dock was seen in at least half the scans";
 }

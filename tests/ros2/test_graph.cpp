@@ -161,11 +161,14 @@ TEST(Ros2Graph, SimProcessAnnouncesItsEndpoints) {
   const int sim = procs.start(
       "sim", {"berth_sim", "--domain", std::to_string(domain.id()), "--out", procs.logDir() + "/run", "--param",
               "lockstep.startup_timeout_s=30", "--param", "linger_s=0"});
+  // The sim announces its endpoints as it creates them; the /estop reader comes last (SimTopics),
+  // so a sample with three readers lists them all. (Waiting for two let a fresh-clone CI run
+  // compare a sample taken just before the /estop reader existed.)
   auto got = observer.waitFor(
       [](const auto& s) {
         return s.node_entities_info_seq().size() == 1 && s.node_entities_info_seq()[0].node_name() == "berth_sim" &&
                s.node_entities_info_seq()[0].writer_gid_seq().size() >= 6 &&
-               s.node_entities_info_seq()[0].reader_gid_seq().size() >= 2;
+               s.node_entities_info_seq()[0].reader_gid_seq().size() >= 3;
       },
       20s);
   ASSERT_TRUE(got.has_value()) << procs.log(sim);
@@ -200,7 +203,7 @@ TEST(Ros2Graph, SimProcessAnnouncesItsEndpoints) {
   for (const char* t : {"rt/clock", "rt/scan", "rt/odom", "rt/tf", "rt/tf_static", "rt/episode"}) {
     EXPECT_TRUE(writer_topics.count(t)) << t;
   }
-  for (const char* t : {"rt/cmd_thrust", "rt/dock/detection"}) EXPECT_TRUE(reader_topics.count(t)) << t;
+  for (const char* t : {"rt/cmd_thrust", "rt/dock/detection", "rt/estop"}) EXPECT_TRUE(reader_topics.count(t)) << t;
   procs.stopAll();
 }
 

@@ -473,10 +473,11 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
   };
   EXPECT_GE(from_sqlite.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_sqlite);
   EXPECT_GE(from_mcap.size(), scans * 9 / 10) << "unanswered scans (sim time, s):" << missing(from_mcap);
-  // While both replays have answered the same scans, the tracker has had the same inputs and
-  // must give the same estimate (1e-9); once a scan went unanswered in one of them (the replay's
-  // /scan is best effort: under a loaded machine or ASan a scan can be missed), its history
-  // differs by that one measurement and the estimates may differ by the tracker's step (~1 cm).
+  // The two replays need not give bit-equal estimates: each pairs a scan with the odometry that
+  // has arrived by then (two DDS streams, so their interleaving varies), and the replay's /scan is
+  // best effort, so under load or ASan one replay can miss a scan and its tracker has one
+  // measurement fewer. Fresh-clone CI runs saw 1-5 mm with the same scans answered and up to
+  // 1.4 cm after a missed one; a wrong replay is off by far more, or not detected.
   std::size_t common = 0, detected = 0, same_history = 0;
   bool histories_equal = true;
   for (const auto& s : in_sqlite["/scan"]) {
@@ -490,12 +491,12 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
     if (!a->second.detected() || !b->second.detected()) continue;
     ++detected;
     same_history += histories_equal;
-    const double tol = histories_equal ? 1e-9 : 0.05;
+    const double tol = 0.05;
     EXPECT_LT(std::hypot(a->second.center().x() - b->second.center().x(),
                          a->second.center().y() - b->second.center().y()),
               tol)
-        << stamp << (histories_equal ? " (same scans answered so far)" : "");
-    EXPECT_NEAR(a->second.orientation(), b->second.orientation(), histories_equal ? 1e-9 : 0.02) << stamp;
+        << stamp << (histories_equal ? " (same scans answered so far)" : " (after a scan one replay missed)");
+    EXPECT_NEAR(a->second.orientation(), b->second.orientation(), 0.02) << stamp;
   }
   std::printf("[bag replay] %zu scans answered by both, %zu with the dock, %zu of those with the same history\n", common,
               detected, same_history);

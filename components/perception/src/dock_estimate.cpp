@@ -30,7 +30,7 @@ std::vector<RefinedPose> refineHypotheses(const ScoringScan& s, const std::vecto
     }
     bool dup = false;
     for (const RefinedPose& r : refined) {
-      if ((r.pose.position() - h.position()).norm() < 0.3 && std::abs(wrapAngle(r.pose.psi - h.psi)) < degToRad(10.0)) dup = true;
+      if (samePose(r.pose, h)) dup = true;
     }
     if (!dup) refined.push_back({h, fit, scoreHypothesis(s, h, true)});
   }

@@ -147,12 +147,16 @@ std::vector<SizedHypothesis> sizedHypotheses(const std::vector<FoundWall>& walls
   return out;
 }
 
+bool samePose(const Pose2& a, const Pose2& b) {
+  return (a.position() - b.position()).norm() < 0.3 && std::abs(wrapAngle(a.psi - b.psi)) < degToRad(10.0);
+}
+
 std::vector<Pose2> distinctPoses(const std::vector<Pose2>& poses) {
   std::vector<Pose2> uniq;
   for (const Pose2& h : poses) {
     bool dup = false;
     for (const Pose2& u : uniq) {
-      if ((h.position() - u.position()).norm() < 0.3 && std::abs(wrapAngle(h.psi - u.psi)) < degToRad(10.0)) dup = true;
+      if (samePose(h, u)) dup = true;
     }
     if (!dup) uniq.push_back(h);
   }

@@ -36,10 +36,6 @@ struct Candidate {
   std::size_t group = 0;
 };
 
-bool near(const Pose2& a, const Pose2& b) {
-  return (a.position() - b.position()).norm() < 0.3 && std::abs(wrapAngle(a.psi - b.psi)) < degToRad(10.0);
-}
-
 /// The outermost open-end mark (dock-frame x) on side wall k (0 left, 1 right), or +inf.
 double openEndOn(const ScoringScan& s, const Pose2& pose, const DockTemplate& tpl, int k) {
   const Vec2 sensor = pose.toLocal(s.sensor);
@@ -107,12 +103,13 @@ DetectorConfig largestSlip(const DetectorConfig& cfg) {
 }
 
 std::optional<LengthFromEnds> openEndLength(const ScoringScan& s, const Pose2& pose, const DockTemplate& tpl) {
+  // The back wall where its returns are (checked first: the cheaper pass), and the outermost end:
+  // centre + beta L = back, centre - L/2 = end.
+  const std::optional<double> measured = measuredBack(s, pose, tpl, s.cfg.min_wall_points);
+  if (!measured) return std::nullopt;
   const double end = std::min(openEndOn(s, pose, tpl, 0), openEndOn(s, pose, tpl, 1));
   if (!std::isfinite(end)) return std::nullopt;
   const double beta = tpl.side_length > 0.0 ? tpl.back_offset / tpl.side_length : 0.5;
-  // The back wall where its returns are: centre + beta L = back, centre - L/2 = end.
-  const std::optional<double> measured = measuredBack(s, pose, tpl, s.cfg.min_wall_points);
-  if (!measured) return std::nullopt;
   const double back = *measured;
   const SizeBounds& b = s.cfg.size;
   const double len = std::clamp((back - end) / (beta + 0.5), b.min_side_length, b.max_side_length);
@@ -140,7 +137,7 @@ SizedChoice chooseSized(const ScanView& scan, const ScanPoints& points, const De
                    [](const Candidate& a, const Candidate& b) { return a.refined.score.value > b.refined.score.value; });
   const Candidate& best = candidates.front();
   for (std::size_t i = 1; i < candidates.size(); ++i) {
-    if (!near(candidates[i].refined.pose, best.refined.pose)) {
+    if (!samePose(candidates[i].refined.pose, best.refined.pose)) {
       out.runner_up = candidates[i].refined.score.value;
       break;
     }

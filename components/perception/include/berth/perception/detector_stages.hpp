@@ -109,6 +109,9 @@ struct SizedHypothesis {
 /// from the back wall's length, length from the side wall's).
 std::vector<SizedHypothesis> sizedHypotheses(const std::vector<FoundWall>& walls, const DetectorConfig& cfg);
 
+/// Two dock poses within 0.3 m and 10° of each other: the same dock for the hypothesis stages.
+bool samePose(const Pose2& a, const Pose2& b);
+
 /// `poses` without those within 0.3 m and 10° of an earlier one.
 std::vector<Pose2> distinctPoses(const std::vector<Pose2>& poses);
 

@@ -6,6 +6,8 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 # Every IDL of Berth, listed: a missing file is a configure error, a new one is added here.
 set(berth_idl_names
+  berth_msgs/msg/BerthDetection.idl
+  berth_msgs/msg/BerthDetectionArray.idl
   berth_msgs/msg/DockDetection.idl
   berth_msgs/msg/EpisodeStatus.idl
   berth_msgs/msg/ThrustCommand.idl
@@ -37,6 +39,7 @@ set(berth_idl_names
   std_msgs/msg/Bool.idl
   std_msgs/msg/ColorRGBA.idl
   std_msgs/msg/Header.idl
+  std_msgs/msg/String.idl
   tf2_msgs/msg/TFMessage.idl
   visualization_msgs/msg/Marker.idl
   visualization_msgs/msg/MarkerArray.idl

@@ -70,7 +70,8 @@ berth_lock_domain() {
   BERTH_DOMAIN="" BERTH_DOMAIN_LOCK=""
   local order
   order=$( { seq 1 99 | sed 's/^/0 /'
-             stat -c '%.9Y %n' /tmp/berth-run-domain-*.lock 2>/dev/null |
+             # (no lock file yet on a fresh machine: stat fails, which pipefail must not take for an error)
+             { stat -c '%.9Y %n' /tmp/berth-run-domain-*.lock 2>/dev/null || true; } |
                sed -n 's|^\([0-9.]*\) /tmp/berth-run-domain-\([0-9]*\)\.lock$|\1 \2|p'; } |
            sort -k2,2n -k1,1gr | sort -s -u -k2,2n | sort -k1,1g -k2,2n | cut -d' ' -f2)
   for d in $order; do

@@ -8,7 +8,10 @@
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world NAME|FILE] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
-#       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE] [--any-size]
+#       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE] [--any-size] [--berth RULE]
+#   --berth RULE: perceive every slip in view and dock into the one RULE picks: nearest_free (the
+#   nearest free slip the vessel fits) or B<id> (docs/perception.md, "Every berth in view"); the
+#   simulator then judges the episode by whichever free slip the vessel ends in (world.target=any_free)
 #   --any-size: a slip of unknown size (docs/perception.md, "Size search"): the perception measures
 #   it (template.estimate_size) and the controller looks along two side walls (supervisor.explore_axis)
 #   --episodes FILE: several lockstep episodes, a line `SCENARIO SEED OUT_DIR` each, run one after
@@ -33,7 +36,7 @@ usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 need() { [ -n "${2:-}" ] || { echo "run_docking.sh: $1 needs a value" >&2; usage; }; }
 
 scenario="" start="" seed=1 profile=berth disturbance="" world=paper realtime=0 domain="" record=0 realism=none
-out="" build=1 plot=1 quiet=0 secure=0 check=0 any_size=0 foxglove="" sim_params="" mppi_params_extra="" episodes="" seed_given=0
+out="" build=1 plot=1 quiet=0 secure=0 check=0 any_size=0 berth_rule="" foxglove="" sim_params="" mppi_params_extra="" episodes="" seed_given=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) need --scenario "${2:-}"; scenario=$2; shift 2 ;;
@@ -53,6 +56,7 @@ while [ $# -gt 0 ]; do
     --secure) secure=1; shift ;;
     --check) check=1; shift ;;
     --any-size) any_size=1; shift ;;
+    --berth) need --berth "${2:-}"; berth_rule=$2; shift 2 ;;
     --realism) need --realism "${2:-}"; realism=$2; shift 2 ;;
     --sim-params) need --sim-params "${2:-}"; sim_params=$2; shift 2 ;;
     --mppi-params) need --mppi-params "${2:-}"; mppi_params_extra=$2; shift 2 ;;
@@ -64,6 +68,9 @@ while [ $# -gt 0 ]; do
 done
 [[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_docking.sh: --seed '$seed': expected a non-negative integer" >&2; exit 2; }
 case "$profile" in berth|paper) ;; *) echo "run_docking.sh: --profile '$profile': expected berth or paper" >&2; exit 2 ;; esac
+if [ -n "$berth_rule" ] && ! [[ "$berth_rule" =~ ^(nearest_free|B[1-9][0-9]*)$ ]]; then
+  echo "run_docking.sh: --berth '$berth_rule': expected nearest_free or a berth id B<n>" >&2; exit 2
+fi
 case "$realism" in none|moderate|harsh) ;;
   *) echo "run_docking.sh: --realism '$realism': expected none, moderate or harsh" >&2; exit 2 ;; esac
 if [ -z "$disturbance" ]; then  # the targets: moderate with current + wind, harsh with waves
@@ -168,6 +175,10 @@ if [ "$disturbance" = waves ]; then mppi_cmd+=(--param waves.enabled=true); fi
 for kv in ${BERTH_MPPI_PARAMS:-}; do mppi_cmd+=(--param "$kv"); done
 for kv in ${BERTH_SIM_PARAMS:-}; do sim_cmd+=(--param "$kv"); done  # likewise for berth_sim
 for kv in ${BERTH_PERCEPTION_PARAMS:-}; do perception_cmd+=(--param "$kv"); done  # and for berth_perception
+if [ -n "$berth_rule" ]; then
+  perception_cmd+=(--param berths.survey=true --param "berths.target=$berth_rule")
+  sim_cmd+=(--param world.target=any_free)
+fi
 if [ "$any_size" -eq 1 ]; then
   perception_cmd+=(--param template.estimate_size=true)
   mppi_cmd+=(--param supervisor.explore_axis=true)

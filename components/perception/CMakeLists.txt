@@ -13,6 +13,9 @@ add_library(berth_perception_lib STATIC
   src/candidate_walls.cpp
   src/pose_hypotheses.cpp
   src/size_search.cpp
+  src/berth_survey.cpp
+  src/slip_finder.cpp
+  src/berth_map.cpp
   src/hypothesis_score.cpp
   src/dock_estimate.cpp
   src/detector.cpp

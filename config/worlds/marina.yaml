@@ -1,7 +1,7 @@
 # A marina (docs/worlds.md): a quay running north-south with its face at x = 20 m, a row of six
 # slips on shared finger piers (widths 3.0, 3.5 and 4.2 m between the piers' centre lines; lengths
-# 3.5, 4.0 and 5.5 m), two of them occupied by moored boats, and, along a second quay whose face
-# is at y = -20 m, a stretch for alongside berthing between two moored boats. The basin west of
+# 4.0 and 5.5 m: a slip is as long as the shorter of its two piers), two of them occupied by
+# moored boats, and, along a second quay whose face is at y = -20 m, a stretch for alongside berthing between two moored boats. The basin west of
 # the slips and north of the second quay is open water.
 # Poses are [x (m), y (m), heading (deg)]. A slip's heading is that of a vessel berthed in it
 # (bow towards the quay); the slip opens against it. Berths here own no walls: the piers and the
@@ -11,10 +11,10 @@ description: a quay with six slips of three sizes (two occupied) and an alongsid
 target: S1
 berths:
   - {id: S1, type: slip, pose: [18.05, 6.25, 0.0], length: 4, width: 3.5, walls: []}
-  - {id: S2, type: slip, pose: [18.3, 3, 0.0], length: 3.5, width: 3, walls: []}
+  - {id: S2, type: slip, pose: [18.05, 3, 0.0], length: 4, width: 3, walls: []}
   - {id: S3, type: slip, pose: [17.3, -0.6, 0.0], length: 5.5, width: 4.2, walls: []}
   - {id: S4, type: slip, pose: [18.05, -4.45, 0.0], length: 4, width: 3.5, walls: []}
-  - {id: S5, type: slip, pose: [18.3, -7.7, 0.0], length: 3.5, width: 3, walls: []}
+  - {id: S5, type: slip, pose: [18.05, -7.7, 0.0], length: 4, width: 3, walls: []}
   - {id: S6, type: slip, pose: [17.3, -11.3, 0.0], length: 5.5, width: 4.2, walls: []}
   - {id: A1, type: alongside, pose: [12.0, -19.2, 0.0], entry_distance: 0.0}  # 0.3 m off the quay face, mid-gap
 structures:

@@ -54,8 +54,26 @@ bool EpisodeMonitor::withinTolerances(const VesselState& s, const DockingToleran
          std::hypot(s.u, s.v) <= tol.speed && std::abs(s.r) <= tol.yaw_rate;
 }
 
+void EpisodeMonitor::judgeAnyOf(std::vector<DockSpec> docks, std::vector<std::string> ids) {
+  candidates_ = std::move(docks);
+  candidate_ids_ = std::move(ids);
+  candidate_ids_.resize(candidates_.size());
+  judged_ = 0;
+  if (!candidates_.empty()) dock_ = candidates_.front();
+}
+
 void EpisodeMonitor::update(double t, const VesselState& s, const Thrusts& actual, double clearance, bool contact) {
   if (finished()) return;
+  if (!candidates_.empty()) {  // the nearest candidate is the one judged (and its hold goes on)
+    std::size_t best = judged_;
+    for (std::size_t i = 0; i < candidates_.size(); ++i) {
+      const auto d = [&](std::size_t k) { return std::hypot(s.x - candidates_[k].pose.x, s.y - candidates_[k].pose.y); };
+      if (d(i) < d(best)) best = i;
+    }
+    if (best != judged_) hold_start_ = -1.0;
+    judged_ = best;
+    dock_ = candidates_[best];
+  }
   const double dt = t - t_;
   t_ = t;
 
@@ -130,6 +148,7 @@ EpisodeMetrics EpisodeMonitor::metrics() const {
   EpisodeMetrics m;
   m.outcome = outcome_;
   m.abort_reason = abort_reason_;
+  if (!candidates_.empty()) m.berth = candidate_ids_[judged_];
   m.sim_time = t_ - t0_;
   m.position_error = positionError(last_);
   m.angle_error_deg = radToDeg(headingError(last_));
@@ -162,6 +181,7 @@ std::string EpisodeMetrics::toJson() const {
   JsonObjectWriter w;
   w.string("outcome", toString(outcome));
   if (!abort_reason.empty()) w.string("abort_reason", abort_reason);
+  if (!berth.empty()) w.string("berth", berth);
   w.number("sim_time", sim_time, 3)
       .number("position_error", position_error)
       .number("angle_error_deg", angle_error_deg)

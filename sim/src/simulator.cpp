@@ -39,6 +39,14 @@ Simulator::Simulator(SimulatorConfig config)
       nav_(config_.realism.nav),
       lidar_realism_(config_.lidar, config_.realism.lidar),
       history_(historyCapacity(config_)) {
+  if (config_.world.any_free_target) {
+    std::vector<DockSpec> docks;
+    std::vector<std::string> ids;
+    for (const Berth& b : config_.world.berths) {
+      if (b.type == BerthType::kSlip && !b.occupied) docks.push_back(b.dock), ids.push_back(b.id);
+    }
+    episode_.judgeAnyOf(std::move(docks), std::move(ids));
+  }
   reset(Pose2{});
 }
 

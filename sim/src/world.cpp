@@ -65,14 +65,21 @@ void reshapeTarget(params::Parameters& p, World& w) {
       p.declareDouble("world.dock.entry_distance", d.entry_distance, 0.0, 100.0, "centre to entry point (m)");
 }
 
-std::size_t targetIndex(params::Parameters& p, const World& w, const std::string& file) {
-  const std::string id = p.declareString("world.target", "", {}, "the berth the episode judges (id; empty: the file's)");
+std::size_t targetIndex(params::Parameters& p, World& w, const std::string& file) {
+  const std::string id = p.declareString("world.target", "", {},
+                                         "the berth the episode judges (id; empty: the file's; any_free: any free slip)");
   if (id.empty()) return w.target;
+  if (id == "any_free") {
+    for (const Berth& b : w.berths) w.any_free_target = w.any_free_target || (b.type == BerthType::kSlip && !b.occupied);
+    if (w.any_free_target) return w.target;
+    throw params::ParameterError("parameter 'world.target' = any_free: " + file + " has no free slip");
+  }
   std::string ids;
   for (std::size_t i = 0; i < w.berths.size(); ++i) {
     if (w.berths[i].id == id) return i;
     ids += (i ? ", " : "") + w.berths[i].id;
   }
+  ids += ", any_free";
   throw params::ParameterError("parameter 'world.target' = " + id + ": no such berth in " + file +
                                " (expected one of " + ids + ")");
 }

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 
 using namespace berth::testing;
@@ -112,6 +114,39 @@ TEST(Docking, MarinaSlipS1FromTheBasin) {
   ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf", &t, &x, &y), 3) << last;
   EXPECT_NEAR(x, 18.05, 0.05) << last;
   EXPECT_NEAR(y, 6.25, 0.05) << last;
+}
+
+// Issue #14, every berth in view (berths.survey): the perception finds the marina's slips, their
+// sizes and occupancy, and docks into the nearest free one that fits; the simulator judges the
+// episode by whichever free slip the vessel ends in (world.target=any_free, result.json "berth").
+namespace {
+DockingOptions nearestFree(const std::string& start) {
+  DockingOptions o{{"--start", start, "--param", "world.file=marina", "--param", "world.target=any_free", "--seed", "3"}};
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=nearest_free"};
+  return o;
+}
+}  // namespace
+
+// The survey measures a slip's length to about 0.1 m (docs/perception.md, "Every berth in view"),
+// so the docked pose is held to 8 cm here, not the 5 cm of the one-template detector.
+void expectDockedInAFreeSlip(const DockingRun& r, const std::vector<std::string>& berths) {
+  ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
+  EXPECT_EQ(r.str("outcome"), "docked") << diagnostics(r);
+  EXPECT_LE(r.num("position_error"), 0.08) << diagnostics(r);
+  EXPECT_LE(r.num("angle_error_deg"), 1.0) << diagnostics(r);
+  EXPECT_GT(r.num("min_clearance"), 0.0) << diagnostics(r);
+  EXPECT_NE(std::find(berths.begin(), berths.end(), r.str("berth")), berths.end()) << r.str("berth");
+  EXPECT_NE(r.perception_log.find("the nearest free berth that fits"), std::string::npos) << r.perception_log;
+}
+
+TEST(Docking, MarinaNearestFreeSlipFromTheBasin) {
+  // In front of S1 and S2 (both free, 3.5 and 3.0 m wide): whichever the perception confirms first.
+  expectDockedInAFreeSlip(runDocking("docking_marina_nearest_free", nearestFree("11,5,0")), {"S1", "S2"});
+}
+
+TEST(Docking, MarinaNearestFreePassesTheOccupiedSlipsInFront) {
+  // In front of S3 and S4, both occupied by moored boats: the nearest free one is S5.
+  expectDockedInAFreeSlip(runDocking("docking_marina_occupied_in_front", nearestFree("8,-3,0")), {"S5"});
 }
 
 // Issue #14, berths of any size (run_docking.sh --any-size): slips of 3 m x 2.4 m and 6 m x 4 m

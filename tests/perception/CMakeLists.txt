@@ -17,6 +17,11 @@ target_compile_definitions(test_perception PRIVATE
 add_dependencies(test_perception berth_detect)
 gtest_discover_tests(test_perception PROPERTIES LABELS "unit")
 
+add_executable(test_berth_survey test_berth_survey.cpp)
+target_link_libraries(test_berth_survey PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
+target_compile_options(test_berth_survey PRIVATE ${BERTH_WARNINGS})
+gtest_discover_tests(test_berth_survey PROPERTIES LABELS "unit")
+
 add_executable(test_size_search test_size_search.cpp)
 target_link_libraries(test_size_search PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
 target_compile_options(test_size_search PRIVATE ${BERTH_WARNINGS})

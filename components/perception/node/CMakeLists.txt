@@ -1,3 +1,3 @@
-add_executable(berth_perception perception_main.cpp)
+add_executable(berth_perception perception_main.cpp berth_topics.cpp)
 target_link_libraries(berth_perception PRIVATE berth_perception_lib berth_dds)
 target_compile_options(berth_perception PRIVATE ${BERTH_WARNINGS})

@@ -11,6 +11,7 @@
 #include "berth/common/dds.hpp"
 #include "berth/common/diagnostics.hpp"
 #include "berth/perception/tracker.hpp"
+#include "berth_topics.hpp"
 
 #include <cmath>
 #include <condition_variable>
@@ -78,8 +79,12 @@ bp::NavigationUncertainty navigationUncertainty(const nav_msgs::msg::Odometry& o
 
 class PerceptionNode {
  public:
-  PerceptionNode(int domain, bp::DetectorConfig dc, NodeConfig nc, std::string out_dir)
-      : perception_(dc), dc_(dc), nc_(nc), out_dir_(std::move(out_dir)), part_(domain, kNode) {
+  PerceptionNode(int domain, bp::DetectorConfig dc, bp::BerthMapConfig bc, NodeConfig nc, std::string out_dir)
+      : perception_(dc), dc_(dc), bc_(std::move(bc)), nc_(nc), out_dir_(std::move(out_dir)), part_(domain, kNode) {
+    if (bc_.enabled) {  // berths.survey: every berth in view, the chosen one on /dock/detection
+      berths_ = std::make_unique<bp::BerthPerception>(dc_, bc_);
+      berth_topics_ = std::make_unique<berth::perception_node::BerthTopics>(part_);
+    }
     diag_ = std::make_unique<bd::Diagnostics>(part_);
     scan_peer_ = diag_->addPeer("/scan", nc_.diag_stale_s);
     odom_peer_ = diag_->addPeer("/odom", nc_.diag_stale_s);
@@ -210,6 +215,7 @@ class PerceptionNode {
     }
     if (t < last_stamp_) {
       perception_ = bp::DockPerception(dc_);  // sim time went back: a new episode, forget the old dock
+      if (berths_) berths_ = std::make_unique<bp::BerthPerception>(dc_, bc_);
       {
         // The odometry must go back too before this scan gets a pose: the old episode's last
         // samples may still be on their way (another topic, another reader) and would pass for
@@ -244,10 +250,13 @@ class PerceptionNode {
     view.range_max = s.range_max();
     view.ranges = s.ranges().data();
     view.count = s.ranges().size();
-    const bp::DockEstimate e = perception_.process(t, view, *pose, pose_nav_);
+    if (auto rule = berth_topics_ ? berth_topics_->takeRule() : std::nullopt) berths_->chooser().setRule(*rule);
+    const bp::DockEstimate e =
+        berths_ ? berths_->process(t, view, *pose, pose_nav_).target : perception_.process(t, view, *pose, pose_nav_);
     fill(msg, e);
     det_pub_->publish(msg);
-    publishMarkers(msg, e);
+    if (berth_topics_) berth_topics_->publish(s.header().stamp(), *berths_);
+    marker_pub_->publish(berth::perception_node::dockMarkers(msg, e));
     writeCsv(t, e);
   }
 
@@ -291,52 +300,6 @@ class PerceptionNode {
     }
   }
 
-  void publishMarkers(const berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
-    namespace M = visualization_msgs::msg::Marker_Constants;
-    visualization_msgs::msg::MarkerArray arr;
-    auto base = [&](const std::string& ns, int type) {
-      visualization_msgs::msg::Marker m;
-      m.header(msg.header());
-      m.ns(ns);
-      m.id(0);
-      m.type(type);
-      m.action(e.detected ? M::ADD : M::DELETE);
-      m.pose().orientation().w(1.0);
-      m.lifetime().sec(2);
-      return m;
-    };
-    auto walls = base("walls", M::LINE_LIST);
-    walls.scale().x(0.08);
-    walls.color(e.measured ? bd::color(1.0f, 0.55f, 0.0f) : bd::color(0.6f, 0.6f, 0.6f));
-    for (const auto& w : msg.walls()) {
-      walls.points().push_back(w.start());
-      walls.points().push_back(w.end());
-    }
-    arr.markers().push_back(walls);
-    auto centre = base("center", M::ARROW);
-    centre.pose(bd::toPose(e.dock));
-    centre.scale().x(1.0);
-    centre.scale().y(0.12);
-    centre.scale().z(0.12);
-    centre.color(bd::color(0.9f, 0.1f, 0.1f));
-    arr.markers().push_back(centre);
-    auto entry = base("entry", M::SPHERE);
-    entry.pose().position(msg.entry());
-    entry.scale().x(0.25);
-    entry.scale().y(0.25);
-    entry.scale().z(0.25);
-    entry.color(bd::color(0.1f, 0.7f, 0.1f));
-    arr.markers().push_back(entry);
-    auto text = base("quality", M::TEXT_VIEW_FACING);
-    text.pose().position(msg.center());
-    text.pose().position().z(1.0);
-    text.scale().z(0.4);
-    text.color(bd::color(1.0f, 1.0f, 1.0f));
-    text.text("dock q=" + fmt(e.quality, 2) + " age=" + fmt(e.age, 1) + "s");
-    arr.markers().push_back(text);
-    marker_pub_->publish(arr);
-  }
-
   void writeCsv(double t, const bp::DockEstimate& e) {
     if (!csv_.is_open()) return;
     csv_ << fmt(t, 3) << "," << (e.detected ? 1 : 0) << "," << (e.measured ? 1 : 0) << "," << fmt(e.dock.x) << ","
@@ -353,6 +316,8 @@ class PerceptionNode {
 
   bp::DockPerception perception_;
   bp::DetectorConfig dc_;
+  bp::BerthMapConfig bc_;
+  std::unique_ptr<bp::BerthPerception> berths_;  ///< with berths.survey
   NodeConfig nc_;
   std::string out_dir_;
   bd::Participant part_;
@@ -374,6 +339,7 @@ class PerceptionNode {
   std::ofstream csv_;
   bd::PeerTopic* scan_peer_ = nullptr;
   bd::PeerTopic* odom_peer_ = nullptr;
+  std::unique_ptr<berth::perception_node::BerthTopics> berth_topics_;
   std::unique_ptr<bd::Diagnostics> diag_;  // last: stopped and destroyed before the endpoints
 };
 
@@ -387,10 +353,11 @@ int main(int argc, char** argv) {
       [](berth::ComponentContext& ctx) {
         auto& p = ctx.params();
         bp::DetectorConfig dc = bp::detectorConfigFromParameters(p);
+        bp::BerthMapConfig bc = bp::berthMapConfigFromParameters(p, dc);
         const NodeConfig nc = nodeConfig(p);
         ctx.finishParameters();
         bd::ShutdownSignal::install();
-        PerceptionNode node(ctx.domainId(), dc, nc, ctx.commandLine().value("--out").value_or(""));
+        PerceptionNode node(ctx.domainId(), dc, bc, nc, ctx.commandLine().value("--out").value_or(""));
         return node.run();
       });
 }

@@ -24,6 +24,11 @@ Scene Scene::slip(const DockSpec& dock) {
 
 const DockSpec& Scene::targetDock() const { return world_->targetDock(); }
 const std::vector<Wall>& Scene::walls() const { return world_->walls; }
+std::vector<BerthTruth> Scene::berths() const {
+  std::vector<BerthTruth> out;
+  for (const sim::Berth& b : world_->berths) out.push_back({b.id, b.type == sim::BerthType::kSlip, b.dock, b.occupied});
+  return out;
+}
 
 struct SceneLidar::Impl {
   sim::LidarSpec spec;

@@ -55,6 +55,7 @@ struct EpisodeConfig {
 struct EpisodeMetrics {
   EpisodeOutcome outcome = EpisodeOutcome::running;
   std::string abort_reason;
+  std::string berth;  ///< the berth judged, when the episode judges any of several (judgeAnyOf)
   double sim_time = 0.0;
   double position_error = 0.0, angle_error_deg = 0.0, final_speed = 0.0, final_yaw_rate = 0.0;
   double total_time = 0.0;
@@ -81,6 +82,9 @@ class EpisodeMonitor {
   /// A new command from the controller (for thrust_smoothness).
   void recordControlStep(const Thrusts& command);
   void abort(const std::string& reason);
+  /// Judges the episode by whichever of `docks` (ids in `ids`) is nearest the vessel at each step
+  /// (world.target=any_free: docked in any free slip); empty: the dock given at construction.
+  void judgeAnyOf(std::vector<DockSpec> docks, std::vector<std::string> ids);
   void setMissedDeadlines(std::int64_t n) { missed_deadlines_ = n; }
   void setEstopTime(double seconds) { estop_time_ = seconds; }
 
@@ -98,6 +102,9 @@ class EpisodeMonitor {
  private:
   EpisodeConfig config_;
   DockSpec dock_;
+  std::vector<DockSpec> candidates_;
+  std::vector<std::string> candidate_ids_;
+  std::size_t judged_ = 0;
   double dt_;
   EpisodeOutcome outcome_ = EpisodeOutcome::running;
   std::string abort_reason_;

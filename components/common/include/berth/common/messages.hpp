@@ -3,6 +3,8 @@
 // idl/<pkg>/msg/, include its PubSubTypes header here and add a BERTH_TYPE_SUPPORT line.
 #pragma once
 
+#include "berth_msgs/msg/BerthDetectionArrayPubSubTypes.h"
+#include "berth_msgs/msg/BerthDetectionPubSubTypes.h"
 #include "berth_msgs/msg/DockDetectionPubSubTypes.h"
 #include "berth_msgs/msg/EpisodeStatusPubSubTypes.h"
 #include "berth_msgs/msg/ThrustCommandPubSubTypes.h"
@@ -34,6 +36,7 @@
 #include "std_msgs/msg/BoolPubSubTypes.h"
 #include "std_msgs/msg/ColorRGBAPubSubTypes.h"
 #include "std_msgs/msg/HeaderPubSubTypes.h"
+#include "std_msgs/msg/StringPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerPubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
@@ -50,6 +53,8 @@ struct TypeSupportFor;  // specialised below for every generated message
   struct TypeSupportFor<pkg::msg::Name> {             \
     using type = pkg::msg::Name##PubSubType;          \
   };
+BERTH_TYPE_SUPPORT(berth_msgs, BerthDetection)
+BERTH_TYPE_SUPPORT(berth_msgs, BerthDetectionArray)
 BERTH_TYPE_SUPPORT(berth_msgs, DockDetection)
 BERTH_TYPE_SUPPORT(berth_msgs, EpisodeStatus)
 BERTH_TYPE_SUPPORT(berth_msgs, ThrustCommand)
@@ -81,6 +86,7 @@ BERTH_TYPE_SUPPORT(sensor_msgs, LaserScan)
 BERTH_TYPE_SUPPORT(std_msgs, Bool)
 BERTH_TYPE_SUPPORT(std_msgs, ColorRGBA)
 BERTH_TYPE_SUPPORT(std_msgs, Header)
+BERTH_TYPE_SUPPORT(std_msgs, String)
 BERTH_TYPE_SUPPORT(tf2_msgs, TFMessage)
 BERTH_TYPE_SUPPORT(visualization_msgs, Marker)
 BERTH_TYPE_SUPPORT(visualization_msgs, MarkerArray)

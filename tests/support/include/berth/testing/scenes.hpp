@@ -17,6 +17,14 @@ struct World;
 
 namespace berth::testing {
 
+/// A berth of a world as the world file gives it (the truth the perception tests compare with).
+struct BerthTruth {
+  std::string id;
+  bool slip = true;  ///< false: alongside
+  DockSpec dock;     ///< pose, and for a slip its size
+  bool occupied = false;
+};
+
 /// One of the simulator's worlds: its target berth and every wall (the berths', the structures', the
 /// moored boats').
 class Scene {
@@ -30,6 +38,8 @@ class Scene {
   /// The berth the simulator's episode would judge (the world file's target).
   const DockSpec& targetDock() const;
   const std::vector<Wall>& walls() const;
+  /// Every berth of the world, in file order.
+  std::vector<BerthTruth> berths() const;
   const sim::World& world() const { return *world_; }
 
  private:

@@ -1,0 +1,96 @@
+// The berth survey (issue #14): every slip in one scan, not one template.
+//
+//   scan points (vessel frame, ray order)
+//   -> runs of neighbouring returns -> split-and-merge into straight pieces -> each piece a line
+//      fitted to its points (total least squares, refitted on its inliers), collinear pieces
+//      merged: the wall faces in view (extractFaces)
+//   -> slips (findSlips): two parallel faces, the side walls, whose clear width lies within the
+//      size bounds, overlapping along their length, with no third parallel face between them
+//      that would make a slip with either; and a face across their far ends, the back wall.
+//      Each face is the one the sensor sees: where it is a wall's outer face (the sensor
+//      outside the slip), the wall's thickness (template.wall_thickness) is added to reach the
+//      inner face (a guess: inner_faces says whether it was needed). The slip's clear width is the distance between the inner faces, its length
+//      from the back wall's inner face to the nearer open end of the side walls (as far as both reach), its pose on
+//      the mid-line at the template's distance from the back (as DockTemplate: back face at
+//      length/2 - thickness/2 ahead of the centre). Occupied: >= occupied_min_points returns
+//      inside it (a moored boat).
+//
+// Slips are reported in the vessel frame; BerthMap (berth_map.hpp) puts them in the world frame
+// and tracks them. Deterministic (no random draws); allocates per call (not on the docking path
+// of the default configuration).
+#pragma once
+
+#include "berth/core/geometry.hpp"
+#include "berth/perception/dock_model.hpp"
+#include "berth/perception/scan.hpp"
+#include "berth/perception/wall_fit.hpp"
+
+#include <string>
+#include <vector>
+
+namespace berth::perception {
+
+struct SurveyConfig {
+  double break_gap = 0.6;          ///< neighbouring returns farther apart start a new run (m)
+  double split_threshold = 0.3;    ///< a run is split where a return lies this far off its chord (m)
+  double inlier_threshold = 0.2;   ///< returns this close to a face's line are its inliers (m)
+  int min_face_points = 12;        ///< a face needs this many returns ...
+  double min_face_length = 0.8;    ///< ... spread over this length (m)
+  double parallel_tolerance = 0.12;  ///< rad: parallel and perpendicular faces
+  double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)
+  double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
+  double min_back_cover = 0.3;     ///< the back wall shows over this much of the slip's width (m)
+  int occupied_min_points = 10;    ///< returns inside a slip that make it occupied
+  double occupied_margin = 0.45;   ///< ... at least this far inside its walls and open face (m): 4.5
+                                   ///< sigma of the range noise, so a wall's own returns do not count
+  double wall_thickness = 0.2;     ///< a guess of a wall's thickness, from an outer face to the inner (m)
+  double template_thickness = 0.1; ///< the template's (template.wall_thickness): the centre lies
+                                   ///< length/2 - template_thickness/2 before the back face
+  SizeBounds size;                 ///< slips outside these are not reported
+  double entry_distance = 2.0;     ///< entry point in front of the centre (m), as the template's
+};
+
+/// A straight wall face in view: its line, the extent of its inliers, which side the sensor is.
+struct Face {
+  Line2 line;
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< ends of its inliers, a -> b along line.direction(),
+                                            ///< grown over the returns that continue it into a corner
+  int count = 0;
+  Vec2 toward_sensor = Vec2::Zero();  ///< unit normal pointing from the face to the sensor
+  double rms = 0.0;                   ///< of the inliers' distances (m)
+  double length() const { return (b - a).norm(); }
+  Vec2 mid() const { return 0.5 * (a + b); }
+};
+
+/// The straight faces of `points` (vessel frame, in ray order as scanToPoints gives them) seen
+/// from a sensor at `sensor`; `angle_increment` (rad) scales the break gap with range.
+std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, double angle_increment,
+                               const SurveyConfig& cfg);
+
+/// One slip as one scan shows it (frame of the points it was found in).
+struct SlipObservation {
+  Pose2 pose;               ///< centre and berthed heading (towards the back wall)
+  double clear_width = 0.0; ///< between the side walls' inner faces (m)
+  double length = 0.0;      ///< back wall's inner face to the nearer open end (m)
+  bool occupied = false;
+  int inside_points = 0;    ///< returns inside it
+  int wall_points = 0;      ///< returns of its three faces
+  std::array<Segment, 3> faces{};  ///< inner faces seen: left, right, back (WallRole order)
+  double rms = 0.0;         ///< largest of its faces' rms (m)
+  /// Both side walls and the back seen from inside the slip: the width and the length are
+  /// measured, not guessed from an outer face and wall_thickness.
+  bool inner_faces = false;
+
+  /// The template of this slip: half_width to the walls' centre lines for `thickness`.
+  DockTemplate tpl(double thickness, double entry_distance) const;
+  Vec2 entry(double entry_distance) const;
+  SlipObservation transformed(const Pose2& frame) const;  ///< into frame's parent
+};
+
+/// The slips `faces` make, with their occupancy from `points`, best supported first. `scan` (whose
+/// points these are, the LiDAR at `mount` in the vessel frame) tells a wall's end from a wall
+/// hidden behind something nearer: a side wall whose far end is hidden need not reach the back.
+std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const ScanPoints& points, const ScanView& scan,
+                                       const Pose2& mount, const SurveyConfig& cfg);
+
+}  // namespace berth::perception

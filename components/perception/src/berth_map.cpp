@@ -1,0 +1,217 @@
+// Berths over time: tracking, the choice, the chosen berth as the dock (berth_map.hpp).
+#include "berth/perception/berth_map.hpp"
+
+#include "berth/core/log.hpp"
+#include "berth/core/parameters.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace berth::perception {
+namespace {
+
+/// Mean pose, size and occupancy of a berth's history (of its seen-from-inside observations when
+/// it has any).
+void summarise(TrackedBerth& b) {
+  bool any_inner = false;
+  int occupied = 0;
+  for (const SlipObservation& o : b.history) any_inner = any_inner || o.inner_faces, occupied += o.occupied;
+  double x = 0, y = 0, c = 0, s = 0, w = 0, l = 0;
+  int n = 0;
+  for (const SlipObservation& o : b.history) {
+    if (any_inner && !o.inner_faces) continue;
+    x += o.pose.x, y += o.pose.y, c += std::cos(o.pose.psi), s += std::sin(o.pose.psi);
+    w += o.clear_width, l += o.length, ++n;
+  }
+  b.pose = {x / n, y / n, std::atan2(s, c)};
+  b.clear_width = w / n;
+  b.length = l / n;
+  b.size_measured = any_inner;
+  b.occupied = 2 * occupied > static_cast<int>(b.history.size());
+}
+
+bool parseId(const std::string& rule, int& id) {
+  if (rule.size() < 2 || rule[0] != 'B') return false;
+  id = 0;
+  for (std::size_t i = 1; i < rule.size(); ++i) {
+    if (rule[i] < '0' || rule[i] > '9' || id > 100000000) return false;
+    id = 10 * id + (rule[i] - '0');
+  }
+  return id > 0;
+}
+
+}  // namespace
+
+std::vector<int> BerthMap::update(double stamp, const std::vector<SlipObservation>& slips) {
+  for (TrackedBerth& b : berths_) b.seen = false;
+  std::vector<int> ids;
+  for (const SlipObservation& o : slips) {
+    TrackedBerth* best = nullptr;
+    double best_d = config_.gate_distance;
+    for (TrackedBerth& b : berths_) {
+      const double d = (b.pose.position() - o.pose.position()).norm();
+      if (!b.seen && d < best_d && std::abs(wrapAngle(b.pose.psi - o.pose.psi)) < config_.gate_angle) best = &b, best_d = d;
+    }
+    if (!best) {
+      berths_.emplace_back();
+      best = &berths_.back();
+      best->id = next_id_++;
+    }
+    best->history.push_back(o);
+    while (static_cast<int>(best->history.size()) > config_.window) best->history.pop_front();
+    ++best->observations;
+    best->last_seen = stamp;
+    best->seen = true;
+    summarise(*best);
+    ids.push_back(best->id);
+  }
+  return ids;
+}
+
+const TrackedBerth* BerthMap::find(int id) const {
+  for (const TrackedBerth& b : berths_) {
+    if (b.id == id) return &b;
+  }
+  return nullptr;
+}
+
+std::optional<std::string> targetRuleProblem(const std::string& rule) {
+  int id = 0;
+  if (rule == "nearest_free" || parseId(rule, id)) return std::nullopt;
+  return "expected nearest_free or a berth id B<n> (n >= 1), got '" + rule + "'";
+}
+
+void BerthChooser::setRule(const std::string& rule) {
+  rule_ = rule;
+  chosen_ = 0;
+  reason_ = "target set to " + rule;
+}
+
+int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
+  const BerthMapConfig& c = map.config();
+  const auto usable = [&](const TrackedBerth& b) { return b.confirmed(c) && !b.occupied && b.fits(vessel_, c); };
+  const auto why_not = [&](const TrackedBerth& b) {
+    return b.occupied ? b.name() + " is occupied" : b.name() + " is too small (" + formatFixed(b.clear_width, 2) +
+                                                        " x " + formatFixed(b.length, 2) + " m)";
+  };
+  const int before = chosen_;
+  std::string left;
+  // A berth the vessel is already in, or at the entry of, is kept: it cannot judge it empty then.
+  const auto entered = [&](const TrackedBerth& b) {
+    const Vec2 l = b.pose.toLocal(vessel.position());
+    return l.x() > -0.5 * b.length - c.survey.entry_distance && l.x() < 0.5 * b.length && std::abs(l.y()) < 0.5 * b.clear_width;
+  };
+  if (const TrackedBerth* cur = map.find(chosen_); cur && !usable(*cur) && cur->confirmed(c) && !entered(*cur)) {
+    left = why_not(*cur) + ": ";
+    chosen_ = 0;
+  }
+  int wanted = 0;
+  if (chosen_ == 0 && parseId(rule_, wanted)) {
+    if (const TrackedBerth* b = map.find(wanted); b && usable(*b)) {
+      chosen_ = wanted;
+      reason_ = left + b->name() + " as asked";
+    } else if (b && b->confirmed(c) && left.empty()) {
+      left = why_not(*b) + ": ";
+    }
+  }
+  if (chosen_ == 0) {
+    const TrackedBerth* best = nullptr;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const TrackedBerth& b : map.berths()) {
+      if (!usable(b)) continue;
+      const double d = (b.history.back().entry(c.survey.entry_distance) - vessel.position()).norm();
+      if (d < best_d) best = &b, best_d = d;
+    }
+    if (best) {
+      chosen_ = best->id;
+      reason_ = left + best->name() + ", the nearest free berth that fits";
+    }
+  }
+  changed_ = chosen_ != before;
+  return chosen_;
+}
+
+BerthPerception::BerthPerception(DetectorConfig detector, BerthMapConfig map)
+    : detector_(std::move(detector)),
+      map_(map),
+      chooser_(map.target, detector_.footprint),
+      tracker_([&] {
+        TrackerConfig t = detector_.tracker;
+        t.track_size = true;
+        return t;
+      }(), detector_.dock, detector_.footprint) {}
+
+BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, const Pose2& vessel,
+                                           const NavigationUncertainty& nav) {
+  const auto t0 = std::chrono::steady_clock::now();
+  BerthSurveyResult r;
+  std::optional<DockMeasurement> m;
+  std::vector<Face> faces;
+  if (!scanGeometryProblem(scan) && vessel.finite() && std::isfinite(stamp)) {
+    scanToPoints(scan, detector_.mount, detector_.max_range, points_);
+    const SurveyConfig& sc = map_.config().survey;
+    const Vec2 sensor = detector_.mount.position();
+    faces = extractFaces(points_, sensor, scan.angle_increment, sc);
+    for (const SlipObservation& o : findSlips(faces, points_, scan, detector_.mount, sc))
+      r.slips.push_back(o.transformed(vessel));
+    const std::vector<int> ids = map_.update(stamp, r.slips);
+    const int chosen = chooser_.update(map_, vessel);
+    if (chooser_.changed()) tracker_.reset();
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (ids[i] != chosen || chosen == 0) continue;
+      const SlipObservation& o = r.slips[i];
+      DockMeasurement dm;
+      dm.detected = true;
+      dm.dock = o.pose;
+      dm.tpl = o.tpl(sc.template_thickness, sc.entry_distance);
+      dm.entry = dm.tpl.entryPoint(dm.dock);
+      dm.walls = dockWalls(dm.tpl, dm.dock, vessel, detector_.footprint, &dm.min_clearance);
+      for (DockWall& w : dm.walls) w.visible = true;
+      dm.visible_walls = 3;
+      dm.num_points = o.wall_points;
+      dm.size_measured = o.inner_faces;
+      dm.quality = o.inner_faces ? 1.0 : 0.6;
+      const double sxy = std::max(0.01, 2.0 * o.rms / std::sqrt(std::max(1.0, o.wall_points / 3.0)));
+      dm.covariance = Eigen::Vector3d(sxy * sxy, sxy * sxy, 0.003 * 0.003).asDiagonal();
+      addNavigationCovariance(dm, vessel, nav);
+      m = dm;
+    }
+  }
+  r.target = tracker_.update(stamp, m, vessel);
+  if (!r.target.detected) {  // nothing chosen yet: the walls in view, for the controller's exploring
+    for (const Face& f : faces) r.target.observed_walls.push_back({vessel.toParent(f.a), vessel.toParent(f.b)});
+  }
+  r.processing_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.target.processing_time_ms = r.processing_time_ms;
+  return r;
+}
+
+BerthMapConfig berthMapConfigFromParameters(params::Parameters& p, const DetectorConfig& d) {
+  BerthMapConfig c;
+  c.enabled = p.declareBool("berths.survey", false,
+                            "perceive every slip in view (ids, sizes, occupancy on /dock/detections) and dock into "
+                            "the one berths.target names; false: the one-template detector");
+  SurveyConfig& s = c.survey;
+  s.size = d.size;
+  s.template_thickness = d.dock.wall_thickness;
+  s.entry_distance = d.dock.entry_distance;
+  s.wall_thickness = p.declareDouble("berths.wall_thickness", s.wall_thickness, 0.0, 5.0,
+                                     "a guess of a wall's thickness, to pass from an outer face to the inner (m)");
+  s.occupied_min_points = static_cast<int>(p.declareInt("berths.occupied_min_points", s.occupied_min_points, 1, 100000,
+                                                        "returns inside a slip that make it occupied"));
+  s.split_threshold = p.declareDouble("berths.split_threshold", s.split_threshold, 0.01, 5.0,
+                                      "a run of returns is split where one lies this far off its chord (m)");
+  c.confirm_after = static_cast<int>(
+      p.declareInt("berths.confirm_after", c.confirm_after, 1, 1000, "observations before a berth is reported"));
+  c.window = static_cast<int>(p.declareInt("berths.window", c.window, 1, 10000, "observations a berth's estimate averages"));
+  c.target = p.declareString("berths.target", c.target, {}, "the berth to dock into: nearest_free or B<id>");
+  if (auto problem = targetRuleProblem(c.target)) throw params::ParameterError("berths.target: " + *problem);
+  c.margin_width = p.declareDouble("berths.margin_width", c.margin_width, 0.0, 10.0,
+                                   "clearance a berth must leave on each side of the beam (m)");
+  c.margin_length = p.declareDouble("berths.margin_length", c.margin_length, 0.0, 50.0,
+                                    "length a berth must have beyond the vessel's (m)");
+  return c;
+}
+
+}  // namespace berth::perception

@@ -1,0 +1,201 @@
+// The berth survey: wall faces of a whole scan, and the slips they make (berth_survey.hpp).
+#include "berth/perception/berth_survey.hpp"
+
+#include "berth/perception/detector_stages.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+
+namespace berth::perception {
+namespace {
+
+/// A face while it is built: the indices of its returns.
+struct FaceBuild {
+  Face face;
+  std::vector<int> idx;
+};
+
+/// Total least squares line of P[idx]; false for fewer than 2 points.
+bool fitLine(const std::vector<Vec2>& P, const std::vector<int>& idx, Line2& out) {
+  if (idx.size() < 2) return false;
+  Vec2 c = Vec2::Zero();
+  for (int i : idx) c += P[static_cast<std::size_t>(i)];
+  c /= static_cast<double>(idx.size());
+  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  for (int i : idx) {
+    const Vec2 d = P[static_cast<std::size_t>(i)] - c;
+    S += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+  const Vec2 n = es.eigenvectors().col(0);  // smallest eigenvalue: the normal
+  out = Line2::normalised(std::atan2(n.y(), n.x()), n.dot(c));
+  return true;
+}
+
+/// Fits `fb` to its returns, twice keeping only the inliers; measures extent, rms, sensor side.
+bool finishFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConfig& cfg, FaceBuild& fb) {
+  Line2 line;
+  for (int pass = 0; pass < 3; ++pass) {
+    if (!fitLine(P, fb.idx, line)) return false;
+    if (pass == 2) break;
+    std::vector<int> kept;
+    for (int i : fb.idx) {
+      if (std::abs(line.signedDistance(P[static_cast<std::size_t>(i)])) < cfg.inlier_threshold) kept.push_back(i);
+    }
+    fb.idx.swap(kept);
+  }
+  if (static_cast<int>(fb.idx.size()) < cfg.min_face_points) return false;
+  const Vec2 u = line.direction();
+  double lo = 1e300, hi = -1e300, ss = 0.0;
+  for (int i : fb.idx) {
+    const Vec2& p = P[static_cast<std::size_t>(i)];
+    lo = std::min(lo, u.dot(p));
+    hi = std::max(hi, u.dot(p));
+    ss += line.signedDistance(p) * line.signedDistance(p);
+  }
+  Face& f = fb.face;
+  f.line = line;
+  const Vec2 foot = line.d * line.normal();
+  f.a = foot + lo * u;
+  f.b = foot + hi * u;
+  f.count = static_cast<int>(fb.idx.size());
+  f.rms = std::sqrt(ss / static_cast<double>(fb.idx.size()));
+  f.toward_sensor = line.signedDistance(sensor) >= 0.0 ? line.normal() : Vec2(-line.normal());
+  return f.length() >= cfg.min_face_length;
+}
+
+/// Runs of neighbouring returns (index ranges into P, in ray order), the last joined to the first
+/// when the scan closes on itself.
+std::vector<std::vector<int>> runs(const std::vector<Vec2>& P, const Vec2& sensor, double inc, const SurveyConfig& cfg) {
+  std::vector<std::vector<int>> out;
+  const auto gap = [&](std::size_t i) { return std::max(cfg.break_gap, 5.0 * (P[i] - sensor).norm() * std::abs(inc)); };
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    if (out.empty() || (P[i] - P[i - 1]).norm() > gap(i)) out.emplace_back();
+    out.back().push_back(static_cast<int>(i));
+  }
+  if (out.size() > 1 && (P.back() - P.front()).norm() <= gap(0)) {
+    out.back().insert(out.back().end(), out.front().begin(), out.front().end());
+    out.erase(out.begin());
+  }
+  return out;
+}
+
+/// Splits one run where a return lies more than split_threshold off the chord of its piece
+/// (chord ends: means of the first and last three returns), into `pieces`.
+void splitRun(const std::vector<Vec2>& P, const std::vector<int>& run, const SurveyConfig& cfg,
+              std::vector<std::vector<int>>& pieces) {
+  std::vector<std::pair<std::size_t, std::size_t>> stack{{0, run.size()}};
+  while (!stack.empty()) {
+    const auto [lo, hi] = stack.back();
+    stack.pop_back();
+    if (hi - lo < static_cast<std::size_t>(cfg.min_face_points)) continue;
+    const auto at = [&](std::size_t k) { return P[static_cast<std::size_t>(run[k])]; };
+    const Vec2 p0 = (at(lo) + at(lo + 1) + at(lo + 2)) / 3.0;
+    const Vec2 p1 = (at(hi - 1) + at(hi - 2) + at(hi - 3)) / 3.0;
+    const Vec2 u = (p1 - p0).norm() > 1e-9 ? Vec2((p1 - p0).normalized()) : Vec2(1.0, 0.0);
+    std::size_t worst = lo;
+    double dmax = 0.0;
+    for (std::size_t k = lo; k < hi; ++k) {
+      const Vec2 d = at(k) - p0;
+      const double off = std::abs(d.x() * u.y() - d.y() * u.x());
+      if (off > dmax) dmax = off, worst = k;
+    }
+    if (dmax > cfg.split_threshold && worst > lo + 2 && worst + 3 < hi) {
+      stack.push_back({worst, hi});
+      stack.push_back({lo, worst});
+      continue;
+    }
+    pieces.emplace_back(run.begin() + static_cast<long>(lo), run.begin() + static_cast<long>(hi));
+  }
+}
+
+/// Two faces on one line (within 3° and 0.1 m) whose extents are at most 2 m apart.
+bool collinear(const Face& f, const Face& g) {
+  if (std::abs(f.line.direction().dot(g.line.direction())) < std::cos(0.05)) return false;
+  if (std::abs(f.line.signedDistance(g.mid())) > 0.1 || std::abs(g.line.signedDistance(f.mid())) > 0.1) return false;
+  const Vec2 u = f.line.direction();
+  const double f0 = std::min(u.dot(f.a), u.dot(f.b)), f1 = std::max(u.dot(f.a), u.dot(f.b));
+  const double g0 = std::min(u.dot(g.a), u.dot(g.b)), g1 = std::max(u.dot(g.a), u.dot(g.b));
+  return std::max(f0, g0) - std::min(f1, g1) < 2.0;
+}
+
+/// A face's extent grown along its line over every return of the scan within `band` of it, as
+/// long as they follow one another without a gap over 0.2 m: the split at a corner cuts a wall's
+/// returns short of it, and the length of a slip is measured at its walls' ends.
+void growExtent(const std::vector<Vec2>& P, Face& f, double band, std::vector<double>& along) {
+  const Vec2 u = f.line.direction();
+  along.clear();
+  for (const Vec2& p : P) {
+    if (std::abs(f.line.signedDistance(p)) < band) along.push_back(u.dot(p));
+  }
+  std::sort(along.begin(), along.end());
+  double lo = u.dot(f.a), hi = u.dot(f.b);
+  const auto start = std::lower_bound(along.begin(), along.end(), hi);
+  for (auto it = start; it != along.end() && *it - hi < 0.2; ++it) hi = std::max(hi, *it);
+  for (auto it = std::make_reverse_iterator(std::lower_bound(along.begin(), along.end(), lo));
+       it != along.rend() && lo - *it < 0.2; ++it)
+    lo = std::min(lo, *it);
+  const Vec2 foot = f.line.d * f.line.normal();
+  f.a = foot + lo * u;
+  f.b = foot + hi * u;
+}
+
+}  // namespace
+
+std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, double angle_increment,
+                               const SurveyConfig& cfg) {
+  const std::vector<Vec2>& P = points.xy;
+  std::vector<std::vector<int>> pieces;
+  for (const auto& run : runs(P, sensor, angle_increment, cfg)) splitRun(P, run, cfg, pieces);
+  std::vector<FaceBuild> faces;
+  for (auto& piece : pieces) {
+    FaceBuild fb{{}, std::move(piece)};
+    if (finishFace(P, sensor, cfg, fb)) faces.push_back(std::move(fb));
+  }
+  for (bool merged = true; merged;) {  // a wall seen in pieces (occluded in between) is one face
+    merged = false;
+    for (std::size_t i = 0; i < faces.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < faces.size() && !merged; ++j) {
+        if (!collinear(faces[i].face, faces[j].face)) continue;
+        FaceBuild both{{}, faces[i].idx};
+        both.idx.insert(both.idx.end(), faces[j].idx.begin(), faces[j].idx.end());
+        if (!finishFace(P, sensor, cfg, both)) continue;
+        faces[i] = std::move(both);
+        faces.erase(faces.begin() + static_cast<long>(j));
+        merged = true;
+      }
+    }
+  }
+  std::vector<Face> out;
+  std::vector<double> along;
+  for (const FaceBuild& fb : faces) {
+    out.push_back(fb.face);
+    growExtent(P, out.back(), 0.5 * cfg.inlier_threshold, along);
+  }
+  return out;
+}
+
+DockTemplate SlipObservation::tpl(double thickness, double entry_distance) const {
+  DockTemplate t;
+  t.side_length = length;
+  t.half_width = 0.5 * (clear_width + thickness);
+  t.back_offset = 0.5 * length;
+  t.wall_thickness = thickness;
+  t.entry_distance = entry_distance;
+  return t;
+}
+
+Vec2 SlipObservation::entry(double entry_distance) const {
+  return pose.position() - entry_distance * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+}
+
+SlipObservation SlipObservation::transformed(const Pose2& frame) const {
+  SlipObservation o = *this;
+  o.pose = frame.compose(pose);
+  for (Segment& s : o.faces) s = {frame.toParent(s.a), frame.toParent(s.b)};
+  return o;
+}
+
+}  // namespace berth::perception

@@ -1,0 +1,212 @@
+// findSlips: the slips a scan's wall faces make (berth_survey.hpp).
+#include "berth/perception/berth_survey.hpp"
+
+#include "berth/perception/detector_stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace berth::perception {
+namespace {
+
+/// Extent of a face along the unit direction u (relative to `origin`).
+struct Interval {
+  double lo, hi;
+};
+Interval along(const Face& f, const Vec2& u, const Vec2& origin) {
+  const double s = u.dot(f.a - origin), e = u.dot(f.b - origin);
+  return {std::min(s, e), std::max(s, e)};
+}
+
+/// What the scan's rays say about a point (vessel frame).
+struct Sight {
+  const ScanView& scan;
+  Pose2 mount;
+  /// The ray towards `p` returned from well before it: something nearer hides `p`.
+  bool hidden(const Vec2& p) const {
+    const Vec2 l = mount.toLocal(p);
+    if (!(scan.angle_increment > 0.0) || scan.count == 0) return false;
+    const double full = 2.0 * 3.14159265358979323846;
+    double k = (std::atan2(l.y(), l.x()) - scan.angle_min) / scan.angle_increment;
+    const double per_turn = full / scan.angle_increment;
+    if (k < -0.5) k += per_turn;
+    const long i = std::lround(k);
+    if (i < 0 || i >= static_cast<long>(scan.count)) return false;
+    const double r = scan.ranges[i];
+    return std::isfinite(r) && r >= scan.range_min && r < l.norm() - 0.3;
+  }
+};
+
+/// Two side-wall faces in the frame of the first: n points from A to B, offset along it.
+struct SidePair {
+  const Face* A;
+  const Face* B;
+  Vec2 u, n, origin;  ///< along the walls, across them (A -> B), A's mid
+  double offset;      ///< B's line from A's (m)
+  double clear;       ///< between the inner faces (m)
+  double axis;        ///< the mid-line's offset from A's face (m)
+  bool inner;         ///< both faces are the walls' inner ones
+  Interval ia, ib;
+  bool hidden[2][2];  ///< [A, B][lo, hi]: that end may go on behind something nearer
+};
+
+bool parallel(const Face& f, const Face& g, double tol) {
+  return std::abs(f.line.direction().dot(g.line.direction())) >= std::cos(tol);
+}
+
+double clearMin(const SurveyConfig& c) { return 2.0 * c.size.min_half_width - c.wall_thickness; }
+double clearMax(const SurveyConfig& c) { return 2.0 * c.size.max_half_width - c.wall_thickness; }
+
+std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {
+  if (!parallel(A, B, cfg.parallel_tolerance)) return std::nullopt;
+  SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, false, {}, {}, {}};
+  if (s.offset < 0.0) s.n = -s.n, s.offset = -s.offset;
+  const double t = cfg.wall_thickness;
+  const bool a_inner = A.toward_sensor.dot(s.n) > 0.0, b_inner = B.toward_sensor.dot(s.n) < 0.0;
+  s.clear = s.offset - (a_inner ? 0.0 : t) - (b_inner ? 0.0 : t);
+  if (s.clear < clearMin(cfg) || s.clear > clearMax(cfg)) return std::nullopt;
+  s.axis = (a_inner ? 0.0 : t) + 0.5 * s.clear;
+  s.inner = a_inner && b_inner;
+  s.ia = along(A, s.u, s.origin);
+  s.ib = along(B, s.u, s.origin);
+  if (std::min(s.ia.hi, s.ib.hi) - std::max(s.ia.lo, s.ib.lo) < cfg.min_overlap) return std::nullopt;
+  const Interval* iv[2] = {&s.ia, &s.ib};
+  for (int w = 0; w < 2; ++w) {
+    const Vec2 on = s.origin + (w == 0 ? 0.0 : s.offset) * s.n;
+    s.hidden[w][0] = sight.hidden(on + (iv[w]->lo - 0.4) * s.u);
+    s.hidden[w][1] = sight.hidden(on + (iv[w]->hi + 0.4) * s.u);
+  }
+  return s;
+}
+
+/// A third face parallel to the pair, between them and along them, that makes a slip with
+/// either: then the pair is two slips (or more), not one.
+bool splitByAnother(const SidePair& s, const std::vector<Face>& faces, const SurveyConfig& cfg) {
+  for (const Face& D : faces) {
+    if (&D == s.A || &D == s.B || !parallel(D, *s.A, cfg.parallel_tolerance)) continue;
+    const double off = s.n.dot(D.mid() - s.origin);
+    if (off < 0.3 || off > s.offset - 0.3) continue;
+    const Interval id = along(D, s.u, s.origin);
+    if (std::min(id.hi, std::max(s.ia.hi, s.ib.hi)) - std::max(id.lo, std::min(s.ia.lo, s.ib.lo)) < cfg.min_overlap)
+      continue;
+    const auto fits = [&](double w) { return w >= clearMin(cfg) && w <= clearMax(cfg) + 2.0 * cfg.wall_thickness; };
+    if (fits(off) || fits(s.offset - off)) return true;
+  }
+  return false;
+}
+
+/// The back wall of a side pair: a face across the mid-line at both walls' far ends, showing over
+/// part of the width. Returns the slip without its occupancy.
+std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg) {
+  if (&C == s.A || &C == s.B || std::abs(C.line.direction().dot(s.u)) > std::sin(cfg.parallel_tolerance))
+    return std::nullopt;
+  const Vec2 p0 = s.origin + s.axis * s.n;
+  const Vec2 nc = C.line.normal();
+  if (std::abs(nc.dot(s.u)) < 1e-6) return std::nullopt;
+  const double tau = (C.line.d - nc.dot(p0)) / nc.dot(s.u);  // C meets the mid-line at p0 + tau u
+  const double la = s.n.dot(C.a - p0), lb = s.n.dot(C.b - p0);
+  const double cover = std::min(std::max(la, lb), 0.5 * s.clear - 0.1) - std::max(std::min(la, lb), -0.5 * s.clear + 0.1);
+  if (cover < cfg.min_back_cover) return std::nullopt;
+  const double t = cfg.wall_thickness, tc = cfg.template_thickness;
+  for (const double sh : {1.0, -1.0}) {  // the back at +u or at -u
+    const int near = sh > 0 ? 0 : 1;
+    const double f[2] = {sh > 0 ? s.ia.hi : s.ia.lo, sh > 0 ? s.ib.hi : s.ib.lo};
+    const double n[2] = {sh > 0 ? s.ia.lo : s.ia.hi, sh > 0 ? s.ib.lo : s.ib.hi};
+    // Each side wall reaches the back (its returns may run on into the corner), or the rays
+    // towards the rest of it, short of the back, return from something nearer.
+    const auto reaches = [&](int w) {
+      const double gap = sh * (tau - f[w]);
+      if (gap >= -0.4 && gap <= cfg.back_gap) return true;
+      const Vec2 on = s.origin + (w == 0 ? 0.0 : s.offset) * s.n;
+      return gap > cfg.back_gap && sight.hidden(on + (f[w] + sh * std::min(0.4, gap - 0.1)) * s.u);
+    };
+    if (!reaches(0) || !reaches(1)) continue;
+    const Vec2 h = sh * s.u;
+    const bool back_inner = C.toward_sensor.dot(h) < 0.0;
+    const double tau_in = tau - (back_inner ? 0.0 : sh * t);
+    // The slip is as long as both side walls: the open end is the nearer of their visible ends
+    // (with both hidden, the farther one seen: the length is then a lower bound).
+    const bool seen[2] = {!s.hidden[0][near], !s.hidden[1][near]};
+    const auto nearer = [&](double a, double b) { return sh > 0 ? std::max(a, b) : std::min(a, b); };
+    const auto farther = [&](double a, double b) { return sh > 0 ? std::min(a, b) : std::max(a, b); };
+    const double open = seen[0] && seen[1] ? nearer(n[0], n[1]) : seen[0] ? n[0] : seen[1] ? n[1] : farther(n[0], n[1]);
+    SlipObservation o;
+    o.length = sh * (tau_in - open);
+    if (o.length < cfg.size.min_side_length || o.length > cfg.size.max_side_length) continue;
+    o.clear_width = s.clear;
+    o.inner_faces = s.inner && back_inner && (seen[0] || seen[1]);
+    const Vec2 c = p0 + tau_in * s.u - (0.5 * o.length - 0.5 * tc) * h;
+    o.pose = {c.x(), c.y(), std::atan2(h.y(), h.x())};
+    const Vec2 left(-h.y(), h.x());
+    const double back = 0.5 * o.length - 0.5 * tc, front = -0.5 * o.length - 0.5 * tc, hw = 0.5 * s.clear;
+    const auto at = [&](double x, double y) -> Vec2 { return c + x * h + y * left; };
+    o.faces = {Segment{at(front, hw), at(back, hw)}, Segment{at(front, -hw), at(back, -hw)},
+               Segment{at(back, -hw), at(back, hw)}};
+    o.wall_points = s.A->count + s.B->count + C.count;
+    o.rms = std::max({s.A->rms, s.B->rms, C.rms});
+    return o;
+  }
+  return std::nullopt;
+}
+
+/// A wall along the inside of the slip that runs to its back or out of its open face: a pier
+/// between two slips (the pair is the outer walls of both), not a moored boat (which lies in it).
+bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const SurveyConfig& cfg) {
+  const double back = 0.5 * o.length - 0.5 * cfg.template_thickness;
+  for (const Face& D : faces) {
+    const Vec2 a = o.pose.toLocal(D.a), b = o.pose.toLocal(D.b);
+    if (std::abs((b - a).normalized().x()) < std::cos(cfg.parallel_tolerance)) continue;
+    if (std::abs(0.5 * (a.y() + b.y())) > 0.5 * o.clear_width - 0.25) continue;
+    const double front = -0.5 * o.length - 0.5 * cfg.template_thickness;
+    if (std::max(a.x(), b.x()) >= back - cfg.back_gap || std::min(a.x(), b.x()) <= front + 0.3) return true;
+  }
+  return false;
+}
+
+/// Returns inside the slip, occupied_margin clear of its walls and open face.
+int insidePoints(const SlipObservation& o, const ScanPoints& points, const SurveyConfig& cfg) {
+  const Pose2& p = o.pose;
+  const double t = cfg.template_thickness, m = cfg.occupied_margin;
+  const double x0 = -0.5 * o.length - 0.5 * t + m, x1 = 0.5 * o.length - 0.5 * t - m, y = 0.5 * o.clear_width - m;
+  int n = 0;
+  for (const Vec2& q : points.xy) {
+    const Vec2 l = p.toLocal(q);
+    if (l.x() > x0 && l.x() < x1 && std::abs(l.y()) < y) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const ScanPoints& points, const ScanView& scan,
+                                       const Pose2& mount, const SurveyConfig& cfg) {
+  const Sight sight{scan, mount};
+  std::vector<SlipObservation> found;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    for (std::size_t j = i + 1; j < faces.size(); ++j) {
+      const auto pair = sidePair(faces[i], faces[j], sight, cfg);
+      if (!pair || splitByAnother(*pair, faces, cfg)) continue;
+      std::optional<SlipObservation> best;
+      for (const Face& C : faces) {
+        auto o = closeSlip(*pair, C, sight, cfg);
+        if (o && (!best || o->wall_points > best->wall_points) && !pierInside(*o, faces, cfg)) best = o;
+      }
+      if (best) found.push_back(*best);
+    }
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const SlipObservation& a, const SlipObservation& b) { return a.wall_points > b.wall_points; });
+  std::vector<SlipObservation> out;
+  for (SlipObservation& o : found) {
+    bool dup = false;
+    for (const SlipObservation& u : out) dup = dup || samePose(o.pose, u.pose);
+    if (dup) continue;
+    o.inside_points = insidePoints(o, points, cfg);
+    o.occupied = o.inside_points >= cfg.occupied_min_points;
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace berth::perception

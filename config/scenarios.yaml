@@ -26,3 +26,8 @@ scenarios:
     x: [14.0, 17.0]
     y: [-8.0, -2.0]
     psi_deg: [-180.0, 180.0]
+  basin:
+    description: "the marina world's basin, west of its row of slips (world marina, issue #14)"
+    x: [4.0, 11.0]
+    y: [-14.0, 6.0]
+    psi_deg: [-180.0, 180.0]

@@ -4,7 +4,7 @@
 # runs, prints the outcome and metrics, writes DIR/{result.json, trajectory.csv, trajectory.png}
 # and exits 0 only when the vessel docked.
 #
-#   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind | --start X,Y,PSI_DEG]
+#   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind|basin | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world NAME|FILE] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]

@@ -45,8 +45,10 @@ bool detectionFromMessage(const berth_msgs::msg::DockDetection& d, Detection& de
     det.estimate.dock = {d.center().x(), d.center().y(), wrapAngle(d.orientation())};
     det.estimate.entry = {d.entry().x(), d.entry().y()};
     det.estimate.age = d.age();
-    for (const auto& w : d.walls()) {
-      det.estimate.walls.push_back({{w.start().x(), w.start().y()}, {w.end().x(), w.end().y()}});
+    for (const auto& w : d.walls()) {  // the dock's walls, and other walls near the vessel (role UNKNOWN)
+      const Segment s{{w.start().x(), w.start().y()}, {w.end().x(), w.end().y()}};
+      (w.role() == berth_msgs::msg::WallSegment_Constants::ROLE_UNKNOWN ? det.estimate.obstacles : det.estimate.walls)
+          .push_back(s);
     }
   } else {
     // No dock recognised, but walls seen (e.g. one side wall from beside the dock): the

@@ -161,21 +161,23 @@ DockContext makeDockContext(const DockEstimate& est, bool latched) {
   const Vec2 e = est.dock.toLocal(est.entry);
   d.entry_xd = float(e.x());
   d.entry_yd = float(e.y());
-  d.wall_count = int(std::min<std::size_t>(est.walls.size(), kMaxWalls));
+  d.dock_wall_count = int(std::min<std::size_t>(est.walls.size(), kMaxWalls));
+  d.wall_count = int(std::min<std::size_t>(est.walls.size() + est.obstacles.size(), kMaxWalls));
   float xmin = 1e30f, xmax = -1e30f, ymax = 0.0f;
   for (int i = 0; i < d.wall_count; ++i) {
-    const auto& w = est.walls[i];
+    const auto& w = i < d.dock_wall_count ? est.walls[i] : est.obstacles[i - d.dock_wall_count];
     d.ax[i] = float(w.a.x());
     d.ay[i] = float(w.a.y());
     d.bx[i] = float(w.b.x());
     d.by[i] = float(w.b.y());
+    if (i >= d.dock_wall_count) continue;
     for (const Vec2& q : {est.dock.toLocal(w.a), est.dock.toLocal(w.b)}) {
       xmin = std::min(xmin, float(q.x()));
       xmax = std::max(xmax, float(q.x()));
       ymax = std::max(ymax, float(std::abs(q.y())));
     }
   }
-  if (d.wall_count == 0) xmin = xmax = d.entry_xd;
+  if (d.dock_wall_count == 0) xmin = xmax = d.entry_xd;
   d.box_xmin = xmin;
   d.box_xmax = xmax;
   d.box_ymax = ymax;

@@ -2,6 +2,7 @@
 // (LiDAR sigma 0.1 m, 3600 rays), per start region and world preset. Prints a table and a JSON
 // object. Ground truth "visible walls" comes from a noise-free scan: a wall counts when at least
 // 15 returns hit it spread over >= 0.8 m.
+#include "berth/perception/berth_survey.hpp"
 #include "berth/perception/detector.hpp"
 #include "berth/core/rng.hpp"
 #include "berth/testing/scenes.hpp"
@@ -163,6 +164,25 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The berth survey (berths.survey): every slip of the marina, seen from its basin.
+  std::vector<double> survey_ms;
+  {
+    const testing::Scene marina = testing::Scene::preset("marina");
+    Rng noise(7, rng_stream::kLidar), where(8);
+    const SurveyConfig sc_cfg;
+    ScanPoints pts;
+    for (int i = 0; i < 300; ++i) {
+      const Pose2 pose{where.uniform(4.0, 11.0), where.uniform(-14.0, 6.0), where.uniform(-3.14159, 3.14159)};
+      lidar.scan(marina, pose, noise, ranges);
+      const ScanView v = view(lidar, ranges);
+      const auto t0 = std::chrono::steady_clock::now();
+      scanToPoints(v, Pose2{}, cfg.max_range, pts);
+      const auto slips = findSlips(extractFaces(pts, Vec2::Zero(), v.angle_increment, sc_cfg), pts, v, Pose2{}, sc_cfg);
+      survey_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (slips.size() > 1000) std::printf("?");  // keeps the call
+    }
+  }
+
   std::printf("%-18s %5s %5s %7s %5s %8s %8s %8s %8s %8s %8s %6s %6s %7s %7s %7s %7s\n", "region", "poses", ">=2w", "det%",
               "3w", "ce50cm", "ce95cm", "oe50deg", "oe95deg", "U:ce50", "U:oe50", "1w", "1wdet", "t50ms", "t99ms", "cpu50", "cpu99");
   for (const Row& r : rows) {
@@ -173,8 +193,12 @@ int main(int argc, char** argv) {
   }
   std::printf("speed (front view (6,-5,0), 500 scans): wall median %.3f ms, p99 %.3f ms; thread CPU median %.3f ms, p99 %.3f ms\n",
               quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
-  std::printf("{\"speed\": {\"median_ms\": %.4f, \"p99_ms\": %.4f, \"cpu_median_ms\": %.4f, \"cpu_p99_ms\": %.4f}, \"regions\": [",
-              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
+  std::printf("survey (marina, 300 basin views, every slip): wall median %.3f ms, p99 %.3f ms\n", quantile(survey_ms, 0.5),
+              quantile(survey_ms, 0.99));
+  std::printf("{\"speed\": {\"median_ms\": %.4f, \"p99_ms\": %.4f, \"cpu_median_ms\": %.4f, \"cpu_p99_ms\": %.4f}, "
+              "\"survey_marina\": {\"views\": 300, \"median_ms\": %.4f, \"p99_ms\": %.4f}, \"regions\": [",
+              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99), quantile(survey_ms, 0.5),
+              quantile(survey_ms, 0.99));
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     auto js = [](double v) { return std::isfinite(v) ? v : -1.0; };

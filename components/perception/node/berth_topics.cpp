@@ -75,7 +75,7 @@ void BerthTopics::publish(const builtin_interfaces::msg::Time& stamp, const bp::
     d.type(B::TYPE_SLIP);
     d.center(bd::toPoint(b.pose.position()));
     d.orientation(b.pose.psi);
-    d.entry(bd::toPoint(b.pose.position() - map.config().survey.entry_distance *
+    d.entry(bd::toPoint(b.pose.position() - (0.5 * b.length + map.config().survey.approach_distance) *
                                                 Vec2(std::cos(b.pose.psi), std::sin(b.pose.psi))));
     d.clear_width(b.clear_width);
     d.length(b.length);

@@ -298,6 +298,14 @@ class PerceptionNode {
       ws.num_points(static_cast<uint32_t>(std::max(0, w.num_points)));
       msg.walls().push_back(ws);
     }
+    for (const auto& seg : e.obstacles) {  // other walls near the vessel, after the dock's three
+      berth_msgs::msg::WallSegment ws;
+      ws.start(bd::toPoint(seg.a));
+      ws.end(bd::toPoint(seg.b));
+      ws.role(W::ROLE_UNKNOWN);
+      ws.clearance(std::numeric_limits<double>::infinity());
+      msg.walls().push_back(ws);
+    }
   }
 
   void writeCsv(double t, const bp::DockEstimate& e) {

@@ -4,6 +4,7 @@
 #include "berth/core/log.hpp"
 #include "berth/core/parameters.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -39,6 +40,25 @@ bool parseId(const std::string& rule, int& id) {
     id = 10 * id + (rule[i] - '0');
   }
   return id > 0;
+}
+
+/// The faces within kObstacleRange of the vessel that are not the dock's own walls, nearest first,
+/// at most kObstacles (the controller's wall slots beside the dock's three), in the world frame.
+std::vector<Segment> obstaclesNear(const std::vector<Face>& faces, const Pose2& vessel, const DockEstimate& dock) {
+  constexpr double kObstacleRange = 8.0;
+  constexpr std::size_t kObstacles = 5;
+  std::vector<std::pair<double, Segment>> near;
+  for (const Face& f : faces) {
+    const Segment s{vessel.toParent(f.a), vessel.toParent(f.b)};
+    bool own = false;
+    for (const DockWall& w : dock.walls) own = own || (w.segment.distanceTo(s.a) < 0.3 && w.segment.distanceTo(s.b) < 0.3);
+    const double d = s.distanceTo(vessel.position());
+    if (!own && d < kObstacleRange) near.push_back({d, s});
+  }
+  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Segment> out;
+  for (std::size_t i = 0; i < near.size() && i < kObstacles; ++i) out.push_back(near[i].second);
+  return out;
 }
 
 }  // namespace
@@ -100,7 +120,7 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
   // A berth the vessel is already in, or at the entry of, is kept: it cannot judge it empty then.
   const auto entered = [&](const TrackedBerth& b) {
     const Vec2 l = b.pose.toLocal(vessel.position());
-    return l.x() > -0.5 * b.length - c.survey.entry_distance && l.x() < 0.5 * b.length && std::abs(l.y()) < 0.5 * b.clear_width;
+    return l.x() > -0.5 * b.length - c.survey.approach_distance && l.x() < 0.5 * b.length && std::abs(l.y()) < 0.5 * b.clear_width;
   };
   if (const TrackedBerth* cur = map.find(chosen_); cur && !usable(*cur) && cur->confirmed(c) && !entered(*cur)) {
     left = why_not(*cur) + ": ";
@@ -120,7 +140,7 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
     double best_d = std::numeric_limits<double>::infinity();
     for (const TrackedBerth& b : map.berths()) {
       if (!usable(b)) continue;
-      const double d = (b.history.back().entry(c.survey.entry_distance) - vessel.position()).norm();
+      const double d = (b.history.back().entry(c.survey.approach_distance) - vessel.position()).norm();
       if (d < best_d) best = &b, best_d = d;
     }
     if (best) {
@@ -140,7 +160,13 @@ BerthPerception::BerthPerception(DetectorConfig detector, BerthMapConfig map)
         TrackerConfig t = detector_.tracker;
         t.track_size = true;
         return t;
-      }(), detector_.dock, detector_.footprint) {}
+      }(), [&] {
+        // The tracker draws the entry at the measured size "as far outside the open face as"
+        // its template's: approach_distance.
+        DockTemplate t = detector_.dock;
+        t.entry_distance = 0.5 * t.side_length + map.survey.approach_distance;
+        return t;
+      }(), detector_.footprint) {}
 
 BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, const Pose2& vessel,
                                            const NavigationUncertainty& nav) {
@@ -160,17 +186,22 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
     if (chooser_.changed()) tracker_.reset();
     for (std::size_t i = 0; i < ids.size(); ++i) {
       if (ids[i] != chosen || chosen == 0) continue;
-      const SlipObservation& o = r.slips[i];
+      // This scan's view of it; one from outside (its size guessed) gives way to the berth's
+      // mean of those seen from inside, when it has any.
+      SlipObservation o = r.slips[i];
+      if (const TrackedBerth* b = map_.find(chosen); b && !o.inner_faces && b->size_measured) {
+        o.pose = b->pose, o.clear_width = b->clear_width, o.length = b->length;
+      }
       DockMeasurement dm;
       dm.detected = true;
       dm.dock = o.pose;
-      dm.tpl = o.tpl(sc.template_thickness, sc.entry_distance);
+      dm.tpl = o.tpl(sc.template_thickness, sc.approach_distance);
       dm.entry = dm.tpl.entryPoint(dm.dock);
       dm.walls = dockWalls(dm.tpl, dm.dock, vessel, detector_.footprint, &dm.min_clearance);
       for (DockWall& w : dm.walls) w.visible = true;
       dm.visible_walls = 3;
       dm.num_points = o.wall_points;
-      dm.size_measured = o.inner_faces;
+      dm.size_measured = true;  // the survey tells the back from the open face: the track may start
       dm.quality = o.inner_faces ? 1.0 : 0.6;
       const double sxy = std::max(0.01, 2.0 * o.rms / std::sqrt(std::max(1.0, o.wall_points / 3.0)));
       dm.covariance = Eigen::Vector3d(sxy * sxy, sxy * sxy, 0.003 * 0.003).asDiagonal();
@@ -181,6 +212,8 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
   r.target = tracker_.update(stamp, m, vessel);
   if (!r.target.detected) {  // nothing chosen yet: the walls in view, for the controller's exploring
     for (const Face& f : faces) r.target.observed_walls.push_back({vessel.toParent(f.a), vessel.toParent(f.b)});
+  } else {
+    r.target.obstacles = obstaclesNear(faces, vessel, r.target);
   }
   r.processing_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   r.target.processing_time_ms = r.processing_time_ms;
@@ -195,7 +228,8 @@ BerthMapConfig berthMapConfigFromParameters(params::Parameters& p, const Detecto
   SurveyConfig& s = c.survey;
   s.size = d.size;
   s.template_thickness = d.dock.wall_thickness;
-  s.entry_distance = d.dock.entry_distance;
+  s.approach_distance = p.declareDouble("berths.approach_distance", s.approach_distance, 0.0, 50.0,
+                                        "the entry point lies this far in front of a slip's open face (m)");
   s.wall_thickness = p.declareDouble("berths.wall_thickness", s.wall_thickness, 0.0, 5.0,
                                      "a guess of a wall's thickness, to pass from an outer face to the inner (m)");
   s.occupied_min_points = static_cast<int>(p.declareInt("berths.occupied_min_points", s.occupied_min_points, 1, 100000,

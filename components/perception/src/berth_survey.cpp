@@ -124,7 +124,7 @@ bool collinear(const Face& f, const Face& g) {
 /// A face's extent grown along its line over every return of the scan within `band` of it, as
 /// long as they follow one another without a gap over 0.2 m: the split at a corner cuts a wall's
 /// returns short of it, and the length of a slip is measured at its walls' ends.
-void growExtent(const std::vector<Vec2>& P, Face& f, double band, std::vector<double>& along) {
+void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, std::vector<double>& along) {
   const Vec2 u = f.line.direction();
   along.clear();
   for (const Vec2& p : P) {
@@ -140,6 +140,11 @@ void growExtent(const std::vector<Vec2>& P, Face& f, double band, std::vector<do
   const Vec2 foot = f.line.d * f.line.normal();
   f.a = foot + lo * u;
   f.b = foot + hi * u;
+  const auto first = std::lower_bound(along.begin(), along.end(), lo);
+  const auto last = std::upper_bound(along.begin(), along.end(), hi);
+  const long n = last - first, k = std::min<long>(trim, n / 10);
+  f.end_lo = n > 0 ? *(first + k) : lo;
+  f.end_hi = n > 0 ? *(last - 1 - k) : hi;
 }
 
 }  // namespace
@@ -172,23 +177,23 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
   std::vector<double> along;
   for (const FaceBuild& fb : faces) {
     out.push_back(fb.face);
-    growExtent(P, out.back(), 0.5 * cfg.inlier_threshold, along);
+    growExtent(P, out.back(), 0.5 * cfg.inlier_threshold, cfg.end_trim, along);
   }
   return out;
 }
 
-DockTemplate SlipObservation::tpl(double thickness, double entry_distance) const {
+DockTemplate SlipObservation::tpl(double thickness, double approach) const {
   DockTemplate t;
   t.side_length = length;
   t.half_width = 0.5 * (clear_width + thickness);
   t.back_offset = 0.5 * length;
   t.wall_thickness = thickness;
-  t.entry_distance = entry_distance;
+  t.entry_distance = 0.5 * length + approach;
   return t;
 }
 
-Vec2 SlipObservation::entry(double entry_distance) const {
-  return pose.position() - entry_distance * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+Vec2 SlipObservation::entry(double approach) const {
+  return pose.position() - (0.5 * length + approach) * Vec2(std::cos(pose.psi), std::sin(pose.psi));
 }
 
 SlipObservation SlipObservation::transformed(const Pose2& frame) const {

@@ -112,7 +112,13 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
   for (const double sh : {1.0, -1.0}) {  // the back at +u or at -u
     const int near = sh > 0 ? 0 : 1;
     const double f[2] = {sh > 0 ? s.ia.hi : s.ia.lo, sh > 0 ? s.ib.hi : s.ib.lo};
-    const double n[2] = {sh > 0 ? s.ia.lo : s.ia.hi, sh > 0 ? s.ib.lo : s.ib.hi};
+    // The open ends where the walls' returns end (Face::end_lo, end_hi), in the pair's frame.
+    const auto end = [&](const Face& F) {
+      const Vec2 d = F.line.direction();
+      const double k = d.dot(s.u) > 0 ? 1.0 : -1.0, foot = s.u.dot(F.line.d * F.line.normal() - s.origin);
+      return foot + k * ((k > 0) == (sh > 0) ? F.end_lo : F.end_hi);
+    };
+    const double n[2] = {end(*s.A), end(*s.B)};
     // Each side wall reaches the back (its returns may run on into the corner), or the rays
     // towards the rest of it, short of the back, return from something nearer.
     const auto reaches = [&](int w) {

@@ -36,6 +36,7 @@ struct SurveyConfig {
   double inlier_threshold = 0.2;   ///< returns this close to a face's line are its inliers (m)
   int min_face_points = 12;        ///< a face needs this many returns ...
   double min_face_length = 0.8;    ///< ... spread over this length (m)
+  int end_trim = 4;                ///< returns left out at each end of a face (Face::end_lo, end_hi)
   double parallel_tolerance = 0.12;  ///< rad: parallel and perpendicular faces
   double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)
   double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
@@ -47,7 +48,9 @@ struct SurveyConfig {
   double template_thickness = 0.1; ///< the template's (template.wall_thickness): the centre lies
                                    ///< length/2 - template_thickness/2 before the back face
   SizeBounds size;                 ///< slips outside these are not reported
-  double entry_distance = 2.0;     ///< entry point in front of the centre (m), as the template's
+  /// The entry point, where the controller lines up to go in, lies this far in front of the open
+  /// face (m): out in the basin, clear of the neighbours' pier ends.
+  double approach_distance = 1.0;
 };
 
 /// A straight wall face in view: its line, the extent of its inliers, which side the sensor is.
@@ -55,6 +58,10 @@ struct Face {
   Line2 line;
   Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< ends of its inliers, a -> b along line.direction(),
                                             ///< grown over the returns that continue it into a corner
+  /// Where its returns end along line.direction(), without the outermost `end_trim` on each side: a
+  /// wall's end seen along the rays spreads its last returns beyond it by the range noise (the open
+  /// end of a slip is measured here).
+  double end_lo = 0.0, end_hi = 0.0;
   int count = 0;
   Vec2 toward_sensor = Vec2::Zero();  ///< unit normal pointing from the face to the sensor
   double rms = 0.0;                   ///< of the inliers' distances (m)
@@ -81,9 +88,10 @@ struct SlipObservation {
   /// measured, not guessed from an outer face and wall_thickness.
   bool inner_faces = false;
 
-  /// The template of this slip: half_width to the walls' centre lines for `thickness`.
-  DockTemplate tpl(double thickness, double entry_distance) const;
-  Vec2 entry(double entry_distance) const;
+  /// The template of this slip: half_width to the walls' centre lines for `thickness`, the entry
+  /// point `approach` in front of the open face.
+  DockTemplate tpl(double thickness, double approach) const;
+  Vec2 entry(double approach) const;
   SlipObservation transformed(const Pose2& frame) const;  ///< into frame's parent
 };
 

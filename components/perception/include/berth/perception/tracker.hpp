@@ -32,6 +32,9 @@ struct DockEstimate {
   double age = 0.0;       ///< s since the last accepted measurement
   double processing_time_ms = 0.0;
   std::vector<Segment> observed_walls;  ///< this scan's wall lines (world), see DockMeasurement
+  /// With a dock detected: other walls near the vessel (world), for the controller to keep off
+  /// (the berth survey's other piers and boats; empty from the one-template detector).
+  std::vector<Segment> obstacles;
 };
 
 class DockTracker {

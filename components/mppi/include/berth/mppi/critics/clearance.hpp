@@ -62,12 +62,13 @@ class ClearanceCritic : public Critic {
 
   void score(const CriticData& d, Lane& costs) const override {
     if (d.dock.wall_count == 0) return;
-    // Cheap cull: no lane of the packet near the box around all walls (dock frame) -> no cost.
+    // Cheap cull: no lane of the packet near the box around the dock's walls (dock frame) -> no
+    // cost; not with obstacles beside the dock, which may lie anywhere.
     const Lane ox = (d.dock.box_xmin - d.xd).max(d.xd - d.dock.box_xmax).max(0.0f);
     const Lane oy = (d.yd.abs() - d.dock.box_ymax).max(0.0f);
     const float reach = std::hypot(d.half_length, d.half_beam) + std::max({d_safe_, d_warn_, d_crit_, d_contact_}) +
                         half_thickness_ + 0.05f;
-    if (((ox.square() + oy.square()) > reach * reach).all()) return;
+    if (d.dock.wall_count == d.dock.dock_wall_count && ((ox.square() + oy.square()) > reach * reach).all()) return;
     const Lane dist = hullDistance(d);
     if (paper_) {
       costs += weight_ * (dist < d_crit_).select(10.0f, (dist < d_warn_).select(Lane::Constant(5.0f), 0.0f));

@@ -20,6 +20,9 @@ struct DockEstimate {
   /// Wall segments seen in the last scan when no dock could be recognised (e.g. a single side
   /// wall seen from beside the dock): the explore behaviour looks around their ends.
   std::vector<Segment> observed_walls;
+  /// Other walls near the vessel (e.g. a marina's other piers; berth_msgs WallSegment role
+  /// UNKNOWN beside a detected dock): the clearance cost keeps off them too.
+  std::vector<Segment> obstacles;
 };
 
 inline constexpr int kMaxWalls = 8;
@@ -28,15 +31,17 @@ inline constexpr int kMaxWalls = 8;
 struct DockContext {
   float cx = 0, cy = 0, psi = 0, cos_psi = 1, sin_psi = 0;  ///< berthed pose
   float ex = 0, ey = 0;                                     ///< entry point (world)
-  int wall_count = 0;
+  int wall_count = 0;       ///< the dock's walls, then the obstacles
+  int dock_wall_count = 0;  ///< the first ones are the dock's
   std::array<float, kMaxWalls> ax{}, ay{}, bx{}, by{};  ///< wall segments (world)
-  /// Axis-aligned box (dock frame) around all walls, used by the path-to-entry cost.
+  /// Axis-aligned box (dock frame) around the dock's walls, used by the path-to-entry cost.
   float box_xmin = 0, box_xmax = 0, box_ymax = 0;
   float entry_xd = 0, entry_yd = 0;  ///< entry point in the dock frame
   bool entrance_latched = false;     ///< the vessel has reached the entry point: go in
 };
 
-/// Builds the float context from an estimate (walls beyond kMaxWalls are ignored).
+/// Builds the float context from an estimate: its walls, then its obstacles (beyond kMaxWalls in
+/// all, ignored).
 DockContext makeDockContext(const DockEstimate& est, bool latched);
 
 }  // namespace berth::mppi

@@ -149,6 +149,17 @@ TEST(Docking, MarinaNearestFreePassesTheOccupiedSlipsInFront) {
   expectDockedInAFreeSlip(runDocking("docking_marina_occupied_in_front", nearestFree("8,-3,0")), {"S5"});
 }
 
+TEST(Docking, MarinaOccupiedSlipAskedForIsRefused) {
+  // Asked for B3: from (8, -3) with seed 3 the perception numbers the occupied S3 or S4 third
+  // (ids go by the order berths are first seen: deterministic in lockstep). It refuses it once it
+  // is confirmed, says why (log, /dock/detections, /diagnostics), and keeps the nearest free, S5.
+  DockingOptions o = nearestFree("8,-3,0");
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B3"};
+  const DockingRun r = runDocking("docking_marina_occupied_asked", o);
+  expectDockedInAFreeSlip(r, {"S5"});
+  EXPECT_NE(r.perception_log.find("B3 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+}
+
 // Issue #14, berths of any size (run_docking.sh --any-size): slips of 3 m x 2.4 m and 6 m x 4 m
 // (the template is 4 m x 3.5 m), found and measured by the size search (template.estimate_size),
 // looked into along their axis when only the side walls show (supervisor.explore_axis). Without

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -142,4 +143,107 @@ TEST(PerceptionProcess, MalformedScanIsAnsweredNotDetectedWithWarning) {
   EXPECT_EQ(got[0].header().stamp().sec(), 1);
   EXPECT_TRUE(procs.running(perc));
   EXPECT_NE(procs.log(perc).find("expected 3600 (node.expected_rays)"), std::string::npos) << procs.log(perc);
+}
+
+// Issue #14, every berth in view (berths.survey): from the marina's basin the perception
+// publishes every slip it tracks on /dock/detections with its size and occupancy, chooses the
+// nearest free one, and takes another target at run time from /dock/target (a bad one refused).
+TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
+  DomainLease domain;
+  const std::string d = std::to_string(domain.id());
+  ProcessGroup procs(testOutputDir("perception_survey"));
+  berth::dds::Participant part(domain.id(), "berth_test_listener");
+  std::mutex m;
+  std::vector<berth_msgs::msg::BerthDetectionArray> arrays;
+  std::vector<berth_msgs::msg::DockDetection> dets;
+  auto sub = part.subscribe<berth_msgs::msg::BerthDetectionArray>(
+      "/dock/detections", berth::dds::QosProfile::kDefault, [&](const auto& a, const auto&) {
+        std::lock_guard<std::mutex> l(m);
+        arrays.push_back(a);
+      });
+  auto dsub = part.subscribe<berth_msgs::msg::DockDetection>(
+      "/dock/detection", berth::dds::QosProfile::kDefault, [&](const auto& det, const auto&) {
+        std::lock_guard<std::mutex> l(m);
+        dets.push_back(det);
+      });
+  auto target = part.publisher<std_msgs::msg::String>("/dock/target", berth::dds::QosProfile::kDefault);
+  const int perc = procs.start("perception", {"berth_perception", "--domain", d, "--param", "berths.survey=true"});
+  ASSERT_TRUE(procs.waitForLog(perc, "ready", 20s)) << procs.log(perc);
+  const int ctl = procs.start("controller", {"berth_test_controller", "--domain", d});
+  ASSERT_TRUE(procs.waitForLog(ctl, "ready", 20s));
+  // In real time (14 s at 5 scans/s), so that a target can be sent while it runs.
+  const int sim = procs.start("sim", {"berth_sim", "--domain", d, "--realtime", "--start", "8,4,0", "--param",
+                                      "world.file=marina", "--param", "episode.max_time=14", "--param", "linger_s=0.5"});
+  ASSERT_TRUE(procs.waitForLog(perc, "nearest free berth that fits", 60s)) << procs.log(perc);
+  // The marina's slips (config/worlds/marina.yaml): centre, clear width, occupied.
+  struct Truth {
+    double x, y, clear;
+    bool occupied;
+  };
+  const Truth truth[] = {{18.05, 6.25, 3.3, false}, {18.05, 3.0, 2.8, false}, {17.3, -0.6, 4.0, true},
+                         {18.05, -4.45, 3.3, true}, {18.05, -7.7, 2.8, false}, {17.3, -11.3, 4.0, false}};
+  const auto slipAt = [&](const berth_msgs::msg::BerthDetection& b) -> const Truth* {
+    for (const Truth& c : truth) {
+      if (std::hypot(b.center().x() - c.x, b.center().y() - c.y) < 0.3) return &c;
+    }
+    return nullptr;
+  };
+  // Ask for a free slip other than the one chosen, once one is reported.
+  std::uint32_t asked = 0;
+  for (int k = 0; k < 100 && asked == 0; ++k) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      if (!arrays.empty()) {
+        for (const auto& b : arrays.back().berths()) {
+          if (!b.occupied() && b.id() != arrays.back().target_id() && slipAt(b)) asked = b.id();
+        }
+      }
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  const auto listed = [&] {
+    std::lock_guard<std::mutex> l(m);
+    std::string out;
+    for (const auto& b : arrays.empty() ? std::vector<berth_msgs::msg::BerthDetection>{} : arrays.back().berths())
+      out += " B" + std::to_string(b.id()) + (b.occupied() ? " occupied" : " free") + " (" +
+             std::to_string(b.center().x()) + ", " + std::to_string(b.center().y()) + ")";
+    return out;
+  };
+  ASSERT_NE(asked, 0u) << listed() << "\n" << procs.log(perc);
+  std_msgs::msg::String bad, rule;
+  bad.data("S1");
+  rule.data("B" + std::to_string(asked));
+  target->publish(bad);
+  target->publish(rule);
+  ASSERT_EQ(procs.waitExit(sim, 120s).value_or(-1), 0) << procs.log(sim);
+  EXPECT_NE(procs.log(perc).find("ignored /dock/target: expected nearest_free or a berth id"), std::string::npos)
+      << procs.log(perc);
+  EXPECT_NE(procs.log(perc).find("B" + std::to_string(asked) + " as asked"), std::string::npos) << procs.log(perc);
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GE(arrays.size(), 30u);
+  const auto& last = arrays.back();
+  EXPECT_EQ(last.header().frame_id(), "map");
+  EXPECT_EQ(last.target_id(), asked);
+  EXPECT_EQ(last.target_rule(), "B" + std::to_string(asked));
+  ASSERT_GE(last.berths().size(), 2u);  // from one place, S1 and S2 at least (occupied slips seen from outside are missed most)
+  const berth_msgs::msg::BerthDetection* chosen = nullptr;
+  int unmatched = 0;
+  for (const auto& b : last.berths()) {
+    const Truth* t = slipAt(b);
+    if (!t) {  // the survey still reports a berth where there is none in some views (docs/perception.md)
+      std::printf("B%u at (%.2f, %.2f) is no slip of the marina\n", b.id(), b.center().x(), b.center().y());
+      ++unmatched;
+      continue;
+    }
+    EXPECT_EQ(b.occupied(), t->occupied) << "B" << b.id();
+    if (b.size_measured()) EXPECT_NEAR(b.clear_width(), t->clear, 0.1) << "B" << b.id();
+    if (b.id() == asked) chosen = &b;
+  }
+  EXPECT_LE(unmatched, 1);
+  ASSERT_NE(chosen, nullptr);
+  // /dock/detection carries the berth asked for.
+  ASSERT_FALSE(dets.empty());
+  EXPECT_TRUE(dets.back().detected());
+  EXPECT_NEAR(dets.back().center().x(), chosen->center().x(), 0.1);
+  EXPECT_NEAR(dets.back().center().y(), chosen->center().y(), 0.1);
 }

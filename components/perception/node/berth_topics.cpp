@@ -56,7 +56,7 @@ void BerthTopics::publish(const builtin_interfaces::msg::Time& stamp, const bp::
   namespace M = visualization_msgs::msg::Marker_Constants;
   namespace B = berth_msgs::msg::BerthDetection_Constants;
   const bp::BerthMap& map = bpn.map();
-  if (bpn.chooser().changed()) {
+  if (bpn.chooser().changed() || bpn.chooser().reasonChanged()) {
     berth::logLine(processNodeName(), "INFO", "target " + (bpn.chooser().chosen() ? "B" + std::to_string(bpn.chooser().chosen()) : std::string("none")) + ": " + bpn.chooser().reason());
   }
   berth_msgs::msg::BerthDetectionArray arr;

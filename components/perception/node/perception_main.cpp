@@ -255,7 +255,16 @@ class PerceptionNode {
         berths_ ? berths_->process(t, view, *pose, pose_nav_).target : perception_.process(t, view, *pose, pose_nav_);
     fill(msg, e);
     det_pub_->publish(msg);
-    if (berth_topics_) berth_topics_->publish(s.header().stamp(), *berths_);
+    if (berth_topics_) {
+      berth_topics_->publish(s.header().stamp(), *berths_);
+      const auto& ch = berths_->chooser();
+      if (ch.changed() || ch.reasonChanged()) {  // /diagnostics says which berth and why (WARN: one was left)
+        const bool left = ch.reason().find(" is ") != std::string::npos;
+        diag_->setStatus("berth", left ? bd::diag_level::kWarn : bd::diag_level::kOk,
+                         (ch.chosen() ? "target B" + std::to_string(ch.chosen()) + ": " : std::string("no target: ")) + ch.reason(),
+                         {{"target", ch.chosen() ? "B" + std::to_string(ch.chosen()) : ""}, {"rule", ch.rule()}});
+      }
+    }
     marker_pub_->publish(berth::perception_node::dockMarkers(msg, e));
     writeCsv(t, e);
   }

@@ -105,6 +105,7 @@ std::optional<std::string> targetRuleProblem(const std::string& rule) {
 void BerthChooser::setRule(const std::string& rule) {
   rule_ = rule;
   chosen_ = 0;
+  refused_ = false;
   reason_ = "target set to " + rule;
 }
 
@@ -116,23 +117,32 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
                                                         " x " + formatFixed(b.length, 2) + " m)";
   };
   const int before = chosen_;
+  const std::string reason_before = reason_;
   std::string left;
   // A berth the vessel is already in, or at the entry of, is kept: it cannot judge it empty then.
   const auto entered = [&](const TrackedBerth& b) {
     const Vec2 l = b.pose.toLocal(vessel.position());
     return l.x() > -0.5 * b.length - c.survey.approach_distance && l.x() < 0.5 * b.length && std::abs(l.y()) < 0.5 * b.clear_width;
   };
-  if (const TrackedBerth* cur = map.find(chosen_); cur && !usable(*cur) && cur->confirmed(c) && !entered(*cur)) {
+  const TrackedBerth* cur = map.find(chosen_);
+  const bool inside = cur && entered(*cur);
+  if (cur && !usable(*cur) && cur->confirmed(c) && !inside) {
     left = why_not(*cur) + ": ";
     chosen_ = 0;
   }
   int wanted = 0;
-  if (chosen_ == 0 && parseId(rule_, wanted)) {
-    if (const TrackedBerth* b = map.find(wanted); b && usable(*b)) {
+  if (parseId(rule_, wanted) && chosen_ != wanted && !inside) {
+    // The berth asked for: as soon as it is known and usable; refused once, with the reason.
+    const TrackedBerth* b = map.find(wanted);
+    if (b && usable(*b)) {
       chosen_ = wanted;
       reason_ = left + b->name() + " as asked";
-    } else if (b && b->confirmed(c) && left.empty()) {
-      left = why_not(*b) + ": ";
+    } else if (b && b->confirmed(c) && !refused_) {
+      refused_ = true;
+      left += why_not(*b) + ": ";
+      if (chosen_ != 0) reason_ = left + "keeping B" + std::to_string(chosen_);
+    } else if (!b && chosen_ == 0) {
+      left += "B" + std::to_string(wanted) + " not seen yet: ";
     }
   }
   if (chosen_ == 0) {
@@ -148,6 +158,7 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
       reason_ = left + best->name() + ", the nearest free berth that fits";
     }
   }
+  reason_changed_ = reason_ != reason_before;
   changed_ = chosen_ != before;
   return chosen_;
 }

@@ -9,7 +9,8 @@
 //
 // BerthChooser: the rule `target` is `nearest_free` (the confirmed free berth that fits the
 // vessel, wide by 2 margin_width and long by margin_length, whose entry point is nearest) or
-// `B<id>` (that berth while it is free and fits, else as nearest_free). A choice is kept until its
+// `B<id>` (that berth as soon as it is known, free and fits; until then, or when it is occupied or
+// too small, as nearest_free). A choice is kept until its
 // berth turns out occupied or too small: then the next one is taken and the reason kept. Once the
 // vessel is at the berth's entry or in it, the choice stays (its own berth cannot be judged free).
 //
@@ -87,15 +88,18 @@ class BerthChooser {
   const std::string& rule() const { return rule_; }
   int chosen() const { return chosen_; }
   bool changed() const { return changed_; }
+  /// The reason changed in the last update (a new choice, or the berth asked for refused).
+  bool reasonChanged() const { return reason_changed_; }
   /// Why the current choice was made (and why the last one was left, if it was).
   const std::string& reason() const { return reason_; }
-  void reset() { chosen_ = 0, changed_ = false, reason_.clear(); }
+  void reset() { chosen_ = 0, changed_ = reason_changed_ = refused_ = false, reason_.clear(); }
 
  private:
   std::string rule_;
   Footprint vessel_;
   int chosen_ = 0;
-  bool changed_ = false;
+  bool changed_ = false, reason_changed_ = false;
+  bool refused_ = false;  ///< the berth asked for was refused (said once)
   std::string reason_;
 };
 

@@ -117,8 +117,15 @@ def main():
     for i, w in enumerate(world["walls"]):
         ax.add_patch(Polygon(rect(w["x"], w["y"], w["yaw"], w["length"], w["thickness"]), closed=True,
                              color="0.25", label="walls (truth)" if i == 0 else None))
-    for dk in world["docks"]:
-        ax.plot(dk["x"], dk["y"], "k+", ms=12, mew=2, label="dock centre (truth)")
+    # world.target=any_free: the episode judged the free slip the vessel ended in (result.json "berth").
+    judged = next((b for b in world.get("berths", []) if b["id"] == result.get("berth")), None)
+    if judged:
+        for b in world["berths"]:
+            b["target"] = b is judged
+        ax.plot(judged["x"], judged["y"], "k+", ms=12, mew=2, label="berth centre (truth)")
+    else:
+        for dk in world["docks"]:
+            ax.plot(dk["x"], dk["y"], "k+", ms=12, mew=2, label="dock centre (truth)")
     draw_berths(ax, world)
 
     # Detected walls and entry point: the last detection that measured the dock.

@@ -165,6 +165,8 @@ EXAMPLES = [
     ("run_behind", r"launch_scripts/run_docking\.sh --scenario behind --seed 7", docked, docking_run),
     ("run_paper", r"launch_scripts/run_docking\.sh --start 4,-6,20 --profile paper", check_paper, docking_run),
     ("run_marina", r"launch_scripts/run_docking\.sh --world marina --start 11,5,0", docked, docking_run),
+    ("run_marina_free", r"launch_scripts/run_docking\.sh --world marina --scenario basin --berth nearest_free", docked,
+     docking_run),
     ("run_realtime", r"launch_scripts/run_docking\.sh --scenario \w+( --disturbance \w+)? --realtime", check_realtime, docking_run),
     ("run_record", r"launch_scripts/run_docking\.sh --record", check_record, docking_run),
     ("detect_bag", r"build/bin/berth_detect --bag runs/front-berth-seed1/bag", check_detect_bag, after_recorded_run),
@@ -246,6 +248,7 @@ LAUNCHER_OPTION_SETS = [
     ["--realism", "moderate"], ["--realism", "harsh", "--scenario", "behind", "--realtime"],
     ["--foxglove"], ["--foxglove", "9001", "--realtime"], ["--realtime", "--foxglove", "--record"],
     ["--any-size", "--world", "marina"], ["--any-size", "--realism", "moderate"],
+    ["--berth", "nearest_free", "--world", "marina", "--scenario", "basin"], ["--berth", "B2", "--world", "marina", "--realtime"],
     # a vessel of one's own and the model berth_identify writes for it (tests/identify/)
     ["--sim-params", os.path.join(ROOT, "tests", "identify", "user_vessel.yaml"),
      "--mppi-params", os.path.join(ROOT, "tests", "identify", "identified_mppi_example.yaml")],

@@ -27,7 +27,8 @@ std::string loadError(const std::string& path) {
 
 TEST(Scenarios, ShippedFileHasThePaperRegions) {
   const auto s = loadScenarios(kFile);
-  ASSERT_EQ(s.size(), 4u);
+  ASSERT_EQ(s.size(), 5u);  // the paper's four and the marina's basin
+  EXPECT_EQ(findScenario(s, "basin").x_max, 11.0);
   const auto& front = findScenario(s, "front");
   EXPECT_EQ(front.x_min, 4.0);
   EXPECT_EQ(front.x_max, 8.0);
@@ -100,6 +101,7 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
   const World w = loadWorldFile(worldFilePath("clutter"));
   const Footprint hull;
   for (const auto& r : s) {
+    if (r.name == "basin") continue;  // the marina's (below)
     for (std::uint64_t seed = 0; seed < 50; ++seed) {
       EXPECT_NO_THROW(drawStart(r, seed, w, hull, 0.25)) << r.name;
     }
@@ -110,4 +112,14 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
       EXPECT_GT(rectangleDistance(box, w.walls[k].corners()), 1.0) << r.name;
     }
   }
+}
+
+// The marina's basin lies 3 m or more from every pier, quay and moored boat.
+TEST(Scenarios, BasinLeavesTheMarinaFree) {
+  const auto& r = findScenario(loadScenarios(kFile), "basin");
+  const World w = loadWorldFile(worldFilePath("marina"));
+  const Rectangle box{Vec2{r.x_min, r.y_min}, Vec2{r.x_max, r.y_min}, Vec2{r.x_max, r.y_max}, Vec2{r.x_min, r.y_max}};
+  ASSERT_GE(w.walls.size(), 10u);
+  for (const Wall& wall : w.walls) EXPECT_GT(rectangleDistance(box, wall.corners()), 3.0) << wall.x << ", " << wall.y;
+  for (std::uint64_t seed = 0; seed < 50; ++seed) EXPECT_NO_THROW(drawStart(r, seed, w, Footprint{}, 0.25));
 }

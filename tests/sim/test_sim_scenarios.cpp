@@ -116,7 +116,8 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
 
 // The marina's basin lies 3 m or more from every pier, quay and moored boat.
 TEST(Scenarios, BasinLeavesTheMarinaFree) {
-  const auto& r = findScenario(loadScenarios(kFile), "basin");
+  const auto regions = loadScenarios(kFile);
+  const auto& r = findScenario(regions, "basin");
   const World w = loadWorldFile(worldFilePath("marina"));
   const Rectangle box{Vec2{r.x_min, r.y_min}, Vec2{r.x_max, r.y_min}, Vec2{r.x_max, r.y_max}, Vec2{r.x_min, r.y_max}};
   ASSERT_GE(w.walls.size(), 10u);

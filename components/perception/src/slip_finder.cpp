@@ -170,11 +170,11 @@ bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const 
   return false;
 }
 
-/// Returns inside the slip, occupied_margin clear of its walls and open face.
+/// Returns inside the slip or in its way in (entrance_length in front of its open face), occupied_margin clear of its walls and open face.
 int insidePoints(const SlipObservation& o, const ScanPoints& points, const SurveyConfig& cfg) {
   const Pose2& p = o.pose;
   const double t = cfg.template_thickness, m = cfg.occupied_margin;
-  const double x0 = -0.5 * o.length - 0.5 * t + m, x1 = 0.5 * o.length - 0.5 * t - m, y = 0.5 * o.clear_width - m;
+  const double x0 = -0.5 * o.length - 0.5 * t - cfg.entrance_length, x1 = 0.5 * o.length - 0.5 * t - m, y = 0.5 * o.clear_width - m;
   int n = 0;
   for (const Vec2& q : points.xy) {
     const Vec2 l = p.toLocal(q);

@@ -8,12 +8,14 @@
 //      size bounds, overlapping along their length, with no third parallel face between them
 //      that would make a slip with either; and a face across their far ends, the back wall.
 //      Each face is the one the sensor sees: where it is a wall's outer face (the sensor
-//      outside the slip), the wall's thickness (template.wall_thickness) is added to reach the
-//      inner face (a guess: inner_faces says whether it was needed). The slip's clear width is the distance between the inner faces, its length
-//      from the back wall's inner face to the nearer open end of the side walls (as far as both reach), its pose on
-//      the mid-line at the template's distance from the back (as DockTemplate: back face at
-//      length/2 - thickness/2 ahead of the centre). Occupied: >= occupied_min_points returns
-//      inside it (a moored boat).
+//      outside the slip), berths.wall_thickness is added to reach the inner face (a guess:
+//      inner_faces says whether it was needed). The slip's clear width is the distance between
+//      the inner faces, its length from the back wall's inner face to the nearer open end of the
+//      side walls (as far as both reach), its pose on the mid-line at the template's distance
+//      from the back (as DockTemplate: back face at length/2 - thickness/2 ahead of the centre).
+//      Occupied: >= occupied_min_points returns inside it (a moored boat) or in its way in,
+//      entrance_length in front of its open face between its walls' lines (a boat across it; a
+//      pier seen end-on, where two boats' sides across it looked like a slip).
 //
 // Slips are reported in the vessel frame; BerthMap (berth_map.hpp) puts them in the world frame
 // and tracks them. Deterministic (no random draws); allocates per call (not on the docking path
@@ -41,7 +43,8 @@ struct SurveyConfig {
   double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)
   double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
   double min_back_cover = 0.3;     ///< the back wall shows over this much of the slip's width (m)
-  int occupied_min_points = 10;    ///< returns inside a slip that make it occupied
+  int occupied_min_points = 10;    ///< returns inside a slip, or in its way in, that make it occupied
+  double entrance_length = 2.5;    ///< its way in: this far in front of its open face, between its walls (m)
   double occupied_margin = 0.45;   ///< ... at least this far inside its walls and open face (m): 4.5
                                    ///< sigma of the range noise, so a wall's own returns do not count
   double wall_thickness = 0.2;     ///< a guess of a wall's thickness, from an outer face to the inner (m)

@@ -31,3 +31,8 @@ scenarios:
     x: [4.0, 11.0]
     y: [-14.0, 6.0]
     psi_deg: [-180.0, 180.0]
+  south_basin:
+    description: "the marina world's basin north of its south quay, before the alongside berth A1 (world marina)"
+    x: [5.0, 13.0]
+    y: [-16.0, -11.0]
+    psi_deg: [-180.0, 180.0]

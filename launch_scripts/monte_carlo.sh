@@ -4,7 +4,7 @@
 # region written as DIR/summary.md and DIR/summary.json. Here (--backend local, J in parallel) or
 # as one Slurm job array, an episode per array task (--backend slurm; docs/campaigns.md).
 #
-#   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind|basin] [--runs N] [--jobs J]
+#   launch_scripts/monte_carlo.sh [--scenario all|front|side|side_south|behind|basin|south_basin] [--runs N] [--jobs J]
 #       [--profile berth|paper] [--disturbance NAME] [--world NAME|FILE] [--seed0 S]
 #       [--out DIR] [--no-build] [--realism none|moderate|harsh] [--sim-params F] [--mppi-params F]
 #       [--backend local|slurm] [--partition P] [--time T] [--max-parallel M] [--cpus-per-task C]
@@ -172,8 +172,8 @@ world_file=$(berth_world_file "$world") || bad "--world '$world': no such world 
 [ "$world" = "$(basename "$world" .yaml)" ] || world=$world_file  # a path: absolute, for the batches and Slurm
 case "$scenario" in
   all) regions=(front side behind) ;;
-  front|side|side_south|behind|basin) regions=("$scenario") ;;
-  *) bad "--scenario '$scenario': expected all, front, side, side_south, behind or basin" ;;
+  front|side|side_south|behind|basin|south_basin) regions=("$scenario") ;;
+  *) bad "--scenario '$scenario': expected all, front, side, side_south, behind, basin or south_basin" ;;
 esac
 case "$backend" in
   local)

@@ -4,14 +4,15 @@
 # runs, prints the outcome and metrics, writes DIR/{result.json, trajectory.csv, trajectory.png}
 # and exits 0 only when the vessel docked.
 #
-#   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind|basin | --start X,Y,PSI_DEG]
+#   launch_scripts/run_docking.sh [--scenario front|side|side_south|behind|basin|south_basin | --start X,Y,PSI_DEG]
 #       [--seed N] [--profile berth|paper] [--disturbance none|current|wind|waves|current_wind]
 #       [--world NAME|FILE] [--realtime] [--domain N] [--record] [--out DIR] [--no-build]
 #       [--no-plot] [--quiet] [--secure] [--check] [--realism none|moderate|harsh] [--foxglove [PORT]]
 #       [--sim-params FILE] [--mppi-params FILE] [--episodes FILE] [--any-size] [--berth RULE]
-#   --berth RULE: perceive every slip in view and dock into the one RULE picks: nearest_free (the
-#   nearest free slip the vessel fits) or B<id> (docs/perception.md, "Every berth in view"); the
-#   simulator then judges the episode by whichever free slip the vessel ends in (world.target=any_free)
+#   --berth RULE: perceive every berth in view and dock into the one RULE picks: nearest_free (the
+#   nearest free slip the vessel fits), nearest_alongside (the nearest free gap along a quay) or
+#   B<id> (docs/perception.md, "Every berth in view"); the simulator then judges the episode by
+#   whichever free berth the vessel ends in (world.target=any_free)
 #   --any-size: a slip of unknown size (docs/perception.md, "Size search"): the perception measures
 #   it (template.estimate_size) and the controller looks along two side walls (supervisor.explore_axis)
 #   --episodes FILE: several lockstep episodes, a line `SCENARIO SEED OUT_DIR` each, run one after
@@ -68,8 +69,8 @@ while [ $# -gt 0 ]; do
 done
 [[ "$seed" =~ ^[0-9]+$ ]] || { echo "run_docking.sh: --seed '$seed': expected a non-negative integer" >&2; exit 2; }
 case "$profile" in berth|paper) ;; *) echo "run_docking.sh: --profile '$profile': expected berth or paper" >&2; exit 2 ;; esac
-if [ -n "$berth_rule" ] && ! [[ "$berth_rule" =~ ^(nearest_free|B[1-9][0-9]*)$ ]]; then
-  echo "run_docking.sh: --berth '$berth_rule': expected nearest_free or a berth id B<n>" >&2; exit 2
+if [ -n "$berth_rule" ] && ! [[ "$berth_rule" =~ ^(nearest_free|nearest_alongside|B[1-9][0-9]*)$ ]]; then
+  echo "run_docking.sh: --berth '$berth_rule': expected nearest_free, nearest_alongside or a berth id B<n>" >&2; exit 2
 fi
 case "$realism" in none|moderate|harsh) ;;
   *) echo "run_docking.sh: --realism '$realism': expected none, moderate or harsh" >&2; exit 2 ;; esac

@@ -16,7 +16,7 @@ berths:
   - {id: S4, type: slip, pose: [18.05, -4.45, 0.0], length: 4, width: 3.5, walls: []}
   - {id: S5, type: slip, pose: [18.05, -7.7, 0.0], length: 4, width: 3, walls: []}
   - {id: S6, type: slip, pose: [17.3, -11.3, 0.0], length: 5.5, width: 4.2, walls: []}
-  - {id: A1, type: alongside, pose: [12.0, -19.2, 0.0], entry_distance: 0.0}  # 0.3 m off the quay face, mid-gap
+  - {id: A1, type: alongside, pose: [12.0, -19.0, 0.0], entry_distance: 0.0}  # centre 1 m off the quay face (hull 0.5 m), mid-gap
 structures:
   - {id: quay_east, pose: [20.15, -6.0, 90.0], length: 28.6, thickness: 0.3}   # y from 8.3 to -20.3
   - {id: quay_south, pose: [9.0, -20.15, 0.0], length: 22.0, thickness: 0.3}  # x from -2 to 20

@@ -43,7 +43,7 @@ Simulator::Simulator(SimulatorConfig config)
     std::vector<DockSpec> docks;
     std::vector<std::string> ids;
     for (const Berth& b : config_.world.berths) {
-      if (b.type == BerthType::kSlip && !b.occupied) docks.push_back(b.dock), ids.push_back(b.id);
+      if (!b.occupied) docks.push_back(b.dock), ids.push_back(b.id);
     }
     episode_.judgeAnyOf(std::move(docks), std::move(ids));
   }

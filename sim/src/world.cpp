@@ -67,12 +67,12 @@ void reshapeTarget(params::Parameters& p, World& w) {
 
 std::size_t targetIndex(params::Parameters& p, World& w, const std::string& file) {
   const std::string id = p.declareString("world.target", "", {},
-                                         "the berth the episode judges (id; empty: the file's; any_free: any free slip)");
+                                         "the berth the episode judges (id; empty: the file's; any_free: any free berth)");
   if (id.empty()) return w.target;
   if (id == "any_free") {
-    for (const Berth& b : w.berths) w.any_free_target = w.any_free_target || (b.type == BerthType::kSlip && !b.occupied);
+    for (const Berth& b : w.berths) w.any_free_target = w.any_free_target || !b.occupied;
     if (w.any_free_target) return w.target;
-    throw params::ParameterError("parameter 'world.target' = any_free: " + file + " has no free slip");
+    throw params::ParameterError("parameter 'world.target' = any_free: " + file + " has no free berth");
   }
   std::string ids;
   for (std::size_t i = 0; i < w.berths.size(); ++i) {

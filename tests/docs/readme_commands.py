@@ -249,6 +249,7 @@ LAUNCHER_OPTION_SETS = [
     ["--foxglove"], ["--foxglove", "9001", "--realtime"], ["--realtime", "--foxglove", "--record"],
     ["--any-size", "--world", "marina"], ["--any-size", "--realism", "moderate"],
     ["--berth", "nearest_free", "--world", "marina", "--scenario", "basin"], ["--berth", "B2", "--world", "marina", "--realtime"],
+    ["--berth", "nearest_alongside", "--world", "marina", "--scenario", "south_basin"],
     # a vessel of one's own and the model berth_identify writes for it (tests/identify/)
     ["--sim-params", os.path.join(ROOT, "tests", "identify", "user_vessel.yaml"),
      "--mppi-params", os.path.join(ROOT, "tests", "identify", "identified_mppi_example.yaml")],

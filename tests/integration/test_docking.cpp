@@ -150,14 +150,30 @@ TEST(Docking, MarinaNearestFreePassesTheOccupiedSlipsInFront) {
 }
 
 TEST(Docking, MarinaOccupiedSlipAskedForIsRefused) {
-  // Asked for B3: from (8, -3) with seed 3 the perception numbers the occupied S3 or S4 third
-  // (ids go by the order berths are first seen: deterministic in lockstep). It refuses it once it
-  // is confirmed, says why (log, /dock/detections, /diagnostics), and keeps the nearest free, S5.
+  // Asked for B5: from (8, -3) with seed 3 the perception numbers an occupied slip (S3 or S4)
+  // fifth (ids go by the order berths are first seen, the alongside gap included: deterministic in
+  // lockstep). It refuses it once it is confirmed, says why (log, /dock/detections, /diagnostics),
+  // and keeps the nearest free slip, S5.
   DockingOptions o = nearestFree("8,-3,0");
-  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B3"};
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B5"};
   const DockingRun r = runDocking("docking_marina_occupied_asked", o);
   expectDockedInAFreeSlip(r, {"S5"});
-  EXPECT_NE(r.perception_log.find("B3 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+  EXPECT_NE(r.perception_log.find("B5 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+}
+
+TEST(Docking, MarinaAlongsideBetweenTheMooredBoats) {
+  // Alongside (berths.target=nearest_alongside): the 5 m gap between two moored boats along the
+  // south quay, approached sideways; judged against A1, 1 m off the quay face, heading east.
+  DockingOptions o = nearestFree("9,-14,0");
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=nearest_alongside"};
+  const DockingRun r = runDocking("docking_marina_alongside", o);
+  ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
+  EXPECT_EQ(r.str("outcome"), "docked") << diagnostics(r);
+  EXPECT_EQ(r.str("berth"), "A1") << diagnostics(r);
+  EXPECT_LE(r.num("position_error"), 0.08) << diagnostics(r);
+  EXPECT_LE(r.num("angle_error_deg"), 1.0) << diagnostics(r);
+  EXPECT_GT(r.num("min_clearance"), 0.0) << diagnostics(r);
+  EXPECT_NE(r.perception_log.find("the nearest free alongside berth that fits"), std::string::npos) << r.perception_log;
 }
 
 // Issue #14, berths of any size (run_docking.sh --any-size): slips of 3 m x 2.4 m and 6 m x 4 m

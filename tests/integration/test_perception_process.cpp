@@ -216,7 +216,7 @@ TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
   target->publish(bad);
   target->publish(rule);
   ASSERT_EQ(procs.waitExit(sim, 120s).value_or(-1), 0) << procs.log(sim);
-  EXPECT_NE(procs.log(perc).find("ignored /dock/target: expected nearest_free or a berth id"), std::string::npos)
+  EXPECT_NE(procs.log(perc).find("ignored /dock/target: expected nearest_free, nearest_alongside or a berth id"), std::string::npos)
       << procs.log(perc);
   EXPECT_NE(procs.log(perc).find("B" + std::to_string(asked) + " as asked"), std::string::npos) << procs.log(perc);
   std::lock_guard<std::mutex> l(m);
@@ -229,6 +229,7 @@ TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
   const berth_msgs::msg::BerthDetection* chosen = nullptr;
   int unmatched = 0;
   for (const auto& b : last.berths()) {
+    if (b.type() == berth_msgs::msg::BerthDetection_Constants::TYPE_ALONGSIDE) continue;  // A1 (BerthSurvey.*)
     const Truth* t = slipAt(b);
     if (!t) {  // the survey still reports a berth where there is none in some views (docs/perception.md)
       std::printf("B%u at (%.2f, %.2f) is no slip of the marina\n", b.id(), b.center().x(), b.center().y());

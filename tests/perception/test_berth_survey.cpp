@@ -57,6 +57,13 @@ ViewResult survey(const Scene& scene, const Pose2& vessel, std::uint64_t seed, c
   return r;
 }
 
+/// The median of `v`, 1e9 for none (so a target on it fails).
+double median(std::vector<double> v) {
+  if (v.empty()) return 1e9;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 const BerthTruth* matchTruth(const std::vector<BerthTruth>& truth, const SlipObservation& o) {
   for (const BerthTruth& b : truth) {
     if (b.slip && (b.dock.pose.position() - o.pose.position()).norm() < 0.5 &&
@@ -114,11 +121,6 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
       }
     }
   }
-  const auto median = [](std::vector<double> v) {
-    if (v.empty()) return 1e9;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   std::printf("views %d; slips with all three walls in view %d (free %d), detected %d (free %d), measured from inside "
               "%d, occupancy right %d, phantoms %d; median errors: width %.3f, length %.3f, position %.3f m\n",
               static_cast<int>(seed - 1), in_view, free_in_view, detected, free_detected, measured, occupancy_right,
@@ -133,6 +135,55 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_LE(median(width_err), 0.05);
   EXPECT_LE(median(length_err), 0.15);
   EXPECT_LE(median(pos_err), 0.08);
+}
+
+// The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
+// (face y = -20), its centre at x = 12; the vessel berthed 1 m off the face, heading east.
+TEST(BerthSurvey, MarinaAlongsideGapBetweenTheMooredBoats) {
+  const Scene scene = Scene::preset("marina");
+  int views = 0, found = 0, phantoms = 0, occupied = 0;
+  std::vector<double> along_err, standoff_err, gap_err, heading_err;
+  std::uint64_t seed = 100;
+  for (double x = 5.0; x <= 13.0; x += 2.0) {
+    for (double y = -17.0; y <= -11.0; y += 2.0) {
+      ++views;
+      test::SimScan noisy;
+      Rng rng(seed++);
+      ScanPoints pts;
+      const Pose2 vessel{x, y, 0.3 * x};
+      const ScanView view = noisy.take(scene, vessel, rng);
+      scanToPoints(view, Pose2{}, 40.0, pts);
+      const SurveyConfig cfg;
+      bool seen = false;
+      for (const SlipObservation& local : findAlongside(extractFaces(pts, Vec2::Zero(), view.angle_increment, cfg), pts, cfg)) {
+        const SlipObservation o = local.transformed(vessel);
+        EXPECT_TRUE(o.alongside);
+        if (std::abs(o.pose.y + 19.0) > 0.3 || std::abs(o.pose.x - 12.0) > 1.0) {
+          ++phantoms;
+          std::printf("alongside phantom from (%.1f, %.1f): (%.2f, %.2f) gap %.2f\n", x, y, o.pose.x, o.pose.y, o.length);
+          continue;
+        }
+        seen = true;
+        occupied += o.occupied;
+        along_err.push_back(std::abs(o.pose.x - 12.0));
+        standoff_err.push_back(std::abs(o.pose.y + 19.0));
+        gap_err.push_back(std::abs(o.length - 5.0));
+        heading_err.push_back(std::abs(radToDeg(wrapAngle(o.pose.psi))));
+      }
+      found += seen;
+    }
+  }
+  std::printf("alongside: %d of %d views, phantoms %d, occupied %d; median errors: along %.3f, stand-off %.3f m, gap "
+              "%.3f m, heading %.2f deg\n",
+              found, views, phantoms, occupied, median(along_err), median(standoff_err), median(gap_err),
+              median(heading_err));
+  EXPECT_GE(found, views - 2);
+  EXPECT_EQ(phantoms, 0);
+  EXPECT_EQ(occupied, 0);
+  EXPECT_LE(median(along_err), 0.10);
+  EXPECT_LE(median(standoff_err), 0.05);
+  EXPECT_LE(median(gap_err), 0.15);
+  EXPECT_LE(median(heading_err), 1.0);
 }
 
 SlipObservation slipAt(double x, double y, bool occupied, double width = 3.3, double length = 4.0) {
@@ -188,7 +239,7 @@ TEST(BerthChooser, RefusesABadRuleByName) {
   for (const char* bad : {"", "B", "B0", "S1", "nearest", "B1x"}) {
     const auto problem = targetRuleProblem(bad);
     ASSERT_TRUE(problem) << bad;
-    EXPECT_NE(problem->find("nearest_free or a berth id"), std::string::npos) << *problem;
+    EXPECT_NE(problem->find("nearest_free, nearest_alongside or a berth id B<n>"), std::string::npos) << *problem;
   }
 }
 

@@ -27,7 +27,7 @@ std::string loadError(const std::string& path) {
 
 TEST(Scenarios, ShippedFileHasThePaperRegions) {
   const auto s = loadScenarios(kFile);
-  ASSERT_EQ(s.size(), 5u);  // the paper's four and the marina's basin
+  ASSERT_EQ(s.size(), 6u);  // the paper's four and the marina's basin and south basin
   EXPECT_EQ(findScenario(s, "basin").x_max, 11.0);
   const auto& front = findScenario(s, "front");
   EXPECT_EQ(front.x_min, 4.0);
@@ -101,7 +101,7 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
   const World w = loadWorldFile(worldFilePath("clutter"));
   const Footprint hull;
   for (const auto& r : s) {
-    if (r.name == "basin") continue;  // the marina's (below)
+    if (r.name == "basin" || r.name == "south_basin") continue;  // the marina's (below)
     for (std::uint64_t seed = 0; seed < 50; ++seed) {
       EXPECT_NO_THROW(drawStart(r, seed, w, hull, 0.25)) << r.name;
     }
@@ -114,13 +114,16 @@ TEST(Scenarios, ClutterLeavesStartsAndTheApproachFree) {
   }
 }
 
-// The marina's basin lies 3 m or more from every pier, quay and moored boat.
+// The marina's basins lie 3 m (basin) and 1.4 m (south_basin, before the alongside berth) or more
+// from every pier, quay and moored boat.
 TEST(Scenarios, BasinLeavesTheMarinaFree) {
   const auto regions = loadScenarios(kFile);
-  const auto& r = findScenario(regions, "basin");
   const World w = loadWorldFile(worldFilePath("marina"));
-  const Rectangle box{Vec2{r.x_min, r.y_min}, Vec2{r.x_max, r.y_min}, Vec2{r.x_max, r.y_max}, Vec2{r.x_min, r.y_max}};
   ASSERT_GE(w.walls.size(), 10u);
-  for (const Wall& wall : w.walls) EXPECT_GT(rectangleDistance(box, wall.corners()), 3.0) << wall.x << ", " << wall.y;
-  for (std::uint64_t seed = 0; seed < 50; ++seed) EXPECT_NO_THROW(drawStart(r, seed, w, Footprint{}, 0.25));
+  for (const auto& [name, margin] : {std::pair{"basin", 3.0}, std::pair{"south_basin", 1.4}}) {
+    const auto& r = findScenario(regions, name);
+    const Rectangle box{Vec2{r.x_min, r.y_min}, Vec2{r.x_max, r.y_min}, Vec2{r.x_max, r.y_max}, Vec2{r.x_min, r.y_max}};
+    for (const Wall& wall : w.walls) EXPECT_GT(rectangleDistance(box, wall.corners()), margin) << name << ": " << wall.x << ", " << wall.y;
+    for (std::uint64_t seed = 0; seed < 50; ++seed) EXPECT_NO_THROW(drawStart(r, seed, w, Footprint{}, 0.25));
+  }
 }

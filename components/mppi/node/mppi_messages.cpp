@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace berth::mppi_node {
 
@@ -43,6 +44,11 @@ bool detectionFromMessage(const berth_msgs::msg::DockDetection& d, Detection& de
     for (const auto& w : d.walls()) ok = ok && finitePoint(w.start()) && finitePoint(w.end());
     if (!ok) return false;
     det.estimate.dock = {d.center().x(), d.center().y(), wrapAngle(d.orientation())};
+    if (d.berth_type() == berth_msgs::msg::DockDetection_Constants::BERTH_ALONGSIDE) {
+      // The dock frame's axis points at the quay; the berthed heading lies 90° to port of it.
+      det.estimate.dock.psi = wrapAngle(d.orientation() - 0.5 * std::numbers::pi);
+      det.estimate.berthed_heading_offset = 0.5 * std::numbers::pi;
+    }
     det.estimate.entry = {d.entry().x(), d.entry().y()};
     det.estimate.age = d.age();
     for (const auto& w : d.walls()) {  // the dock's walls, and other walls near the vessel (role UNKNOWN)

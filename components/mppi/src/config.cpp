@@ -156,6 +156,9 @@ DockContext makeDockContext(const DockEstimate& est, bool latched) {
   d.psi = float(est.dock.psi);
   d.cos_psi = float(std::cos(est.dock.psi));
   d.sin_psi = float(std::sin(est.dock.psi));
+  d.cos_berth = float(std::cos(est.dock.psi + est.berthed_heading_offset));
+  d.sin_berth = float(std::sin(est.dock.psi + est.berthed_heading_offset));
+  d.alongside = est.berthed_heading_offset != 0.0;
   d.ex = float(est.entry.x());
   d.ey = float(est.entry.y());
   const Vec2 e = est.dock.toLocal(est.entry);

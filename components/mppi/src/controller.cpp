@@ -240,7 +240,7 @@ void Controller::fillDocking(const VesselState& state, const Thrusts& actual_thr
   was_docking_ = true;
   if (!latched_) {
     const double de = std::hypot(state.x - dock.entry.x(), state.y - dock.entry.y());
-    const double he = std::abs(wrapAngle(state.psi - dock.dock.psi));
+    const double he = std::abs(wrapAngle(state.psi - dock.dock.psi - dock.berthed_heading_offset));
     // Open water (no walls): nothing to go around, head for the goal at once.
     if (dock.walls.empty() || (de < sv.latch_radius && he < sv.latch_heading)) latched_ = true;
   }

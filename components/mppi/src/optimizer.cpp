@@ -212,8 +212,8 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselSt
     const Lane dx = s.x - dock.cx, dy = s.y - dock.cy;
     const Lane xd = dock.cos_psi * dx + dock.sin_psi * dy;
     const Lane yd = -dock.sin_psi * dx + dock.cos_psi * dy;
-    const Lane ce = cp * dock.cos_psi + sp * dock.sin_psi;
-    const Lane se = sp * dock.cos_psi - cp * dock.sin_psi;
+    const Lane ce = cp * dock.cos_berth + sp * dock.sin_berth;
+    const Lane se = sp * dock.cos_berth - cp * dock.sin_berth;
     const Lane dg = (dx.square() + dy.square()).sqrt();
     const Lane de = ((s.x - dock.ex).square() + (s.y - dock.ey).square()).sqrt();
     const CriticData data{s.x, s.y, s.psi, s.u, s.v, s.r, cp, sp, xd, yd, ce, se, dg, de, dock,

@@ -72,11 +72,10 @@ void BerthTopics::publish(const builtin_interfaces::msg::Time& stamp, const bp::
     const bp::SlipObservation& last = b.history.back();
     berth_msgs::msg::BerthDetection d;
     d.id(static_cast<uint32_t>(b.id));
-    d.type(B::TYPE_SLIP);
+    d.type(b.alongside ? B::TYPE_ALONGSIDE : B::TYPE_SLIP);
     d.center(bd::toPoint(b.pose.position()));
     d.orientation(b.pose.psi);
-    d.entry(bd::toPoint(b.pose.position() - (0.5 * b.length + map.config().survey.approach_distance) *
-                                                Vec2(std::cos(b.pose.psi), std::sin(b.pose.psi))));
+    d.entry(bd::toPoint(last.entry(map.config().survey.approach_distance) - last.pose.position() + b.pose.position()));
     d.clear_width(b.clear_width);
     d.length(b.length);
     d.occupied(b.occupied);

@@ -14,6 +14,7 @@
 #include "berth_topics.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -269,11 +270,26 @@ class PerceptionNode {
     writeCsv(t, e);
   }
 
+  /// Wall lines of no role (berth_msgs WallSegment ROLE_UNKNOWN), appended to msg.walls.
+  static void addUnknownWalls(berth_msgs::msg::DockDetection& msg, const std::vector<berth::Segment>& segs) {
+    for (const auto& seg : segs) {
+      berth_msgs::msg::WallSegment ws;
+      ws.start(bd::toPoint(seg.a));
+      ws.end(bd::toPoint(seg.b));
+      ws.role(berth_msgs::msg::WallSegment_Constants::ROLE_UNKNOWN);
+      ws.clearance(std::numeric_limits<double>::infinity());
+      msg.walls().push_back(ws);
+    }
+  }
+
   void fill(berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
     msg.detected(e.detected);
     msg.measured(e.measured);
     msg.center(bd::toPoint(e.dock.position()));
-    msg.orientation(e.dock.psi);
+    // Alongside: the estimate's pose is the axis towards the quay; a berthed vessel lies along it.
+    msg.orientation(e.alongside ? berth::wrapAngle(e.dock.psi + 0.5 * std::numbers::pi) : e.dock.psi);
+    msg.berth_type(e.alongside ? berth_msgs::msg::DockDetection_Constants::BERTH_ALONGSIDE
+                               : berth_msgs::msg::DockDetection_Constants::BERTH_SLIP);
     msg.entry(bd::toPoint(e.entry));
     msg.quality(e.quality);
     for (int i = 0; i < 3; ++i) {
@@ -288,14 +304,7 @@ class PerceptionNode {
     if (!e.detected) {
       // No dock recognised: report the wall lines seen (role unknown) so the controller can
       // look around them.
-      for (const auto& seg : e.observed_walls) {
-        berth_msgs::msg::WallSegment ws;
-        ws.start(bd::toPoint(seg.a));
-        ws.end(bd::toPoint(seg.b));
-        ws.role(W::ROLE_UNKNOWN);
-        ws.clearance(std::numeric_limits<double>::infinity());
-        msg.walls().push_back(ws);
-      }
+      addUnknownWalls(msg, e.observed_walls);
       return;
     }
     for (const auto& w : e.walls) {
@@ -307,14 +316,7 @@ class PerceptionNode {
       ws.num_points(static_cast<uint32_t>(std::max(0, w.num_points)));
       msg.walls().push_back(ws);
     }
-    for (const auto& seg : e.obstacles) {  // other walls near the vessel, after the dock's three
-      berth_msgs::msg::WallSegment ws;
-      ws.start(bd::toPoint(seg.a));
-      ws.end(bd::toPoint(seg.b));
-      ws.role(W::ROLE_UNKNOWN);
-      ws.clearance(std::numeric_limits<double>::infinity());
-      msg.walls().push_back(ws);
-    }
+    addUnknownWalls(msg, e.obstacles);  // other walls near the vessel, after the dock's three
   }
 
   void writeCsv(double t, const bp::DockEstimate& e) {

@@ -71,12 +71,14 @@ std::vector<int> BerthMap::update(double stamp, const std::vector<SlipObservatio
     double best_d = config_.gate_distance;
     for (TrackedBerth& b : berths_) {
       const double d = (b.pose.position() - o.pose.position()).norm();
-      if (!b.seen && d < best_d && std::abs(wrapAngle(b.pose.psi - o.pose.psi)) < config_.gate_angle) best = &b, best_d = d;
+      if (!b.seen && b.alongside == o.alongside && d < best_d && std::abs(wrapAngle(b.pose.psi - o.pose.psi)) < config_.gate_angle)
+        best = &b, best_d = d;
     }
     if (!best) {
       berths_.emplace_back();
       best = &berths_.back();
       best->id = next_id_++;
+      best->alongside = o.alongside;
     }
     best->history.push_back(o);
     while (static_cast<int>(best->history.size()) > config_.window) best->history.pop_front();
@@ -98,8 +100,8 @@ const TrackedBerth* BerthMap::find(int id) const {
 
 std::optional<std::string> targetRuleProblem(const std::string& rule) {
   int id = 0;
-  if (rule == "nearest_free" || parseId(rule, id)) return std::nullopt;
-  return "expected nearest_free or a berth id B<n> (n >= 1), got '" + rule + "'";
+  if (rule == "nearest_free" || rule == "nearest_alongside" || parseId(rule, id)) return std::nullopt;
+  return "expected nearest_free, nearest_alongside or a berth id B<n> (n >= 1), got '" + rule + "'";
 }
 
 void BerthChooser::setRule(const std::string& rule) {
@@ -111,6 +113,11 @@ void BerthChooser::setRule(const std::string& rule) {
 
 int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
   const BerthMapConfig& c = map.config();
+  // nearest_free: the nearest slip; nearest_alongside: the nearest alongside berth; B<n>: that
+  // one of either kind, else as nearest_free.
+  int wanted = 0;
+  const bool by_id = parseId(rule_, wanted);
+  const bool kind_alongside = rule_ == "nearest_alongside";
   const auto usable = [&](const TrackedBerth& b) { return b.confirmed(c) && !b.occupied && b.fits(vessel_, c); };
   const auto why_not = [&](const TrackedBerth& b) {
     return b.occupied ? b.name() + " is occupied" : b.name() + " is too small (" + formatFixed(b.clear_width, 2) +
@@ -130,8 +137,7 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
     left = why_not(*cur) + ": ";
     chosen_ = 0;
   }
-  int wanted = 0;
-  if (parseId(rule_, wanted) && chosen_ != wanted && !inside) {
+  if (by_id && chosen_ != wanted && !inside) {
     // The berth asked for: as soon as it is known and usable; refused once, with the reason.
     const TrackedBerth* b = map.find(wanted);
     if (b && usable(*b)) {
@@ -149,13 +155,14 @@ int BerthChooser::update(const BerthMap& map, const Pose2& vessel) {
     const TrackedBerth* best = nullptr;
     double best_d = std::numeric_limits<double>::infinity();
     for (const TrackedBerth& b : map.berths()) {
-      if (!usable(b)) continue;
+      if (!usable(b) || b.alongside != kind_alongside) continue;
       const double d = (b.history.back().entry(c.survey.approach_distance) - vessel.position()).norm();
       if (d < best_d) best = &b, best_d = d;
     }
     if (best) {
       chosen_ = best->id;
-      reason_ = left + best->name() + ", the nearest free berth that fits";
+      reason_ = left + best->name() + (best->alongside ? ", the nearest free alongside berth that fits"
+                                                        : ", the nearest free berth that fits");
     }
   }
   reason_changed_ = reason_ != reason_before;
@@ -167,23 +174,54 @@ BerthPerception::BerthPerception(DetectorConfig detector, BerthMapConfig map)
     : detector_(std::move(detector)),
       map_(map),
       chooser_(map.target, detector_.footprint),
-      tracker_([&] {
-        TrackerConfig t = detector_.tracker;
-        t.track_size = true;
-        return t;
-      }(), [&] {
-        // The tracker draws the entry at the measured size "as far outside the open face as"
-        // its template's: approach_distance.
-        DockTemplate t = detector_.dock;
-        t.entry_distance = 0.5 * t.side_length + map.survey.approach_distance;
-        return t;
-      }(), detector_.footprint) {}
+      tracker_(trackerFor(false)) {}
+
+DockTracker BerthPerception::trackerFor(bool alongside) const {
+  TrackerConfig t = detector_.tracker;
+  t.track_size = true;
+  // The tracker draws the walls and the entry at the measured size in its template's proportions:
+  // the back wall's offset in proportion to the length, the entry as far outside the open face
+  // (approach_distance). Alongside, the template is the shallow U of SlipObservation::tpl.
+  const SurveyConfig& sc = map_.config().survey;
+  DockTemplate base = detector_.dock;
+  if (alongside) {
+    SlipObservation a;
+    a.alongside = true;
+    a.standoff = sc.alongside_standoff;
+    a.length = 2.0 * base.half_width;
+    base = a.tpl(sc.template_thickness, sc.approach_distance);
+  } else {
+    base.entry_distance = 0.5 * base.side_length + sc.approach_distance;
+  }
+  return DockTracker(t, base, detector_.footprint);
+}
+
+DockMeasurement BerthPerception::measurementOf(const SlipObservation& o, const Pose2& vessel,
+                                              const NavigationUncertainty& nav) const {
+  const SurveyConfig& sc = map_.config().survey;
+  DockMeasurement dm;
+  dm.detected = true;
+  dm.dock = o.dockPose();
+  dm.tpl = o.tpl(sc.template_thickness, sc.approach_distance);
+  dm.entry = dm.tpl.entryPoint(dm.dock);
+  dm.walls = dockWalls(dm.tpl, dm.dock, vessel, detector_.footprint, &dm.min_clearance);
+  for (DockWall& w : dm.walls) w.visible = true;
+  dm.visible_walls = 3;
+  dm.num_points = o.wall_points;
+  dm.size_measured = true;  // the survey tells the back from the open face: the track may start
+  dm.quality = o.inner_faces ? 1.0 : 0.6;
+  const double sxy = std::max(0.01, 2.0 * o.rms / std::sqrt(std::max(1.0, o.wall_points / 3.0)));
+  dm.covariance = Eigen::Vector3d(sxy * sxy, sxy * sxy, 0.003 * 0.003).asDiagonal();
+  addNavigationCovariance(dm, vessel, nav);
+  return dm;
+}
 
 BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, const Pose2& vessel,
                                            const NavigationUncertainty& nav) {
   const auto t0 = std::chrono::steady_clock::now();
   BerthSurveyResult r;
   std::optional<DockMeasurement> m;
+  bool alongside = false;
   std::vector<Face> faces;
   if (!scanGeometryProblem(scan) && vessel.finite() && std::isfinite(stamp)) {
     scanToPoints(scan, detector_.mount, detector_.max_range, points_);
@@ -192,9 +230,13 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
     faces = extractFaces(points_, sensor, scan.angle_increment, sc);
     for (const SlipObservation& o : findSlips(faces, points_, scan, detector_.mount, sc))
       r.slips.push_back(o.transformed(vessel));
+    for (const SlipObservation& o : findAlongside(faces, points_, sc)) r.slips.push_back(o.transformed(vessel));
     const std::vector<int> ids = map_.update(stamp, r.slips);
     const int chosen = chooser_.update(map_, vessel);
-    if (chooser_.changed()) tracker_.reset();
+    if (chooser_.changed()) {
+      const TrackedBerth* b = map_.find(chosen);
+      tracker_ = trackerFor(b && b->alongside);
+    }
     for (std::size_t i = 0; i < ids.size(); ++i) {
       if (ids[i] != chosen || chosen == 0) continue;
       // This scan's view of it; one from outside (its size guessed) gives way to the berth's
@@ -203,24 +245,13 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
       if (const TrackedBerth* b = map_.find(chosen); b && !o.inner_faces && b->size_measured) {
         o.pose = b->pose, o.clear_width = b->clear_width, o.length = b->length;
       }
-      DockMeasurement dm;
-      dm.detected = true;
-      dm.dock = o.pose;
-      dm.tpl = o.tpl(sc.template_thickness, sc.approach_distance);
-      dm.entry = dm.tpl.entryPoint(dm.dock);
-      dm.walls = dockWalls(dm.tpl, dm.dock, vessel, detector_.footprint, &dm.min_clearance);
-      for (DockWall& w : dm.walls) w.visible = true;
-      dm.visible_walls = 3;
-      dm.num_points = o.wall_points;
-      dm.size_measured = true;  // the survey tells the back from the open face: the track may start
-      dm.quality = o.inner_faces ? 1.0 : 0.6;
-      const double sxy = std::max(0.01, 2.0 * o.rms / std::sqrt(std::max(1.0, o.wall_points / 3.0)));
-      dm.covariance = Eigen::Vector3d(sxy * sxy, sxy * sxy, 0.003 * 0.003).asDiagonal();
-      addNavigationCovariance(dm, vessel, nav);
-      m = dm;
+      m = measurementOf(o, vessel, nav);
+      alongside = o.alongside;
     }
   }
   r.target = tracker_.update(stamp, m, vessel);
+  if (m) alongside_ = alongside;
+  r.target.alongside = r.target.detected && alongside_;
   if (!r.target.detected) {  // nothing chosen yet: the walls in view, for the controller's exploring
     for (const Face& f : faces) r.target.observed_walls.push_back({vessel.toParent(f.a), vessel.toParent(f.b)});
   } else {
@@ -250,7 +281,8 @@ BerthMapConfig berthMapConfigFromParameters(params::Parameters& p, const Detecto
   c.confirm_after = static_cast<int>(
       p.declareInt("berths.confirm_after", c.confirm_after, 1, 1000, "observations before a berth is reported"));
   c.window = static_cast<int>(p.declareInt("berths.window", c.window, 1, 10000, "observations a berth's estimate averages"));
-  c.target = p.declareString("berths.target", c.target, {}, "the berth to dock into: nearest_free or B<id>");
+  c.target = p.declareString("berths.target", c.target, {},
+                             "the berth to dock into: nearest_free (slip), nearest_alongside or B<id>");
   if (auto problem = targetRuleProblem(c.target)) throw params::ParameterError("berths.target: " + *problem);
   c.margin_width = p.declareDouble("berths.margin_width", c.margin_width, 0.0, 10.0,
                                    "clearance a berth must leave on each side of the beam (m)");

@@ -184,6 +184,14 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
 
 DockTemplate SlipObservation::tpl(double thickness, double approach) const {
   DockTemplate t;
+  if (alongside) {
+    t.side_length = 2.0 * standoff;
+    t.half_width = 0.5 * (length + thickness);
+    t.back_offset = standoff + 0.5 * thickness;
+    t.wall_thickness = thickness;
+    t.entry_distance = standoff + approach;
+    return t;
+  }
   t.side_length = length;
   t.half_width = 0.5 * (clear_width + thickness);
   t.back_offset = 0.5 * length;
@@ -192,8 +200,15 @@ DockTemplate SlipObservation::tpl(double thickness, double approach) const {
   return t;
 }
 
+Pose2 SlipObservation::dockPose() const {
+  return alongside ? Pose2{pose.x, pose.y, wrapAngle(pose.psi - 0.5 * 3.14159265358979323846)} : pose;
+}
+
 Vec2 SlipObservation::entry(double approach) const {
-  return pose.position() - (0.5 * length + approach) * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+  const Vec2 h(std::cos(pose.psi), std::sin(pose.psi));
+  // Alongside: out from the quay (the vessel's port side, with the quay to starboard).
+  if (alongside) return pose.position() + (standoff + approach) * Vec2(-h.y(), h.x());
+  return pose.position() - (0.5 * length + approach) * h;
 }
 
 SlipObservation SlipObservation::transformed(const Pose2& frame) const {

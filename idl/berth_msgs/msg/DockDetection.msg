@@ -1,6 +1,9 @@
 # The perception's dock estimate for one scan, in the world frame. Published once per scan,
 # also when nothing was detected (lockstep needs the answer). Same type as DockDetection.idl.
 
+uint8 BERTH_SLIP=0
+uint8 BERTH_ALONGSIDE=1
+
 std_msgs/Header header       # stamp: the scan's stamp (lockstep key); frame_id: map
 bool detected                # a dock estimate is available (fresh or tracked)
 bool measured                # this scan itself produced a detection (false: tracked only)
@@ -15,3 +18,4 @@ uint32 num_points            # LiDAR points attributed to the dock in this scan
 uint32 visible_walls         # walls seen in this scan (0..3)
 float64 age                  # s, time since the last scan that measured the dock
 float32 processing_time_ms   # wall time spent on this scan, ms
+uint8 berth_type             # BERTH_SLIP, or BERTH_ALONGSIDE: a gap along a quay (orientation along it, the quay to starboard)

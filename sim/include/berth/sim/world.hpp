@@ -45,7 +45,7 @@ struct World {
   std::vector<Wall> structures;  ///< quays, piers, clutter: walls of no berth
   std::vector<MooredBoat> boats;
   std::size_t target = 0;  ///< index of the berth the episode test judges
-  /// world.target=any_free: the episode judges whichever free slip the vessel is nearest
+  /// world.target=any_free: the episode judges whichever free berth (slip or alongside) the vessel is nearest
   /// (the perception chooses the berth: berths.target); `target` is then the file's.
   bool any_free_target = false;
   /// Every wall the LiDAR sees and the hull can touch: the berths' own, the structures, the boats'
@@ -73,7 +73,7 @@ World loadWorldFile(const std::string& path);
 World parseWorld(const std::string& yaml, const std::string& origin);
 
 /// Reads world.file (NAME|PATH, default paper), world.target (a berth id, default the file's
-/// target; any_free: any free slip), world.dock.{pose ([x, y, theta] in m, m, RAD), side_length, half_width, back_offset,
+/// target; any_free: any free berth), world.dock.{pose ([x, y, theta] in m, m, RAD), side_length, half_width, back_offset,
 /// thickness, entry_distance} (each one given reshapes the target slip) and world.extra_walls
 /// (flat list, 5 numbers per wall: x, y, yaw, length, thickness). Throws params::ParameterError
 /// on a bad value or file.

@@ -7,6 +7,9 @@
 // there are any (SlipObservation::inner_faces); occupied by majority of the last `window`. A berth
 // is confirmed (reported, choosable) after confirm_after observations.
 //
+// Alongside berths (gaps between moored boats along a quay) are tracked and reported like the
+// slips; `nearest_alongside` chooses among them (`nearest_free` among the slips).
+//
 // BerthChooser: the rule `target` is `nearest_free` (the confirmed free berth that fits the
 // vessel, wide by 2 margin_width and long by margin_length, whose entry point is nearest) or
 // `B<id>` (that berth as soon as it is known, free and fits; until then, or when it is occupied or
@@ -48,12 +51,15 @@ struct TrackedBerth {
   bool occupied = false;
   bool size_measured = false;
   bool seen = false;  ///< observed in the last update
+  bool alongside = false;  ///< an alongside berth (SlipObservation::alongside), else a slip
   int observations = 0;
   double last_seen = 0.0;
   std::deque<SlipObservation> history;  ///< the last `window` observations
 
   bool confirmed(const BerthMapConfig& c) const { return observations >= c.confirm_after; }
+  /// A slip: wide and long enough; an alongside berth: a gap of the length and a margin at each end.
   bool fits(const Footprint& vessel, const BerthMapConfig& c) const {
+    if (alongside) return length >= vessel.length + 2.0 * c.margin_length;
     return clear_width >= vessel.beam + 2.0 * c.margin_width && length >= vessel.length + c.margin_length;
   }
   std::string name() const { return "B" + std::to_string(id); }
@@ -119,11 +125,17 @@ class BerthPerception {
   const Footprint& vessel() const { return detector_.footprint; }
 
  private:
+  /// A fresh tracker for a slip or an alongside berth.
+  DockTracker trackerFor(bool alongside) const;
+  /// The chosen berth's observation of this scan as the tracker's measurement.
+  DockMeasurement measurementOf(const SlipObservation& o, const Pose2& vessel, const NavigationUncertainty& nav) const;
+
   DetectorConfig detector_;
   BerthMap map_;
   BerthChooser chooser_;
   DockTracker tracker_;
   ScanPoints points_;
+  bool alongside_ = false;  ///< the tracked dock is an alongside berth
 };
 
 /// The berth config read from berths.* (and the survey's size bounds from template.size.*, the

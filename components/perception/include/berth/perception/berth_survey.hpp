@@ -54,6 +54,12 @@ struct SurveyConfig {
   /// The entry point, where the controller lines up to go in, lies this far in front of the open
   /// face (m): out in the basin, clear of the neighbours' pier ends.
   double approach_distance = 1.0;
+  // Alongside berths (findAlongside): a gap between moored boats along a quay face.
+  double min_quay_length = 3.0;      ///< a face this long may be a quay (m): seen between two boats, a gap of a vessel's length or more
+  double boat_offset_min = 0.4;      ///< a moored boat's outer side lies this far ...
+  double boat_offset_max = 3.0;      ///< ... to this far off the quay face (m)
+  double min_gap = 2.0;              ///< gaps shorter than this are not reported (m)
+  double alongside_standoff = 1.0;   ///< quay face to the berthed vessel's centre (m): half a beam and a fender's 0.5 m
 };
 
 /// A straight wall face in view: its line, the extent of its inliers, which side the sensor is.
@@ -90,10 +96,20 @@ struct SlipObservation {
   /// Both side walls and the back seen from inside the slip: the width and the length are
   /// measured, not guessed from an outer face and wall_thickness.
   bool inner_faces = false;
+  /// An alongside berth (findAlongside): `pose` at alongside_standoff off the quay face in the
+  /// middle of the gap, heading along the quay with the quay to starboard; `length` the gap
+  /// between the boats' ends, `clear_width` how far out from the quay the nearer boat reaches;
+  /// faces: the gap's ends (quay to a boat's outer corner) and the quay face across it.
+  bool alongside = false;
+  double standoff = 0.0;  ///< alongside: quay face to `pose` (m)
 
   /// The template of this slip: half_width to the walls' centre lines for `thickness`, the entry
-  /// point `approach` in front of the open face.
+  /// point `approach` in front of the open face. Alongside: a shallow U, the quay its back wall
+  /// and the gap's ends its side walls, the entry `approach` beyond the boats' sides.
   DockTemplate tpl(double thickness, double approach) const;
+  /// The dock pose the template goes with: `pose`, or alongside its axis towards the quay
+  /// (`pose` turned 90° to starboard; a berthed vessel's heading is the axis + 90°).
+  Pose2 dockPose() const;
   Vec2 entry(double approach) const;
   SlipObservation transformed(const Pose2& frame) const;  ///< into frame's parent
 };
@@ -103,5 +119,12 @@ struct SlipObservation {
 /// hidden behind something nearer: a side wall whose far end is hidden need not reach the back.
 std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const ScanPoints& points, const ScanView& scan,
                                        const Pose2& mount, const SurveyConfig& cfg);
+
+/// The alongside berths `faces` make: a quay face (>= min_quay_length) with moored boats' outer
+/// sides parallel to it, boat_offset_min..max off it on the water side; each gap of >= min_gap
+/// between two boats that the quay face spans is a berth, occupied when >= occupied_min_points
+/// returns lie in it (0.35 m off the quay face out to the boats' outer sides).
+std::vector<SlipObservation> findAlongside(const std::vector<Face>& faces, const ScanPoints& points,
+                                           const SurveyConfig& cfg);
 
 }  // namespace berth::perception

@@ -35,6 +35,9 @@ struct DockEstimate {
   /// With a dock detected: other walls near the vessel (world), for the controller to keep off
   /// (the berth survey's other piers and boats; empty from the one-template detector).
   std::vector<Segment> obstacles;
+  /// An alongside berth (the berth survey's): `dock` is its axis towards the quay, a berthed
+  /// vessel's heading is dock.psi + 90° (berth_msgs DockDetection BERTH_ALONGSIDE).
+  bool alongside = false;
 };
 
 class DockTracker {

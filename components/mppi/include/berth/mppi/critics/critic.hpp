@@ -30,8 +30,8 @@ struct CriticData {
   const Lane& sin_psi;
   const Lane& xd;         ///< position in the dock frame (x into the berth)
   const Lane& yd;
-  const Lane& cos_err;    ///< cos(psi - psi_dock)
-  const Lane& sin_err;    ///< sin(psi - psi_dock)
+  const Lane& cos_err;    ///< cos(psi - psi_berthed): psi_dock + berthed_heading_offset
+  const Lane& sin_err;    ///< sin(psi - psi_berthed)
   const Lane& dist_goal;  ///< |p - dock centre|
   const Lane& dist_entry; ///< |p - entry|
   const DockContext& dock;

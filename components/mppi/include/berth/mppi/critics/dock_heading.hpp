@@ -18,6 +18,10 @@ class DockHeadingCritic : public Critic {
     d_th_ = float(p.declareDouble(prefix + ".distance_threshold", 0.5, 0, 1e3, "paper: active beyond d_th (m)"));
     far_ = float(p.declareDouble(prefix + ".ramp_far", 3.0, 0, 1e3, "berth: no weight beyond this distance to the entry (m)"));
     near_ = float(p.declareDouble(prefix + ".ramp_near", 1.0, 0, 1e3, "berth: full weight within this distance (m)"));
+    far_alongside_ = float(p.declareDouble(prefix + ".alongside_ramp_far", 10.0, 0, 1e3,
+                                           "berth, alongside a quay: no weight beyond this distance to the entry (m)"));
+    near_alongside_ = float(p.declareDouble(prefix + ".alongside_ramp_near", 2.0, 0, 1e3,
+                                            "berth, alongside a quay: full weight within this distance (m)"));
   }
   void score(const CriticData& d, Lane& costs) const override {
     if (paper_) {
@@ -28,14 +32,17 @@ class DockHeadingCritic : public Critic {
       return;
     }
     if (d.dock.entrance_latched) return;
-    const Lane ramp = ((far_ - d.dist_entry) * (1.0f / std::max(far_ - near_, 1e-3f))).max(0.0f).min(1.0f);
+    // Alongside, the vessel comes in sideways: it turns along the quay well before the entry (with
+    // the slip's ramp it reached the entry heading for the quay and stalled there).
+    const float far = d.dock.alongside ? far_alongside_ : far_, near = d.dock.alongside ? near_alongside_ : near_;
+    const Lane ramp = ((far - d.dist_entry) * (1.0f / std::max(far - near, 1e-3f))).max(0.0f).min(1.0f);
     costs += weight_ * ramp * 2.0f * (1.0f - d.cos_err);
   }
   const char* name() const override { return "dock_heading"; }
 
  private:
   bool paper_ = false;
-  float weight_ = 0, d_th_ = 0.5f, far_ = 3, near_ = 1;
+  float weight_ = 0, d_th_ = 0.5f, far_ = 3, near_ = 1, far_alongside_ = 10, near_alongside_ = 2;
 };
 
 }  // namespace berth::mppi

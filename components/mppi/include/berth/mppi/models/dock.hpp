@@ -23,13 +23,18 @@ struct DockEstimate {
   /// Other walls near the vessel (e.g. a marina's other piers; berth_msgs WallSegment role
   /// UNKNOWN beside a detected dock): the clearance cost keeps off them too.
   std::vector<Segment> obstacles;
+  /// A berthed vessel's heading less dock.psi: 0 for a slip (it points at the back wall), +90°
+  /// alongside a quay (dock.psi points at the quay, the vessel lies along it, the quay to starboard).
+  double berthed_heading_offset = 0.0;
 };
 
 inline constexpr int kMaxWalls = 8;
 
 /// Float dock geometry and the entrance latch, shared read-only by all cost terms in a cycle.
 struct DockContext {
-  float cx = 0, cy = 0, psi = 0, cos_psi = 1, sin_psi = 0;  ///< berthed pose
+  float cx = 0, cy = 0, psi = 0, cos_psi = 1, sin_psi = 0;  ///< dock pose (its axis)
+  float cos_berth = 1, sin_berth = 0;                       ///< a berthed vessel's heading
+  bool alongside = false;                                   ///< berthed_heading_offset != 0
   float ex = 0, ey = 0;                                     ///< entry point (world)
   int wall_count = 0;       ///< the dock's walls, then the obstacles
   int dock_wall_count = 0;  ///< the first ones are the dock's

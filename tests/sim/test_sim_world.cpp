@@ -74,9 +74,9 @@ TEST(WorldFile, MarinaHasSlipsOfSeveralSizesOccupiedSlipsAndAnAlongsideGap) {
     EXPECT_EQ(contact(hull, b.dock.pose, w), b.occupied) << b.id;
     if (!b.occupied) EXPECT_GE(minClearance(hull, b.dock.pose, w), 0.2) << b.id;
   }
-  // The alongside berth lies in a gap between two moored boats, 0.3 m off the quay face at y = -20.
+  // The alongside berth lies in a gap between two moored boats, its hull 0.5 m off the quay face at y = -20.
   const Berth& a = w.berths.back();
-  EXPECT_NEAR(a.dock.pose.y - 0.5 * hull.beam, -20.0 + 0.3, 1e-9);
+  EXPECT_NEAR(a.dock.pose.y - 0.5 * hull.beam, -20.0 + 0.5, 1e-9);
   int before = 0, after = 0;
   for (const MooredBoat& m : w.boats) {
     if (std::abs(m.hull.y - a.dock.pose.y) > 1.0) continue;

@@ -221,7 +221,6 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
   const auto t0 = std::chrono::steady_clock::now();
   BerthSurveyResult r;
   std::optional<DockMeasurement> m;
-  bool alongside = false;
   std::vector<Face> faces;
   if (!scanGeometryProblem(scan) && vessel.finite() && std::isfinite(stamp)) {
     scanToPoints(scan, detector_.mount, detector_.max_range, points_);
@@ -246,12 +245,11 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
         o.pose = b->pose, o.clear_width = b->clear_width, o.length = b->length;
       }
       m = measurementOf(o, vessel, nav);
-      alongside = o.alongside;
     }
   }
   r.target = tracker_.update(stamp, m, vessel);
-  if (m) alongside_ = alongside;
-  r.target.alongside = r.target.detected && alongside_;
+  const TrackedBerth* target = map_.find(chooser_.chosen());
+  r.target.alongside = r.target.detected && target && target->alongside;
   if (!r.target.detected) {  // nothing chosen yet: the walls in view, for the controller's exploring
     for (const Face& f : faces) r.target.observed_walls.push_back({vessel.toParent(f.a), vessel.toParent(f.b)});
   } else {

@@ -135,7 +135,6 @@ class BerthPerception {
   BerthChooser chooser_;
   DockTracker tracker_;
   ScanPoints points_;
-  bool alongside_ = false;  ///< the tracked dock is an alongside berth
 };
 
 /// The berth config read from berths.* (and the survey's size bounds from template.size.*, the

@@ -23,6 +23,17 @@ Thrusts thrustOf(const berth_msgs::msg::ThrustCommand& c) {
   return out;
 }
 
+/// `s` with every byte outside printable ASCII as '?' (a sample's string goes into logs and
+/// result.json), cut to `max` characters.
+std::string printable(const std::string& s, std::size_t max) {
+  std::string out = s.substr(0, max);
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+  }
+  if (s.size() > max) out += "...";
+  return out;
+}
+
 }  // namespace
 
 CommandInbox::CommandInbox(const ThrusterLayout& limits, double max_future_s, const std::atomic<double>& sim_time)
@@ -77,8 +88,14 @@ void CommandInbox::receiveDetection(const berth_msgs::msg::DockDetection& d) {
     return;
   }
   std::lock_guard<std::mutex> l(m_);
+  if (stamp >= last_detection_stamp_) target_ = {printable(d.berth_id(), 32), printable(d.target_reason(), 400)};
   last_detection_stamp_ = std::max(last_detection_stamp_, stamp);
   cv_.notify_all();
+}
+
+TargetNote CommandInbox::target() const {
+  std::lock_guard<std::mutex> l(m_);
+  return target_;
 }
 
 void CommandInbox::reset() {
@@ -89,6 +106,7 @@ void CommandInbox::reset() {
   cmd_stamp_ = 0.0;
   cmd_new_ = false;
   last_detection_stamp_ = -1.0;
+  target_ = {};
   rejected_ = 0;
   clamped_ = 0;
 }

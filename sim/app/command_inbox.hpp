@@ -13,6 +13,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <string>
 
 namespace berth::sim_app {
 
@@ -29,6 +30,12 @@ struct RealtimeCommand {
   Thrusts thrust{};
   std::uint64_t step = 0;
   double stamp = 0.0;  ///< the command's stamp (s)
+};
+
+/// The perception's chosen berth and its reason, as the latest detection carried them
+/// (DockDetection.berth_id, target_reason; berth survey mode), made printable and bounded.
+struct TargetNote {
+  std::string berth_id, reason;
 };
 
 class CommandInbox {
@@ -54,6 +61,8 @@ class CommandInbox {
   /// A new episode: no command, no detection, no counts (as at construction).
   void reset();
 
+  /// The target note of the latest detection (by stamp).
+  TargetNote target() const;
   std::uint64_t rejected() const;
   std::uint64_t clamped() const;
 
@@ -77,6 +86,7 @@ class CommandInbox {
   double cmd_stamp_ = 0.0;
   bool cmd_new_ = false;  ///< not yet judged late or from the future
   double last_detection_stamp_ = -1.0;
+  TargetNote target_;
   std::uint64_t rejected_ = 0;
   std::uint64_t clamped_ = 0;
 };

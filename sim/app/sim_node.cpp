@@ -125,6 +125,7 @@ int SimNode::runLockstep() {
         ++missed_;
         bd::logLine(kNode, "WARN", "missed deadline: no DockDetection for the scan at t = " + formatFixed(stamp, 2) + " s");
       }
+      noteTarget();
     }
     // The controller is still waited for while the e-stop holds (it answers zero thrust), so the
     // stop costs no missed deadline; the relay zeroes whatever it answered.
@@ -203,6 +204,7 @@ int SimNode::runRealtime() {
     if (sim_.lidarRealism() ? scanDue(false, scan_stamp) : k % steps_per_scan == 0) publishScan(scan_stamp);
     const Thrusts cmd = realtimeThrust(last_recorded_step, estopCuts(dt));
     if (k % schedule_.steps_per_control == 0) {
+      noteTarget();
       sim_.episode().setMissedDeadlines(static_cast<std::int64_t>(missed_.load()));
       files_.addTrajectoryRow(sim_);
       ++control_step_;
@@ -321,6 +323,16 @@ double SimNode::publishScan(double stamp) {
   }
   // The stamp as the message carries it (nanoseconds).
   return bd::fromTimeMsg(bd::toTimeMsg(t));
+}
+
+void SimNode::noteTarget() {
+  const TargetNote n = inbox_.target();
+  const auto before = sim_.episode().targetCount();
+  sim_.episode().noteTarget(sim_.time(), n.berth_id, n.reason);
+  if (sim_.episode().targetCount() == before) return;
+  bd::logLine(kNode, "INFO", "t = " + formatFixed(sim_.time(), 1) + " s: the perception's target is " +
+                                 (n.berth_id.empty() ? std::string("none") : n.berth_id) +
+                                 (n.reason.empty() ? std::string() : " (" + n.reason + ")"));
 }
 
 void SimNode::publishEpisode() {

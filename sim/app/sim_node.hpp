@@ -72,6 +72,9 @@ class SimNode {
   /// A warning when the realism delays make the lockstep peers wait for wall-clock timeouts.
   void warnAboutLockstepDelays() const;
   void publishEpisode();
+  /// Keeps the perception's berth choice in the episode (result.json "targets", /episode) and
+  /// logs it when it changed.
+  void noteTarget();
   FaultCounts faultCounts() const;
   void updateDiagnostics();
 

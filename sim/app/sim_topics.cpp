@@ -180,6 +180,11 @@ void SimTopics::publishEpisode(const sim::EpisodeMonitor& episode, double t, std
   const double hs = episode.holdStart();
   e.hold_time(hs >= 0 ? t - hs : 0.0);
   e.missed_deadlines(static_cast<uint32_t>(missed_deadlines));
+  e.berth(m.berth);
+  if (!m.targets.empty()) {
+    e.target(m.targets.back().berth);
+    e.target_reason(m.targets.back().reason);
+  }
   episode_pub_->publish(e);
 }
 

@@ -27,6 +27,7 @@ EpisodeMonitor::EpisodeMonitor(const EpisodeConfig& config, const DockSpec& dock
 void EpisodeMonitor::reset(const VesselState& start, double t0) {
   outcome_ = EpisodeOutcome::running;
   abort_reason_.clear();
+  targets_.clear();
   t0_ = t_ = t0;
   hold_start_ = docked_time_ = -1.0;
   start_ = last_ = start;
@@ -174,7 +175,14 @@ EpisodeMetrics EpisodeMonitor::metrics() const {
   m.seed_success = withinTolerances(last_, config_.seed_success);
   m.missed_deadlines = missed_deadlines_;
   m.estop_time = estop_time_;
+  m.targets = targets_;
   return m;
+}
+
+void EpisodeMonitor::noteTarget(double t, const std::string& berth, const std::string& reason) {
+  if (!targets_.empty() && targets_.back().berth == berth && targets_.back().reason == reason) return;
+  if (targets_.empty() && berth.empty() && reason.empty()) return;
+  targets_.push_back({t, berth, reason});
 }
 
 std::string EpisodeMetrics::toJson() const {
@@ -182,6 +190,15 @@ std::string EpisodeMetrics::toJson() const {
   w.string("outcome", toString(outcome));
   if (!abort_reason.empty()) w.string("abort_reason", abort_reason);
   if (!berth.empty()) w.string("berth", berth);
+  if (!targets.empty()) {
+    std::string a = "[";
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      JsonObjectWriter o;
+      o.number("t", targets[i].t, 2).string("berth", targets[i].berth).string("reason", targets[i].reason);
+      a += (i ? "," : "") + o.str();
+    }
+    w.raw("targets", a + "]");
+  }
   w.number("sim_time", sim_time, 3)
       .number("position_error", position_error)
       .number("angle_error_deg", angle_error_deg)

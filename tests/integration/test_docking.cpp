@@ -159,6 +159,9 @@ TEST(Docking, MarinaOccupiedSlipAskedForIsRefused) {
   const DockingRun r = runDocking("docking_marina_occupied_asked", o);
   expectDockedInAFreeSlip(r, {"S5"});
   EXPECT_NE(r.perception_log.find("B5 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+  // The simulator keeps the choices and the reasons in result.json ("targets", also on /episode).
+  EXPECT_NE(r.result_json.find("\"reason\":\"B5 is occupied: keeping B1\""), std::string::npos) << r.result_json;
+  EXPECT_NE(r.sim_log.find("the perception's target is B1 (B5 is occupied: keeping B1)"), std::string::npos) << r.sim_log;
 }
 
 TEST(Docking, MarinaAlongsideBetweenTheMooredBoats) {

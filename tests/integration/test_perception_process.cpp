@@ -166,6 +166,12 @@ TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
         std::lock_guard<std::mutex> l(m);
         dets.push_back(det);
       });
+  std::vector<berth_msgs::msg::EpisodeStatus> episodes;
+  auto esub = part.subscribe<berth_msgs::msg::EpisodeStatus>(
+      "/episode", berth::dds::QosProfile::kLatched, [&](const auto& e, const auto&) {
+        std::lock_guard<std::mutex> l(m);
+        episodes.push_back(e);
+      });
   auto target = part.publisher<std_msgs::msg::String>("/dock/target", berth::dds::QosProfile::kDefault);
   const int perc = procs.start("perception", {"berth_perception", "--domain", d, "--param", "berths.survey=true"});
   ASSERT_TRUE(procs.waitForLog(perc, "ready", 20s)) << procs.log(perc);
@@ -173,7 +179,8 @@ TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 20s));
   // In real time (14 s at 5 scans/s), so that a target can be sent while it runs.
   const int sim = procs.start("sim", {"berth_sim", "--domain", d, "--realtime", "--start", "8,4,0", "--param",
-                                      "world.file=marina", "--param", "episode.max_time=14", "--param", "linger_s=0.5"});
+                                      "world.file=marina", "--param", "world.target=any_free", "--param", "episode.max_time=14",
+                                      "--param", "linger_s=0.5"});
   ASSERT_TRUE(procs.waitForLog(perc, "nearest free berth that fits", 60s)) << procs.log(perc);
   // The marina's slips (config/worlds/marina.yaml): centre, clear width, occupied.
   struct Truth {
@@ -247,4 +254,13 @@ TEST(PerceptionProcess, SurveyPublishesEveryBerthAndTakesATargetAtRunTime) {
   EXPECT_TRUE(dets.back().detected());
   EXPECT_NEAR(dets.back().center().x(), chosen->center().x(), 0.1);
   EXPECT_NEAR(dets.back().center().y(), chosen->center().y(), 0.1);
+  // ... with the choice and its reason, which the simulator reports on /episode and in its log.
+  const std::string id = "B" + std::to_string(asked);
+  EXPECT_EQ(dets.back().berth_id(), id);
+  EXPECT_NE(dets.back().target_reason().find(id + " as asked"), std::string::npos) << dets.back().target_reason();
+  ASSERT_FALSE(episodes.empty());
+  EXPECT_EQ(episodes.back().target(), id);
+  EXPECT_EQ(episodes.back().target_reason(), dets.back().target_reason());
+  EXPECT_FALSE(episodes.back().berth().empty());  // world.target=any_free: the berth judged
+  EXPECT_NE(procs.log(sim).find("the perception's target is " + id + " ("), std::string::npos) << procs.log(sim);
 }

@@ -164,3 +164,26 @@ TEST(Episode, JsonHasTheNamesAndNullForNonFinite) {
   r.m.setEstopTime(2.5);
   EXPECT_NE(r.m.metrics().toJson().find("\"estop_time\":2.500,"), std::string::npos);
 }
+
+TEST(Episode, TargetChoicesAreKeptInOrderOncePerChange) {
+  EpisodeRun r;
+  r.m.reset(kAtDock);
+  r.m.noteTarget(0.2, "", "");  // nothing chosen yet: nothing kept
+  EXPECT_EQ(r.m.targetCount(), 0u);
+  EXPECT_EQ(r.m.metrics().toJson().find("\"targets\""), std::string::npos);
+  r.m.noteTarget(1.0, "B1", "B1, the nearest free berth that fits");
+  r.m.noteTarget(1.2, "B1", "B1, the nearest free berth that fits");  // unchanged: not kept again
+  r.m.noteTarget(3.4, "B1", "B3 is occupied: keeping B1");            // same berth, new reason
+  r.m.noteTarget(9.0, "B2", "B1 is \"occupied\": B2");
+  ASSERT_EQ(r.m.targetCount(), 3u);
+  const auto m = r.m.metrics();
+  EXPECT_EQ(m.targets[1].reason, "B3 is occupied: keeping B1");
+  EXPECT_DOUBLE_EQ(m.targets[2].t, 9.0);
+  EXPECT_NE(m.toJson().find("\"targets\":[{\"t\":1.00,\"berth\":\"B1\",\"reason\":\"B1, the nearest free berth that fits\"},"
+                            "{\"t\":3.40,\"berth\":\"B1\",\"reason\":\"B3 is occupied: keeping B1\"},"
+                            "{\"t\":9.00,\"berth\":\"B2\",\"reason\":\"B1 is \\\"occupied\\\": B2\"}]"),
+            std::string::npos)
+      << m.toJson();
+  r.m.reset(kAtDock);  // a new episode starts without choices
+  EXPECT_EQ(r.m.targetCount(), 0u);
+}

@@ -255,6 +255,11 @@ class PerceptionNode {
     const bp::DockEstimate e =
         berths_ ? berths_->process(t, view, *pose, pose_nav_).target : perception_.process(t, view, *pose, pose_nav_);
     fill(msg, e);
+    if (berths_) {  // the choice and its reason ride with the detection (the simulator's /episode)
+      const auto& ch = berths_->chooser();
+      msg.berth_id(ch.chosen() ? "B" + std::to_string(ch.chosen()) : std::string());
+      msg.target_reason(ch.reason());
+    }
     det_pub_->publish(msg);
     if (berth_topics_) {
       berth_topics_->publish(s.header().stamp(), *berths_);

@@ -19,3 +19,5 @@ uint32 visible_walls         # walls seen in this scan (0..3)
 float64 age                  # s, time since the last scan that measured the dock
 float32 processing_time_ms   # wall time spent on this scan, ms
 uint8 berth_type             # BERTH_SLIP, or BERTH_ALONGSIDE: a gap along a quay (orientation along it, the quay to starboard)
+string berth_id              # berth survey mode (berths.survey): the chosen berth's id, B<n>; "" otherwise or none chosen
+string target_reason         # berth survey mode: why this berth (and why the last one was left, if it was)

@@ -19,3 +19,6 @@ float64 time_in_warning  # s, time with clearance below the warning distance (0.
 float64 path_length      # m
 float64 hold_time        # s, time the docked tolerances have held continuously
 uint32 missed_deadlines  # control or perception answers that did not arrive in time
+string berth             # the berth judged (world berth id) when the world has several; "" otherwise
+string target            # the perception's chosen berth (DockDetection.berth_id), "" when none
+string target_reason     # the perception's reason for it (DockDetection.target_reason)

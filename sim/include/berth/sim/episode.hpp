@@ -52,6 +52,13 @@ struct EpisodeConfig {
   ClearanceZones zones;
 };
 
+/// The perception's choice of berth as it changed during the episode (berth survey mode): from
+/// sim time `t` on it steered for `berth` (its id, B<n>; "" for none), for `reason`.
+struct TargetChange {
+  double t = 0.0;
+  std::string berth, reason;
+};
+
 struct EpisodeMetrics {
   EpisodeOutcome outcome = EpisodeOutcome::running;
   std::string abort_reason;
@@ -66,6 +73,7 @@ struct EpisodeMetrics {
   bool seed_success = false;
   double estop_time = 0.0;  ///< sim time (s) the emergency stop held the thrusters at zero (set by the component)
   std::int64_t missed_deadlines = 0;
+  std::vector<TargetChange> targets;  ///< the perception's choices in order (noteTarget)
 
   /// One JSON object, fixed precision (identical metrics -> identical bytes), non-finite -> null.
   std::string toJson() const;
@@ -87,6 +95,10 @@ class EpisodeMonitor {
   void judgeAnyOf(std::vector<DockSpec> docks, std::vector<std::string> ids);
   void setMissedDeadlines(std::int64_t n) { missed_deadlines_ = n; }
   void setEstopTime(double seconds) { estop_time_ = seconds; }
+  /// The perception chose `berth` for `reason` at time t; kept when either differs from the last
+  /// choice (allocates then, which is rare: a choice changes a few times an episode at most).
+  void noteTarget(double t, const std::string& berth, const std::string& reason);
+  std::size_t targetCount() const { return targets_.size(); }
 
   EpisodeOutcome outcome() const { return outcome_; }
   bool finished() const { return outcome_ != EpisodeOutcome::running; }
@@ -119,6 +131,7 @@ class EpisodeMonitor {
   double smooth_sum_ = 0.0;
   std::int64_t smooth_samples_ = 0, missed_deadlines_ = 0;
   double estop_time_ = 0.0;
+  std::vector<TargetChange> targets_;
   std::vector<double> speed_window_;  // ring buffer over the last hold_time
   std::size_t speed_next_ = 0, speed_count_ = 0;
 };

@@ -173,7 +173,7 @@ TEST(Docking, MarinaAlongsideBetweenTheMooredBoats) {
   ASSERT_EQ(r.sim_exit, 0) << diagnostics(r);
   EXPECT_EQ(r.str("outcome"), "docked") << diagnostics(r);
   EXPECT_EQ(r.str("berth"), "A1") << diagnostics(r);
-  EXPECT_LE(r.num("position_error"), 0.08) << diagnostics(r);
+  EXPECT_LE(r.num("position_error"), 0.05) << diagnostics(r);
   EXPECT_LE(r.num("angle_error_deg"), 1.0) << diagnostics(r);
   EXPECT_GT(r.num("min_clearance"), 0.0) << diagnostics(r);
   EXPECT_NE(r.perception_log.find("the nearest free alongside berth that fits"), std::string::npos) << r.perception_log;

@@ -186,6 +186,64 @@ TEST(BerthSurvey, MarinaAlongsideGapBetweenTheMooredBoats) {
   EXPECT_LE(median(heading_err), 1.0);
 }
 
+// Inside the gap (A1: quay face y = -20, boats' ends at x 9.5 and 14.5, their sides 1.3 m off the
+// quay), where findAlongside no longer sees the boats' sides: the quay line and the gap's ends
+// from a track that is off by 0.4 m along, 0.15 m out and 2.5 deg (the seed-1005 lean).
+TEST(BerthSurvey, QuayLineAndGapEndsFromInsideTheGap) {
+  const Scene scene = Scene::preset("marina");
+  const SurveyConfig cfg;
+  std::vector<double> angle_err, offset_err, mid_err, gap_err;
+  int views = 0, quays = 0, ends = 0;
+  std::uint64_t seed = 300;
+  for (double x = 11.0; x <= 13.0; x += 0.5) {
+    for (double dpsi : {-3.0, 0.0, 3.0}) {
+      ++views;
+      test::SimScan noisy;
+      Rng rng(seed++);
+      const Pose2 vessel{x, -19.0 + 0.02 * dpsi, degToRad(dpsi)};
+      ScanPoints pts;
+      scanToPoints(noisy.take(scene, vessel, rng), Pose2{}, 40.0, pts);
+      const Pose2 track{12.4, -18.85, degToRad(-90.0 + 2.5)};  // world: the stand-off point, axis to the quay
+      const Pose2 local = vessel.inverse().compose(track);
+      const Vec2 axis(std::cos(local.psi), std::sin(local.psi));
+      const Vec2 quay = local.position() + cfg.alongside_standoff * axis;
+      const auto q = findQuay(pts, quay, axis, 2.5, cfg);
+      if (!q) continue;
+      ++quays;
+      const Vec2 c = vessel.toParent(q->centroid);
+      const Vec2 n = Pose2{0.0, 0.0, vessel.psi}.toParent(q->toward_water);
+      angle_err.push_back(std::abs(radToDeg(std::atan2(-n.x(), n.y()))));  // truth: (0, 1), out of the quay
+      offset_err.push_back(std::abs(c.y() + n.x() / n.y() * (c.x() - 12.0) + 20.0));  // the line's y at x = 12
+      const Vec2 on_line = quay + q->toward_water.dot(quay - q->centroid) * axis;  // the measured line, across from the track
+      const Vec2 measured_axis = -q->toward_water;
+      const auto g = findGapEnds(pts, on_line, measured_axis, 0.3, 1.2, 4.5);
+      if (!g) continue;
+      ++ends;
+      const Vec2 along(-measured_axis.y(), measured_axis.x());
+      mid_err.push_back(std::abs(vessel.toParent(on_line + 0.5 * (g->lo + g->hi) * along).x() - 12.0));
+      gap_err.push_back(std::abs(g->hi - g->lo - 5.0));
+    }
+  }
+  std::printf("inside the gap: quay in %d of %d views (angle %.2f deg, offset %.4f m), ends in %d (middle %.3f m, gap %.3f m)\n",
+              quays, views, median(angle_err), median(offset_err), ends, median(mid_err), median(gap_err));
+  EXPECT_EQ(quays, views);
+  EXPECT_EQ(ends, views);
+  EXPECT_LE(median(angle_err), 0.3);
+  EXPECT_LE(median(offset_err), 0.01);
+  EXPECT_LE(median(mid_err), 0.03);
+  EXPECT_LE(median(gap_err), 0.05);
+  // A track more than the gates off finds nothing: 10 deg turned, or 0.6 m out (only water there).
+  test::SimScan noisy;
+  Rng rng(7);
+  ScanPoints pts;
+  const Pose2 vessel{12.0, -19.0, 0.0};
+  scanToPoints(noisy.take(scene, vessel, rng), Pose2{}, 40.0, pts);
+  const Vec2 down(0.0, -1.0);
+  EXPECT_FALSE(findQuay(pts, {0.0, -1.0}, Vec2(std::sin(degToRad(10.0)), -std::cos(degToRad(10.0))), 2.5, cfg));
+  EXPECT_FALSE(findQuay(pts, {0.0, -0.4}, down, 2.5, cfg));
+  EXPECT_TRUE(findQuay(pts, {0.0, -1.0}, down, 2.5, cfg));
+}
+
 SlipObservation slipAt(double x, double y, bool occupied, double width = 3.3, double length = 4.0) {
   SlipObservation o;
   o.pose = {x, y, 0.0};

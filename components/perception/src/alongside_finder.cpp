@@ -1,5 +1,8 @@
-// findAlongside: gaps between moored boats along a quay face (berth_survey.hpp).
+// findAlongside: gaps between moored boats along a quay face; findQuay: a tracked berth's quay
+// face alone (berth_survey.hpp).
 #include "berth/perception/berth_survey.hpp"
+
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -67,6 +70,89 @@ std::vector<SlipObservation> findAlongside(const std::vector<Face>& faces, const
     }
   }
   return out;
+}
+
+double QuayView::sigmaOffset() const {
+  return std::max(0.005, 2.0 * rms / std::sqrt(std::max(2.0, static_cast<double>(count))));
+}
+
+double QuayView::sigmaAngle() const {
+  const double n = std::max(2.0, static_cast<double>(count));
+  return std::max(0.002, 2.0 * rms * std::sqrt(12.0 / n) / std::max(0.5, spread));
+}
+
+namespace {
+
+/// Total least squares line through the points of `pts` within `keep` of the line (c, normal),
+/// or all of them with keep < 0. Returns the count used.
+int fitLine(const std::vector<Vec2>& pts, double keep, Vec2& c, Vec2& normal, double& rms, double& spread) {
+  Vec2 sum = Vec2::Zero();
+  int n = 0;
+  const Vec2 c0 = c, n0 = normal;
+  const auto kept = [&](const Vec2& p) { return keep < 0.0 || std::abs(n0.dot(p - c0)) <= keep; };
+  for (const Vec2& p : pts) {
+    if (kept(p)) sum += p, ++n;
+  }
+  if (n < 2) return n;
+  c = sum / n;
+  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  for (const Vec2& p : pts) {
+    if (kept(p)) S += (p - c) * (p - c).transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+  normal = es.eigenvectors().col(0);  // the smallest eigenvalue's: across the line
+  rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / n);
+  spread = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)) / n);
+  return n;
+}
+
+}  // namespace
+
+std::optional<QuayView> findQuay(const ScanPoints& points, const Vec2& quay_point, const Vec2& axis,
+                                 double half_length, const SurveyConfig& cfg) {
+  const Vec2 along(-axis.y(), axis.x());
+  const double reach = std::max(0.5, half_length - 0.75);
+  std::vector<Vec2> band;
+  for (const Vec2& p : points.xy) {
+    const Vec2 d = p - quay_point;
+    if (std::abs(axis.dot(d)) <= cfg.quay_gate_offset && std::abs(along.dot(d)) <= reach) band.push_back(p);
+  }
+  QuayView q;
+  Vec2 normal = axis;
+  if (fitLine(band, -1.0, q.centroid, normal, q.rms, q.spread) < 30) return std::nullopt;
+  q.count = fitLine(band, std::max(0.1, 3.0 * q.rms), q.centroid, normal, q.rms, q.spread);
+  if (q.count < 30 || q.spread < 1.5) return std::nullopt;
+  if (normal.dot(axis) > 0.0) normal = -normal;
+  if (-normal.dot(axis) < std::cos(cfg.quay_gate_angle)) return std::nullopt;
+  q.toward_water = normal;
+  return q;
+}
+
+std::optional<GapEnds> findGapEnds(const ScanPoints& points, const Vec2& quay_point, const Vec2& axis, double out_lo,
+                                   double out_hi, double reach) {
+  const Vec2 along(-axis.y(), axis.x());
+  std::vector<double> ahead, behind;
+  for (const Vec2& p : points.xy) {
+    const Vec2 d = p - quay_point;
+    const double out = -axis.dot(d), s = along.dot(d);
+    if (out < out_lo || out > out_hi || std::abs(s) > reach) continue;
+    (s > 0.0 ? ahead : behind).push_back(std::abs(s));
+  }
+  // The end: the median of the returns within 0.4 m of the fifth nearest (not the nearest, which
+  // the range noise brings closer), and how well it is known.
+  const auto end = [](std::vector<double>& v, double& sigma) -> std::optional<double> {
+    if (v.size() < 10) return std::nullopt;
+    std::sort(v.begin(), v.end());
+    const auto last = std::upper_bound(v.begin(), v.end(), v[4] + 0.4);
+    const auto n = last - v.begin();
+    sigma = std::max(0.01, 2.0 * 0.1 / std::sqrt(static_cast<double>(n)));
+    return v[static_cast<std::size_t>(n / 2)];
+  };
+  GapEnds g;
+  const auto hi = end(ahead, g.sigma_hi), lo = end(behind, g.sigma_lo);
+  if (!hi || !lo) return std::nullopt;
+  g.hi = *hi, g.lo = -*lo;
+  return g;
 }
 
 }  // namespace berth::perception

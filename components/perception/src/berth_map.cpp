@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numbers>
 #include <cmath>
 #include <limits>
 
@@ -216,6 +217,58 @@ DockMeasurement BerthPerception::measurementOf(const SlipObservation& o, const P
   return dm;
 }
 
+std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& vessel, const NavigationUncertainty& nav) const {
+  const SurveyConfig& sc = map_.config().survey;
+  const Pose2 local = vessel.inverse().compose(tracker_.dock());  // the tracked dock, vessel frame
+  const Vec2 a(std::cos(local.psi), std::sin(local.psi));         // its axis, towards the quay
+  const Vec2 quay = local.position() + sc.alongside_standoff * a;
+  const auto q = findQuay(points_, quay, a, tracker_.size().half_width, sc);
+  if (!q) return std::nullopt;
+  // In the track's frame (along the quay, out from it, angle): the measured line moves the track
+  // out or in along its own axis and turns it; without the gap's ends its place along the quay
+  // stays the track's (10 m standard deviation along), so a line measured slightly turned does
+  // not slide it along.
+  const Vec2 n = q->toward_water, u(-n.y(), n.x());
+  const double out = n.dot(quay - q->centroid);  // the tracked quay line this far out of the measured one
+  const double lever = u.dot(quay - q->centroid) * Vec2(-u.y(), u.x()).dot(-a);
+  // The gap's ends, where both show (the boats' ends facing it, between the quay and their sides):
+  // its middle along the quay. Accepted within 1 m of the track's and 0.5 m of its length.
+  const TrackedBerth* b = map_.find(chooser_.chosen());
+  if (!b) return std::nullopt;
+  // Across the measured line's direction (the tracked one's tilt would shift them by tilt x offset).
+  Vec2 c = local.position() + out * a;
+  double sigma_along = 10.0;
+  const Vec2 on_line = quay + out * a;  // on the measured line (n.a ~ -1)
+  if (const auto g = findGapEnds(points_, on_line, -n, 0.3, std::max(0.4, b->clear_width - 0.1), tracker_.size().half_width + 2.0);
+      g && std::abs(0.5 * (g->lo + g->hi)) < 1.0 && std::abs(g->hi - g->lo - b->length) < 0.5) {
+    c = on_line + 0.5 * (g->lo + g->hi) * Vec2(n.y(), -n.x()) + sc.alongside_standoff * n;
+    sigma_along = 0.5 * std::hypot(g->sigma_lo, g->sigma_hi);
+  }
+  DockMeasurement dm;
+  dm.detected = true;
+  dm.associated = true;
+  dm.dock = vessel.compose(Pose2{c.x(), c.y(), std::atan2(-n.y(), -n.x())});
+  dm.tpl = tracker_.size();
+  dm.entry = dm.tpl.entryPoint(dm.dock);
+  dm.walls = dockWalls(dm.tpl, dm.dock, vessel, detector_.footprint, &dm.min_clearance);
+  dm.walls[static_cast<std::size_t>(WallRole::Back)].visible = true;
+  dm.visible_walls = 1;
+  dm.num_points = q->count;
+  dm.quality = 1.0;
+  const double so = q->sigmaOffset(), sa = q->sigmaAngle();
+  Eigen::Matrix3d local_cov = Eigen::Matrix3d::Zero();
+  local_cov(0, 0) = sigma_along * sigma_along;
+  local_cov(1, 1) = so * so + lever * lever * sa * sa;
+  local_cov(1, 2) = local_cov(2, 1) = lever * sa * sa;
+  local_cov(2, 2) = sa * sa;
+  const double h = tracker_.dock().psi + std::numbers::pi;  // out from the quay, world
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();            // columns: along, out, angle in world (x, y, theta)
+  J.block<2, 2>(0, 0) << -std::sin(h), std::cos(h), std::cos(h), std::sin(h);
+  dm.covariance = J * local_cov * J.transpose();
+  addNavigationCovariance(dm, vessel, nav);
+  return dm;
+}
+
 BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, const Pose2& vessel,
                                            const NavigationUncertainty& nav) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -246,6 +299,9 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
       }
       m = measurementOf(o, vessel, nav);
     }
+    // Alongside, not seen whole (inside the gap the boats' outer sides are out of view): the quay.
+    const TrackedBerth* b = map_.find(chosen);
+    if (!m && b && b->alongside && tracker_.initialised()) m = quayMeasurement(vessel, nav);
   }
   r.target = tracker_.update(stamp, m, vessel);
   const TrackedBerth* target = map_.find(chooser_.chosen());

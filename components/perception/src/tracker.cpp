@@ -86,7 +86,7 @@ DockEstimate DockTracker::update(double stamp, const std::optional<DockMeasureme
       const Eigen::Vector3d nu(m.dock.x - dock_.x, m.dock.y - dock_.y, wrapAngle(m.dock.psi - dock_.psi));
       const Eigen::Matrix3d S = P_ + m.covariance;
       const double d2 = nu.dot(S.ldlt().solve(nu));
-      if (d2 <= config_.gate_chi2) {
+      if (d2 <= config_.gate_chi2 || m.associated) {
         const Eigen::Matrix3d K = P_ * S.inverse();
         const Eigen::Vector3d dx = K * nu;
         dock_ = {dock_.x + dx.x(), dock_.y + dx.y(), wrapAngle(dock_.psi + dx.z())};

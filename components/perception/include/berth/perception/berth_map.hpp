@@ -129,6 +129,10 @@ class BerthPerception {
   DockTracker trackerFor(bool alongside) const;
   /// The chosen berth's observation of this scan as the tracker's measurement.
   DockMeasurement measurementOf(const SlipObservation& o, const Pose2& vessel, const NavigationUncertainty& nav) const;
+  /// The tracked alongside berth's quay line alone (findQuay, this scan's points) as a measurement:
+  /// its heading and stand-off as the line gives them, its place along the quay the track's (a
+  /// large variance along), associated (no gate: the line is the one near the tracked line).
+  std::optional<DockMeasurement> quayMeasurement(const Pose2& vessel, const NavigationUncertainty& nav) const;
 
   DetectorConfig detector_;
   BerthMap map_;

@@ -27,6 +27,7 @@
 #include "berth/perception/scan.hpp"
 #include "berth/perception/wall_fit.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,10 @@ struct SurveyConfig {
   double boat_offset_max = 3.0;      ///< ... to this far off the quay face (m)
   double min_gap = 2.0;              ///< gaps shorter than this are not reported (m)
   double alongside_standoff = 1.0;   ///< quay face to the berthed vessel's centre (m): half a beam and a fender's 0.5 m
+  /// A tracked alongside berth's quay face, looked for alone (findQuay) where the gap's boats are
+  /// out of view: a face this close to the tracked quay line (m) and this parallel to it (rad).
+  double quay_gate_offset = 0.3;
+  double quay_gate_angle = 0.09;
 };
 
 /// A straight wall face in view: its line, the extent of its inliers, which side the sensor is.
@@ -126,5 +131,40 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
 /// returns lie in it (0.35 m off the quay face out to the boats' outer sides).
 std::vector<SlipObservation> findAlongside(const std::vector<Face>& faces, const ScanPoints& points,
                                            const SurveyConfig& cfg);
+
+/// A tracked alongside berth's quay line as one scan shows it (frame of its points).
+struct QuayView {
+  Vec2 centroid = Vec2::Zero();      ///< of the returns the line is fitted to
+  Vec2 toward_water = Vec2::Zero();  ///< the line's unit normal, away from the quay
+  double rms = 0.0;                  ///< of the returns' distances to the line (m)
+  double spread = 0.0;               ///< sqrt(12) x their standard deviation along it: the length they cover (m)
+  int count = 0;
+  /// Standard deviations of the line's offset at its centroid (m) and of its direction (rad): a
+  /// line fitted to N returns, residual rms r, over a length L: r / sqrt(N) and r sqrt(12 / N) / L,
+  /// twice each, with floors for what the fit does not see.
+  double sigmaOffset() const;
+  double sigmaAngle() const;
+};
+
+/// The quay line of a tracked alongside berth: a line fitted (total least squares, refitted on
+/// its inliers) to the returns within quay_gate_offset of the tracked quay line (through
+/// `quay_point`, normal `axis` towards the quay) and within half_length - 0.75 m of `quay_point`
+/// along it, where the gap shows the quay between the boats; nullopt with fewer than 30 returns
+/// over less than 1.5 m, or a line more than quay_gate_angle off the tracked one. From inside the
+/// gap, where the boats' outer sides that findAlongside needs are out of view, it still pins the
+/// berth's heading and stand-off.
+std::optional<QuayView> findQuay(const ScanPoints& points, const Vec2& quay_point, const Vec2& axis,
+                                 double half_length, const SurveyConfig& cfg);
+
+/// The gap's ends as one scan shows them, along the quay (the direction `axis` turned +90°) from
+/// `quay_point`: either side, the nearest returns out_lo..out_hi off the quay and no farther than
+/// `reach` (the moored boats' ends facing the gap); the median of those within 0.4 m of the fifth
+/// nearest. nullopt unless both ends show, with 10 returns each or more.
+struct GapEnds {
+  double lo = 0.0, hi = 0.0;          ///< along the quay from quay_point (m), lo < 0 < hi
+  double sigma_lo = 0.0, sigma_hi = 0.0;
+};
+std::optional<GapEnds> findGapEnds(const ScanPoints& points, const Vec2& quay_point, const Vec2& axis, double out_lo,
+                                   double out_hi, double reach);
 
 }  // namespace berth::perception

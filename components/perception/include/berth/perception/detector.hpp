@@ -121,6 +121,9 @@ struct DockMeasurement {
   /// The size search saw the whole slip: both side walls and the back (width) and an open end
   /// (length). A corner alone leaves the size, and which wall is the back, open.
   bool size_measured = false;
+  /// The caller matched it to the track already, by geometry (BerthPerception's quay face near the
+  /// tracked quay line): the tracker takes it without its Mahalanobis gate.
+  bool associated = false;
   int num_points = 0;     ///< points supporting the template
   int visible_walls = 0;
   double processing_time_ms = 0.0;

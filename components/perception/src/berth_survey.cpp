@@ -41,19 +41,21 @@ bool finishFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConf
     if (!fitLine(P, fb.idx, line)) return false;
     if (pass == 2) break;
     std::vector<int> kept;
+    const auto dist = line.distance();
     for (int i : fb.idx) {
-      if (std::abs(line.signedDistance(P[static_cast<std::size_t>(i)])) < cfg.inlier_threshold) kept.push_back(i);
+      if (std::abs(dist(P[static_cast<std::size_t>(i)])) < cfg.inlier_threshold) kept.push_back(i);
     }
     fb.idx.swap(kept);
   }
   if (static_cast<int>(fb.idx.size()) < cfg.min_face_points) return false;
   const Vec2 u = line.direction();
   double lo = 1e300, hi = -1e300, ss = 0.0;
+  const auto dist = line.distance();
   for (int i : fb.idx) {
     const Vec2& p = P[static_cast<std::size_t>(i)];
     lo = std::min(lo, u.dot(p));
     hi = std::max(hi, u.dot(p));
-    ss += line.signedDistance(p) * line.signedDistance(p);
+    ss += dist(p) * dist(p);
   }
   Face& f = fb.face;
   f.line = line;
@@ -127,8 +129,9 @@ bool collinear(const Face& f, const Face& g) {
 void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, std::vector<double>& along) {
   const Vec2 u = f.line.direction();
   along.clear();
+  const auto dist = f.line.distance();
   for (const Vec2& p : P) {
-    if (std::abs(f.line.signedDistance(p)) < band) along.push_back(u.dot(p));
+    if (std::abs(dist(p)) < band) along.push_back(u.dot(p));
   }
   std::sort(along.begin(), along.end());
   double lo = u.dot(f.a), hi = u.dot(f.b);

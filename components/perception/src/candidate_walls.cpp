@@ -64,15 +64,17 @@ std::vector<FoundWall> distinctWalls(const std::vector<Vec2>& group, std::vector
                                      const DetectorConfig& cfg) {
   std::sort(walls.begin(), walls.end(), [](const FoundWall& a, const FoundWall& b) { return a.count > b.count; });
   std::vector<FoundWall> uniq;
+  std::vector<Line2::Distance> taken_by;  // uniq's lines
   for (const FoundWall& fw : walls) {
     int own = 0;
+    const auto dist = fw.line.distance();
     for (const Vec2& p : group) {
-      if (std::abs(fw.line.signedDistance(p)) >= cfg.ransac.threshold) continue;
+      if (std::abs(dist(p)) >= cfg.ransac.threshold) continue;
       bool taken = false;
-      for (const FoundWall& u : uniq) taken = taken || std::abs(u.line.signedDistance(p)) < cfg.ransac.threshold;
+      for (const auto& u : taken_by) taken = taken || std::abs(u(p)) < cfg.ransac.threshold;
       own += !taken;
     }
-    if (own >= std::max(cfg.min_wall_points, fw.count / 2)) uniq.push_back(fw);
+    if (own >= std::max(cfg.min_wall_points, fw.count / 2)) uniq.push_back(fw), taken_by.push_back(dist);
   }
   return uniq;
 }
@@ -145,8 +147,9 @@ bool isStraightQuay(const std::vector<Vec2>& group, const DockTemplate& tpl) {
 FoundWall measureWall(const Line2& line, const std::vector<Vec2>& group, const DetectorConfig& cfg,
                       WallScratch& s) {
   s.inliers.clear();
+  const auto dist = line.distance();
   for (const Vec2& p : group) {
-    if (std::abs(line.signedDistance(p)) < cfg.ransac.threshold) s.inliers.push_back(p);
+    if (std::abs(dist(p)) < cfg.ransac.threshold) s.inliers.push_back(p);
   }
   FoundWall fw{line, Vec2::Zero(), Vec2::Zero(), 0};
   if (static_cast<int>(s.inliers.size()) < cfg.min_wall_points) return fw;

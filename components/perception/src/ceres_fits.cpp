@@ -11,51 +11,76 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <limits>
-#include <type_traits>
 
 namespace berth::perception {
 namespace {
 
-// Analytic costs. The sine and cosine of the angle parameter are shared by all residuals of one
-// evaluation (Ceres evaluates them in turn with the same parameters: num_threads = 1).
-struct SharedTrig {
-  double angle = std::numeric_limits<double>::quiet_NaN(), c = 1.0, s = 0.0;
-  void at(double a) {
-    if (a != angle) {
-      angle = a;
-      c = std::cos(a);
-      s = std::sin(a);
+// Analytic costs, all points in one residual block. A robust loss on a block applies to the
+// block's squared norm, so each point's residual is made robust here instead: r -> sign(r)
+// sqrt(rho(r^2)), whose square is the point's robust cost. The total cost is the same as with a
+// block and a loss per point, at one block's bookkeeping in Ceres (per-point blocks cost most of
+// the fits' time there: Ceres' evaluation loop, validity checks and the loss per block).
+struct Robust {
+  enum class Kind { cauchy, huber } kind;
+  double b;  ///< scale^2
+  /// The robust residual of r and its derivative d/dr.
+  void apply(double r, double& out, double& d) const {
+    const double sq = r * r;
+    double rho, rho1;
+    if (kind == Kind::cauchy) {
+      rho = b * std::log1p(sq / b);
+      rho1 = 1.0 / (1.0 + sq / b);
+    } else if (sq <= b) {
+      rho = sq, rho1 = 1.0;
+    } else {
+      const double root = std::sqrt(sq);
+      rho = 2.0 * std::sqrt(b) * root - b;
+      rho1 = std::sqrt(b) / root;
     }
+    const double rt = std::sqrt(rho);
+    out = r < 0.0 ? -rt : rt;
+    d = rt > 1e-150 ? rho1 * std::abs(r) / rt : 1.0;  // -> rho'(0) = 1 as r -> 0
+  }
+  /// The weight of a point's J^T J with this loss as Ceres' Corrector has it (the row scaled by
+  /// sqrt(rho'), for a loss with rho'' <= 0 like Cauchy and Huber): rho', for the covariance.
+  double jacobianWeight(double r) const {
+    const double sq = r * r;
+    if (kind == Kind::cauchy) return 1.0 / (1.0 + sq / b);
+    return sq <= b ? 1.0 : std::sqrt(b / sq);
   }
 };
 
-class LineCost final : public ceres::SizedCostFunction<1, 2> {
+class LineCost final : public ceres::CostFunction {
  public:
-  LineCost(double x, double y, SharedTrig* trig) : x_(x), y_(y), trig_(trig) {}
+  LineCost(const std::vector<Vec2>& pts, Robust loss) : pts_(pts), loss_(loss) {
+    set_num_residuals(static_cast<int>(pts.size()));
+    mutable_parameter_block_sizes()->push_back(2);
+  }
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    trig_->at(p[0][0]);
-    const double c = trig_->c, s = trig_->s;
-    r[0] = c * x_ + s * y_ - p[0][1];
-    if (J && J[0]) {
-      J[0][0] = -s * x_ + c * y_;
-      J[0][1] = -1.0;
+    const double c = std::cos(p[0][0]), s = std::sin(p[0][0]);
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      const double x = pts_[i].x(), y = pts_[i].y();
+      double d = 0.0;
+      loss_.apply(c * x + s * y - p[0][1], r[i], d);
+      if (J && J[0]) {
+        J[0][2 * i] = d * (-s * x + c * y);
+        J[0][2 * i + 1] = -d;
+      }
     }
     return true;
   }
 
  private:
-  double x_, y_;
-  SharedTrig* trig_;
+  const std::vector<Vec2>& pts_;
+  Robust loss_;
 };
 
-// The residual of the point (x, y) for the dock at `pose` (x, y, theta), its gradient with
-// respect to the pose into jp[3] when given, and with respect to the half width into g_hw.
+// The residual of the point (x, y) in the dock frame of a dock at `pose` (x, y, theta, with its
+// cosine c and sine s), its gradient with respect to the pose into jp[3] when given, and with
+// respect to the half width into g_hw.
 double templatePointResidual(const DockTemplate& tpl, const std::array<double, 3>& side, double x, double y,
-                             const double* pose, SharedTrig& trig, double* jp, double* g_hw) {
-  trig.at(pose[2]);
-  const double c = trig.c, s = trig.s;
+                             const double* pose, double c, double s, double* jp, double* g_hw) {
   const double dx = x - pose[0], dy = y - pose[1];
   const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
   double gx = 0.0, gy = 0.0;
@@ -68,37 +93,46 @@ double templatePointResidual(const DockTemplate& tpl, const std::array<double, 3
   return r;
 }
 
-// The template residual of one point: a parameter block for the pose, and with kWidth a second
-// one for the half width (the size fit).
-template <bool kWidth>
-class TemplateCost final
-    : public std::conditional_t<kWidth, ceres::SizedCostFunction<1, 3, 1>, ceres::SizedCostFunction<1, 3>> {
+// Every point's template residual, robust: a parameter block for the pose, and with `width` a
+// second one for the half width (the size fit).
+class TemplateCost final : public ceres::CostFunction {
  public:
-  TemplateCost(const DockTemplate* tpl, const std::array<double, 3>* side, double x, double y, SharedTrig* trig)
-      : tpl_(tpl), side_(side), x_(x), y_(y), trig_(trig) {}
+  TemplateCost(const DockTemplate& tpl, const std::array<double, 3>& side, const std::vector<Vec2>& pts, Robust loss,
+               bool width)
+      : tpl_(tpl), side_(side), pts_(pts), loss_(loss), width_(width) {
+    set_num_residuals(static_cast<int>(pts.size()));
+    mutable_parameter_block_sizes()->push_back(3);
+    if (width) mutable_parameter_block_sizes()->push_back(1);
+  }
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    if constexpr (kWidth) {
-      double ghw = 0.0;
-      r[0] = templatePointResidual(resized(*tpl_, p[1][0], tpl_->side_length), *side_, x_, y_, p[0], *trig_,
-                                   J ? J[0] : nullptr, &ghw);
-      if (J && J[1]) J[1][0] = ghw;
-    } else {
-      r[0] = templatePointResidual(*tpl_, *side_, x_, y_, p[0], *trig_, J ? J[0] : nullptr, nullptr);
+    const DockTemplate tpl = width_ ? resized(tpl_, p[1][0], tpl_.side_length) : tpl_;
+    const double c = std::cos(p[0][2]), s = std::sin(p[0][2]);
+    double jp[3], ghw = 0.0;
+    const bool want = J && J[0];
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      const double ri = templatePointResidual(tpl, side_, pts_[i].x(), pts_[i].y(), p[0], c, s, want ? jp : nullptr,
+                                              width_ ? &ghw : nullptr);
+      double d = 0.0;
+      loss_.apply(ri, r[i], d);
+      if (want) {
+        for (int k = 0; k < 3; ++k) J[0][3 * i + static_cast<std::size_t>(k)] = d * jp[k];
+      }
+      if (width_ && J && J[1]) J[1][i] = d * ghw;
     }
     return true;
   }
 
  private:
-  const DockTemplate* tpl_;
-  const std::array<double, 3>* side_;
-  double x_, y_;
-  SharedTrig* trig_;
+  const DockTemplate& tpl_;
+  const std::array<double, 3>& side_;
+  const std::vector<Vec2>& pts_;
+  Robust loss_;
+  bool width_;
 };
 
-/// The problems here own neither their costs (a deque on the stack) nor their loss.
+/// The problems here do not own their costs (on the stack).
 ceres::Problem::Options borrowedCosts() {
   ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.disable_all_safety_checks = true;
   return po;
@@ -111,8 +145,8 @@ ceres::Solver::Options solverOptions(int max_iterations) {
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   o.num_threads = 1;
-  o.function_tolerance = 1e-8;
-  o.parameter_tolerance = 1e-9;
+  o.function_tolerance = 1e-6;
+  o.parameter_tolerance = 1e-6;
   return o;
 }
 
@@ -122,13 +156,8 @@ Line2 refineLine(const std::vector<Vec2>& points, const Line2& initial, double l
   if (points.size() < 3) return initial;
   double line[2] = {initial.alpha, initial.d};
   ceres::Problem problem(borrowedCosts());
-  ceres::HuberLoss loss(loss_scale);
-  SharedTrig trig;
-  std::deque<LineCost> costs;
-  for (const Vec2& p : points) {
-    costs.emplace_back(p.x(), p.y(), &trig);
-    problem.AddResidualBlock(&costs.back(), &loss, line);
-  }
+  LineCost cost(points, {Robust::Kind::huber, loss_scale * loss_scale});
+  problem.AddResidualBlock(&cost, nullptr, line);
   ceres::Solver::Summary summary;
   ceres::Solve(solverOptions(5), &problem, &summary);  // RANSAC starts it close
   if (!std::isfinite(line[0]) || !std::isfinite(line[1])) return initial;
@@ -143,13 +172,9 @@ TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& po
   double pose[3] = {initial.x, initial.y, initial.psi};
   const auto side = detail::sensorSides(tpl, initial.toLocal(sensor));
   ceres::Problem problem(borrowedCosts());
-  ceres::CauchyLoss loss(cfg.loss_scale);
-  SharedTrig trig;
-  std::deque<TemplateCost<false>> costs;
-  for (const Vec2& p : points) {
-    costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
-    problem.AddResidualBlock(&costs.back(), &loss, pose);
-  }
+  const Robust loss{Robust::Kind::cauchy, cfg.loss_scale * cfg.loss_scale};
+  TemplateCost cost(tpl, side, points, loss, false);
+  problem.AddResidualBlock(&cost, nullptr, pose);
   ceres::Solver::Summary summary;
   ceres::Solve(solverOptions(cfg.max_iterations), &problem, &summary);
   if (!std::isfinite(pose[0]) || !std::isfinite(pose[1]) || !std::isfinite(pose[2])) return fit;
@@ -170,38 +195,28 @@ TemplateFit fitDockTemplate(const DockTemplate& tpl, const std::vector<Vec2>& po
   }
   fit.rms = m > 0 ? std::sqrt(ss / m) : 0.0;
 
-  // Without a covariance (a direction the points leave free) the pose is trusted little.
+  // Without a covariance (a direction the points leave free) the pose is trusted little. With
+  // one: (J^T W J)^-1 scaled by the residual variance, J the points' residual gradients and W
+  // the loss's weights (Robust::jacobianWeight), as ceres::Covariance gives it; a
+  // rank-deficient J^T J (a view that leaves a direction free) keeps the large default.
   Eigen::Matrix3d cov = Eigen::Vector3d(1.0, 1.0, 0.1).asDiagonal();
-  // ceres::Covariance logs an error on a rank-deficient problem (a view that leaves a direction
-  // free): check the conditioning of J^T J first and keep the large default then.
-  bool well_posed = false;
+  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero(), JtWJ = Eigen::Matrix3d::Zero();
   {
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
     const double c = std::cos(pose[2]), s = std::sin(pose[2]);
+    double jp[3];
     for (const Vec2& p : points) {
-      const double dx = p.x() - pose[0], dy = p.y() - pose[1];
-      const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
-      double gx = 0.0, gy = 0.0;
-      detail::templateFaceResidual(tpl, side, lx, ly, nullptr, &gx, &gy);
-      const Eigen::Vector3d J(-c * gx + s * gy, -s * gx - c * gy, gx * ly - gy * lx);
+      const double r = templatePointResidual(tpl, side, p.x(), p.y(), pose, c, s, jp, nullptr);
+      const Eigen::Vector3d J(jp[0], jp[1], jp[2]);
       JtJ += J * J.transpose();
+      JtWJ += loss.jacobianWeight(r) * J * J.transpose();
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ, Eigen::EigenvaluesOnly);
-    const double hi = es.eigenvalues().maxCoeff(), lo = es.eigenvalues().minCoeff();
-    well_posed = hi > 0.0 && lo > 1e-8 * hi;
   }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ, Eigen::EigenvaluesOnly);
+  const double hi = es.eigenvalues().maxCoeff(), lo = es.eigenvalues().minCoeff();
+  const bool well_posed = hi > 0.0 && lo > 1e-8 * hi;
   if (cfg.covariance && well_posed) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
-    co.num_threads = 1;
-    ceres::Covariance covariance(co);
-    std::vector<std::pair<const double*, const double*>> blocks{{pose, pose}};
-    if (covariance.Compute(blocks, &problem)) {
-      double c[9];
-      covariance.GetCovarianceBlock(pose, pose, c);
-      const double s2 = points.size() > 3 ? 2.0 * summary.final_cost / static_cast<double>(points.size() - 3) : 1.0;
-      cov = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c) * s2;
-    }
+    const double s2 = points.size() > 3 ? 2.0 * summary.final_cost / static_cast<double>(points.size() - 3) : 1.0;
+    cov = JtWJ.inverse() * s2;
   }
   cov(0, 0) += cfg.min_sigma_xy * cfg.min_sigma_xy;
   cov(1, 1) += cfg.min_sigma_xy * cfg.min_sigma_xy;
@@ -218,13 +233,8 @@ SizeFit fitDockSize(const DockTemplate& tpl, const std::vector<Vec2>& points, co
   double size[1] = {std::clamp(tpl.half_width, bounds.min_half_width, bounds.max_half_width)};
   const auto side = detail::sensorSides(resized(tpl, size[0], tpl.side_length), initial.toLocal(sensor));
   ceres::Problem problem(borrowedCosts());
-  ceres::CauchyLoss loss(cfg.loss_scale);
-  SharedTrig trig;
-  std::deque<TemplateCost<true>> costs;
-  for (const Vec2& p : points) {
-    costs.emplace_back(&tpl, &side, p.x(), p.y(), &trig);
-    problem.AddResidualBlock(&costs.back(), &loss, pose, size);
-  }
+  TemplateCost cost(tpl, side, points, {Robust::Kind::cauchy, cfg.loss_scale * cfg.loss_scale}, true);
+  problem.AddResidualBlock(&cost, nullptr, pose, size);
   problem.SetParameterLowerBound(size, 0, bounds.min_half_width);
   problem.SetParameterUpperBound(size, 0, bounds.max_half_width);
   ceres::Solver::Options o = solverOptions(cfg.max_iterations);

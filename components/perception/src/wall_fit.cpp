@@ -150,11 +150,11 @@ double expectation(const std::vector<Vec2>& pts, const GaussianMixture& g, Eigen
       resp(i, c) = lognorm[ci] - 0.5 * d.dot(inv[ci] * d);
       mx = std::max(mx, resp(i, c));
     }
+    // exp(r_c - lse) = exp(r_c - mx) / s: one exponential per component.
     double s = 0.0;
-    for (int c = 0; c < k; ++c) s += std::exp(resp(i, c) - mx);
-    const double lse = mx + std::log(s);
-    ll += lse;
-    for (int c = 0; c < k; ++c) resp(i, c) = std::exp(resp(i, c) - lse);
+    for (int c = 0; c < k; ++c) s += resp(i, c) = std::exp(resp(i, c) - mx);
+    ll += mx + std::log(s);
+    for (int c = 0; c < k; ++c) resp(i, c) /= s;
   }
   return ll;
 }

@@ -27,6 +27,13 @@ struct Line2 {
   /// Unit direction along the line (normal rotated by +90°).
   Vec2 direction() const { return {-std::sin(alpha), std::cos(alpha)}; }
   double signedDistance(const Vec2& p) const { return normal().dot(p) - d; }
+  /// signedDistance with the normal's sine and cosine taken once, for loops over many points.
+  struct Distance {
+    Vec2 n;
+    double d;
+    double operator()(const Vec2& p) const { return n.dot(p) - d; }
+  };
+  Distance distance() const { return {normal(), d}; }
   /// The line through p with direction u (any length > 0); normalised so that d >= 0.
   static Line2 throughPoint(const Vec2& p, const Vec2& u);
   /// Normalises alpha into (-pi, pi] and d >= 0.

@@ -9,6 +9,7 @@
 #include "berth/mppi/critics/entrance.hpp"
 #include "berth/mppi/critics/terminal.hpp"
 #include "berth/mppi/critics/velocity.hpp"
+#include "berth/core/rng.hpp"
 
 #include <gtest/gtest.h>
 
@@ -163,4 +164,39 @@ TEST(TerminalCritic, BerthStopsAtTheBerth) {
   EXPECT_NEAR(costOf(c, {10.1, -5, 0.1, 0.1, 0, 0.1}, true, true),
               200 * 0.01 + 200 * 2 * (1 - std::cos(0.1)) + 500 * 0.01 + 200 * 0.01, 1e-3);
   EXPECT_FALSE(make<TerminalCritic>(Profile::kPaper).enabled());
+}
+
+// hullDistance(d, beyond) leaves out the walls that are farther than `beyond` from the hull in
+// every lane of a packet (the clearance cost's cull): wherever the full distance is within
+// `beyond` it is the same to the bit, elsewhere it stays beyond `beyond`; so the cost is the same.
+TEST(ClearanceCritic, LeavingOutFarWallsChangesNoDistanceThatCosts) {
+  const auto c = make<ClearanceCritic>(Profile::kBerth);
+  const DockContext d = makeDockContext(loop::defaultDock(), false);
+  Rng rng(5);
+  int near_lanes = 0, packets_culled = 0;
+  for (int k = 0; k < 400; ++k) {
+    // Packets spread over 1-8 m around a point near the dock (centre (10, -5), 3.5 m wide).
+    const double cx = rng.uniform(5.0, 15.0), cy = rng.uniform(-10.0, 0.0), spread = rng.uniform(0.05, 1.0);
+    Lane x, y, psi;
+    for (int l = 0; l < kLanes; ++l) {
+      x[l] = float(cx + spread * rng.uniform(-1.0, 1.0));
+      y[l] = float(cy + spread * rng.uniform(-1.0, 1.0));
+      psi[l] = float(rng.uniform(-3.1, 3.1));
+    }
+    const Lane z = Lane::Zero(), cp = psi.cos(), sp = psi.sin();
+    const CriticData data{x, y, psi, z, z, z, cp, sp, z, z, z, z, z, z, d, 0.75f, 0.5f, 0, 10, false};
+    const float beyond = 0.46f;
+    const Lane all = c.hullDistance(data), culled = c.hullDistance(data, beyond);
+    packets_culled += (culled != all).any();
+    for (int l = 0; l < kLanes; ++l) {
+      if (all[l] < beyond) {
+        ++near_lanes;
+        EXPECT_EQ(culled[l], all[l]) << "packet " << k << " lane " << l;
+      } else {
+        EXPECT_GE(culled[l], beyond) << "packet " << k << " lane " << l;
+      }
+    }
+  }
+  EXPECT_GT(near_lanes, 200);     // the test saw hulls near the walls
+  EXPECT_GT(packets_culled, 20);  // ... and packets where a far wall was left out
 }

@@ -205,7 +205,12 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselSt
       f.Y += cps * dist_fy_ - sps * dist_fx_;
       f.N += dist_n_;
     }
-    vesselStepRk4(vessel_, s, f, dt);
+    // The heading's cosine and sine after the last step (the critics') start this one.
+    if (t == 0) {
+      vesselStepRk4(vessel_, s, f, dt);
+    } else {
+      vesselStepRk4(vessel_, s, f, dt, cps, sps);
+    }
     const Lane cp = s.psi.cos(), sp = s.psi.sin();
     cps = cp;
     sps = sp;

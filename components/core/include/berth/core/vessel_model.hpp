@@ -33,14 +33,12 @@ struct BodyForceT {
 };
 using BodyForce = BodyForceT<double>;
 
-/// Time derivative of the state for a body force (thrust plus disturbance).
+/// Time derivative of the state for a body force (thrust plus disturbance), with the cosine c
+/// and sine sn of the heading s.psi given.
 template <class S, class P>
-inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f) {
+inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f, const S& c,
+                                        const S& sn) {
   using std::abs;
-  using std::cos;
-  using std::sin;
-  const S c = cos(s.psi);
-  const S sn = sin(s.psi);
   VesselStateT<S> d;
   d.x = s.u * c - s.v * sn;
   d.y = s.u * sn + s.v * c;
@@ -52,6 +50,14 @@ inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, co
   return d;
 }
 
+/// Time derivative of the state for a body force (thrust plus disturbance).
+template <class S, class P>
+inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f) {
+  using std::cos;
+  using std::sin;
+  return vesselDerivative(p, s, f, S(cos(s.psi)), S(sin(s.psi)));
+}
+
 namespace detail {
 template <class S, class T>
 inline VesselStateT<S> axpy(const VesselStateT<S>& s, const VesselStateT<S>& d, T h) {
@@ -59,11 +65,13 @@ inline VesselStateT<S> axpy(const VesselStateT<S>& s, const VesselStateT<S>& d, 
 }
 }  // namespace detail
 
-/// One classical Runge-Kutta 4 step of length dt with the force held constant over the step.
-/// The heading is not wrapped (callers wrap where they compare angles).
+/// One classical Runge-Kutta 4 step of length dt with the force held constant over the step,
+/// the cosine and sine of the initial heading given (a caller that has them, the MPPI rollouts,
+/// saves the first stage's). The heading is not wrapped (callers wrap where they compare angles).
 template <class S, class P, class T>
-inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt) {
-  const VesselStateT<S> k1 = vesselDerivative(p, s, f);
+inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt, const S& cos_psi,
+                          const S& sin_psi) {
+  const VesselStateT<S> k1 = vesselDerivative(p, s, f, cos_psi, sin_psi);
   const VesselStateT<S> k2 = vesselDerivative(p, detail::axpy(s, k1, T(0.5) * dt), f);
   const VesselStateT<S> k3 = vesselDerivative(p, detail::axpy(s, k2, T(0.5) * dt), f);
   const VesselStateT<S> k4 = vesselDerivative(p, detail::axpy(s, k3, dt), f);
@@ -74,6 +82,14 @@ inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f
   s.u = s.u + w * (k1.u + 2 * k2.u + 2 * k3.u + k4.u);
   s.v = s.v + w * (k1.v + 2 * k2.v + 2 * k3.v + k4.v);
   s.r = s.r + w * (k1.r + 2 * k2.r + 2 * k3.r + k4.r);
+}
+
+/// The same step, the heading's cosine and sine computed here.
+template <class S, class P, class T>
+inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt) {
+  using std::cos;
+  using std::sin;
+  vesselStepRk4(p, s, f, dt, S(cos(s.psi)), S(sin(s.psi)));
 }
 
 /// Kinetic energy 1/2 nu^T M nu (J).

@@ -27,15 +27,31 @@ class ClearanceCritic : public Critic {
     half_thickness_ = float(p.declareDouble(prefix + ".wall_half_thickness", paper_ ? 0.0 : 0.05, 0, 1, "m"));
   }
 
-  /// Distance from the hull to the nearest wall (m), for a packet.
-  Lane hullDistance(const CriticData& d) const {
+  /// Distance from the hull to the nearest wall (m), for a packet. Walls farther than `beyond`
+  /// from the hull in every lane (by the bound: centre to wall less the hull's circumradius) are
+  /// left out: the distance is then still beyond `beyond` wherever they were the nearest.
+  Lane hullDistance(const CriticData& d, float beyond = 1e30f) const {
     Lane best2 = Lane::Constant(1e12f);
     const float hl = d.half_length, hb = d.half_beam;
     const float lx[4] = {hl, hl, -hl, -hl}, ly[4] = {hb, -hb, -hb, hb};
+    const float radius = std::hypot(hl, hb);
+    int near[kMaxWalls];
+    int n_near = 0;
+    for (int w = 0; w < d.dock.wall_count; ++w) {
+      const float ax = d.dock.ax[w], ay = d.dock.ay[w];
+      const float ex = d.dock.bx[w] - ax, ey = d.dock.by[w] - ay;
+      const float inv = 1.0f / std::max(ex * ex + ey * ey, 1e-12f);
+      const Lane t = (((d.x - ax) * ex + (d.y - ay) * ey) * inv).max(0.0f).min(1.0f);
+      const Lane c2 = (d.x - ax - t * ex).square() + (d.y - ay - t * ey).square();
+      const float reach = beyond + half_thickness_ + radius;  // the result is less half the thickness
+      if ((c2 > reach * reach).all()) continue;
+      near[n_near++] = w;
+    }
     for (int c = 0; c < 4; ++c) {
       const Lane px = d.x + d.cos_psi * lx[c] - d.sin_psi * ly[c];
       const Lane py = d.y + d.sin_psi * lx[c] + d.cos_psi * ly[c];
-      for (int w = 0; w < d.dock.wall_count; ++w) {
+      for (int i = 0; i < n_near; ++i) {
+        const int w = near[i];
         const float ax = d.dock.ax[w], ay = d.dock.ay[w];
         const float ex = d.dock.bx[w] - ax, ey = d.dock.by[w] - ay;
         const float inv = 1.0f / std::max(ex * ex + ey * ey, 1e-12f);
@@ -46,7 +62,8 @@ class ClearanceCritic : public Critic {
     Lane best = best2.sqrt();
     if (!paper_) {
       // Wall end points against the hull rectangle (body frame).
-      for (int w = 0; w < d.dock.wall_count; ++w) {
+      for (int i = 0; i < n_near; ++i) {
+        const int w = near[i];
         for (int e = 0; e < 2; ++e) {
           const float qx = e ? d.dock.bx[w] : d.dock.ax[w], qy = e ? d.dock.by[w] : d.dock.ay[w];
           const Lane dx = qx - d.x, dy = qy - d.y;
@@ -69,7 +86,9 @@ class ClearanceCritic : public Critic {
     const float reach = std::hypot(d.half_length, d.half_beam) + std::max({d_safe_, d_warn_, d_crit_, d_contact_}) +
                         half_thickness_ + 0.05f;
     if (d.dock.wall_count == d.dock.dock_wall_count && ((ox.square() + oy.square()) > reach * reach).all()) return;
-    const Lane dist = hullDistance(d);
+    // Walls more than the costs' reach from the hull cost nothing (0.01 m of margin for rounding).
+    const float costs_beyond = std::max({d_safe_, d_warn_, d_crit_, d_contact_}) + 0.01f;
+    const Lane dist = hullDistance(d, costs_beyond);
     if (paper_) {
       costs += weight_ * (dist < d_crit_).select(10.0f, (dist < d_warn_).select(Lane::Constant(5.0f), 0.0f));
       return;

@@ -129,7 +129,7 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   // >= 99 % detected, no phantom and 5 cm in width and length: the width is met, the rest not yet.
   EXPECT_GE(in_view, 30);
   EXPECT_GE(free_detected, 0.85 * free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(detected, 0.65 * in_view);            // occupied slips seen from outside are missed most
+  EXPECT_GE(detected, 0.75 * in_view);            // occupied slips seen from outside are missed most
   EXPECT_EQ(occupancy_right, detected);
   EXPECT_LE(phantoms, 3);
   EXPECT_LE(median(width_err), 0.05);

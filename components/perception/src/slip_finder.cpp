@@ -80,11 +80,28 @@ std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sigh
   return s;
 }
 
+/// A moored boat's side: a face along `u` with a face across `u` at one of its ends (within
+/// 0.3 m) that runs on away from the sensor, behind it, for longer than a pier is thick (3
+/// wall_thickness, 0.6 m at least): the boat's end, seen round the corner. A pier's face meets the
+/// quay at its end too, but the quay runs on towards the sensor, into the slip it looks into.
+bool boatSide(const Face& D, const std::vector<Face>& faces, const Vec2& u, const SurveyConfig& cfg) {
+  const double min_end = std::max(0.6, 3.0 * cfg.wall_thickness);
+  for (const Face& E : faces) {
+    if (&E == &D || E.length() < min_end) continue;
+    if (std::abs(E.line.direction().dot(u)) > std::sin(cfg.parallel_tolerance)) continue;
+    for (const auto& [near, far] : {std::pair{E.a, E.b}, std::pair{E.b, E.a}}) {
+      if ((near - D.a).norm() >= 0.3 && (near - D.b).norm() >= 0.3) continue;
+      if ((far - near).dot(D.toward_sensor) < -min_end) return true;
+    }
+  }
+  return false;
+}
+
 /// A third face parallel to the pair, between them and along them, that makes a slip with
-/// either: then the pair is two slips (or more), not one.
+/// either: then the pair is two slips (or more), not one. A moored boat's side does not split it.
 bool splitByAnother(const SidePair& s, const std::vector<Face>& faces, const SurveyConfig& cfg) {
   for (const Face& D : faces) {
-    if (&D == s.A || &D == s.B || !parallel(D, *s.A, cfg.parallel_tolerance)) continue;
+    if (&D == s.A || &D == s.B || !parallel(D, *s.A, cfg.parallel_tolerance) || boatSide(D, faces, s.u, cfg)) continue;
     const double off = s.n.dot(D.mid() - s.origin);
     if (off < 0.3 || off > s.offset - 0.3) continue;
     const Interval id = along(D, s.u, s.origin);
@@ -99,12 +116,16 @@ bool splitByAnother(const SidePair& s, const std::vector<Face>& faces, const Sur
 /// The back wall of a side pair: a face across the mid-line at both walls' far ends, showing over
 /// part of the width. Returns the slip without its occupancy.
 std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg) {
-  if (&C == s.A || &C == s.B || std::abs(C.line.direction().dot(s.u)) > std::sin(cfg.parallel_tolerance))
-    return std::nullopt;
+  // A short piece of the back (between a moored boat and a pier) has a noisy direction: up to
+  // twice the tolerance, and then its place along the slip is its middle's, not where its line
+  // meets the mid-line.
+  const double tilt = std::abs(C.line.direction().dot(s.u));
+  if (&C == s.A || &C == s.B || tilt > std::sin(2.0 * cfg.parallel_tolerance)) return std::nullopt;
   const Vec2 p0 = s.origin + s.axis * s.n;
   const Vec2 nc = C.line.normal();
   if (std::abs(nc.dot(s.u)) < 1e-6) return std::nullopt;
-  const double tau = (C.line.d - nc.dot(p0)) / nc.dot(s.u);  // C meets the mid-line at p0 + tau u
+  const double tau = tilt > std::sin(cfg.parallel_tolerance) ? s.u.dot(C.mid() - p0)
+                                                             : (C.line.d - nc.dot(p0)) / nc.dot(s.u);  // C meets the mid-line at p0 + tau u
   const double la = s.n.dot(C.a - p0), lb = s.n.dot(C.b - p0);
   const double cover = std::min(std::max(la, lb), 0.5 * s.clear - 0.1) - std::max(std::min(la, lb), -0.5 * s.clear + 0.1);
   if (cover < cfg.min_back_cover) return std::nullopt;
@@ -157,7 +178,9 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
 }
 
 /// A wall along the inside of the slip that runs to its back or out of its open face: a pier
-/// between two slips (the pair is the outer walls of both), not a moored boat (which lies in it).
+/// between two slips (the pair is the outer walls of both), not a moored boat (which lies in it;
+/// its side may seem to reach the back where the range noise closes the gap to the quay, but a
+/// boat's end, wider than a pier, meets it at the front).
 bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const SurveyConfig& cfg) {
   const double back = 0.5 * o.length - 0.5 * cfg.template_thickness;
   for (const Face& D : faces) {
@@ -165,7 +188,8 @@ bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const 
     if (std::abs((b - a).normalized().x()) < std::cos(cfg.parallel_tolerance)) continue;
     if (std::abs(0.5 * (a.y() + b.y())) > 0.5 * o.clear_width - 0.25) continue;
     const double front = -0.5 * o.length - 0.5 * cfg.template_thickness;
-    if (std::max(a.x(), b.x()) >= back - cfg.back_gap || std::min(a.x(), b.x()) <= front + 0.3) return true;
+    if (std::max(a.x(), b.x()) < back - cfg.back_gap && std::min(a.x(), b.x()) > front + 0.3) continue;
+    if (!boatSide(D, faces, Vec2(std::cos(o.pose.psi), std::sin(o.pose.psi)), cfg)) return true;
   }
   return false;
 }
@@ -193,6 +217,9 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
     for (std::size_t j = i + 1; j < faces.size(); ++j) {
       const auto pair = sidePair(faces[i], faces[j], sight, cfg);
       if (!pair || splitByAnother(*pair, faces, cfg)) continue;
+      // A slip's side walls are piers or a quay; a moored boat's side is not one (two boats'
+      // sides across a pier seen end-on looked like a slip).
+      if (boatSide(faces[i], faces, pair->u, cfg) || boatSide(faces[j], faces, pair->u, cfg)) continue;
       std::optional<SlipObservation> best;
       for (const Face& C : faces) {
         auto o = closeSlip(*pair, C, sight, cfg);

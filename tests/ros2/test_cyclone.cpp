@@ -29,10 +29,12 @@ namespace bc = berth::cyclone;
 
 namespace {
 
-std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time) {
+std::vector<std::string> simArgs(const DomainLease& d, const std::string& out, const std::string& max_time,
+                                 int extra_readers = 0) {
   return {"berth_sim", "--domain", std::to_string(d.id()), "--start", "2,-6,10", "--out", out,
           "--param", "lockstep.require_perception=false", "--param", "episode.max_time=" + max_time,
-          "--param", "linger_s=0.5", "--param", "lockstep.startup_timeout_s=20"};
+          "--param", "linger_s=0.5", "--param", "lockstep.startup_timeout_s=20",
+          "--param", "lockstep.extra_readers=" + std::to_string(extra_readers)};
 }
 
 const std::array<double, 4> kThrust{4, 3, 1, -0.5};
@@ -53,13 +55,17 @@ TEST(CycloneInterop, SubscribesToScanOdomAndCmdThrustOfRunningSystem) {
     std::lock_guard<std::mutex> l(m);
     fast_odom[std::llround(bd::fromTimeMsg(o.header().stamp()) * 1e3)] = o;
   });
+  // ... and on /scan, so that the simulator can wait for both probes (lockstep.extra_readers=2)
+  // before its first step: in lockstep it runs the 3 s in a fraction of a second, and a probe
+  // still discovering it missed every sample (fresh-clone CI J, a loaded machine).
+  auto fscan = fast.subscribe<sensor_msgs::msg::LaserScan>("/scan", bd::QosProfile::kSensorData, [](const auto&, const auto&) {});
 
   ProcessGroup procs(testOutputDir("cyclone_subscriber"));
   const int ctl = procs.start("controller", {"berth_test_controller", "--domain", std::to_string(domain.id()),
                                              "--thrust", "4,3,1,-0.5"});
   ASSERT_TRUE(procs.waitForLog(ctl, "ready", 10s)) << procs.log(ctl);
   std::this_thread::sleep_for(1s);  // Cyclone and Fast DDS discover each other (SPDP over UDP)
-  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3"));
+  const int sim = procs.start("sim", simArgs(domain, procs.logDir() + "/run", "3", 2));
 
   std::vector<bc::Odom> odom;
   std::vector<bc::Scan> scans;

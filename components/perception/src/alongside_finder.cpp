@@ -2,8 +2,6 @@
 // face alone (berth_survey.hpp).
 #include "berth/perception/berth_survey.hpp"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 
@@ -95,14 +93,19 @@ int fitLine(const std::vector<Vec2>& pts, double keep, Vec2& c, Vec2& normal, do
   }
   if (n < 2) return n;
   c = sum / n;
-  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;  // the scatter matrix [[sxx, sxy], [sxy, syy]]
   for (const Vec2& p : pts) {
-    if (kept(p)) S += (p - c) * (p - c).transpose();
+    if (!kept(p)) continue;
+    const Vec2 d = p - c;
+    sxx += d.x() * d.x(), sxy += d.x() * d.y(), syy += d.y() * d.y();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-  normal = es.eigenvectors().col(0);  // the smallest eigenvalue's: across the line
-  rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / n);
-  spread = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)) / n);
+  // Its eigen-decomposition in closed form: the major axis at 0.5 atan2(2 sxy, sxx - syy), the
+  // eigenvalues the mean plus or minus the radius.
+  const double theta = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  const double mean = 0.5 * (sxx + syy), radius = std::hypot(0.5 * (sxx - syy), sxy);
+  normal = Vec2(-std::sin(theta), std::cos(theta));  // across the line
+  rms = std::sqrt(std::max(0.0, mean - radius) / n);
+  spread = std::sqrt(12.0 * std::max(0.0, mean + radius) / n);
   return n;
 }
 

@@ -231,13 +231,14 @@ std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& ves
   const Vec2 n = q->toward_water, u(-n.y(), n.x());
   const double out = n.dot(quay - q->centroid);  // the tracked quay line this far out of the measured one
   const double lever = u.dot(quay - q->centroid) * Vec2(-u.y(), u.x()).dot(-a);
-  // The gap's ends, where both show (the boats' ends facing it, between the quay and their sides):
-  // its middle along the quay. Accepted within 1 m of the track's and 0.5 m of its length.
   const TrackedBerth* b = map_.find(chooser_.chosen());
   if (!b) return std::nullopt;
-  // Across the measured line's direction (the tracked one's tilt would shift them by tilt x offset).
   Vec2 c = local.position() + out * a;
   double sigma_along = 10.0;
+  // The gap's ends, where both show (the boats' ends facing it, between the quay and their
+  // sides), looked for square to the measured line (the tracked line's tilt would shift them by
+  // tilt x their distance off the quay): their middle places the berth along the quay. Accepted
+  // within 1 m of the track's place and 0.5 m of its length.
   const Vec2 on_line = quay + out * a;  // on the measured line (n.a ~ -1)
   if (const auto g = findGapEnds(points_, on_line, -n, 0.3, std::max(0.4, b->clear_width - 0.1), tracker_.size().half_width + 2.0);
       g && std::abs(0.5 * (g->lo + g->hi)) < 1.0 && std::abs(g->hi - g->lo - b->length) < 0.5) {
@@ -255,16 +256,19 @@ std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& ves
   dm.visible_walls = 1;
   dm.num_points = q->count;
   dm.quality = 1.0;
+  // Variances along the quay, out from it and of the angle, the out-angle covariance (the stand-off
+  // swung by the angle over the lever arm), turned into the world's (x, y, theta): along is
+  // (-sin h, cos h), out (cos h, sin h), h the track's direction out from the quay.
   const double so = q->sigmaOffset(), sa = q->sigmaAngle();
-  Eigen::Matrix3d local_cov = Eigen::Matrix3d::Zero();
-  local_cov(0, 0) = sigma_along * sigma_along;
-  local_cov(1, 1) = so * so + lever * lever * sa * sa;
-  local_cov(1, 2) = local_cov(2, 1) = lever * sa * sa;
-  local_cov(2, 2) = sa * sa;
-  const double h = tracker_.dock().psi + std::numbers::pi;  // out from the quay, world
-  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();            // columns: along, out, angle in world (x, y, theta)
-  J.block<2, 2>(0, 0) << -std::sin(h), std::cos(h), std::cos(h), std::sin(h);
-  dm.covariance = J * local_cov * J.transpose();
+  const double v_along = sigma_along * sigma_along, v_out = so * so + lever * lever * sa * sa;
+  const double c_out_angle = lever * sa * sa;
+  const double h = tracker_.dock().psi + std::numbers::pi, ch = std::cos(h), sh = std::sin(h);
+  dm.covariance(0, 0) = sh * sh * v_along + ch * ch * v_out;
+  dm.covariance(1, 1) = ch * ch * v_along + sh * sh * v_out;
+  dm.covariance(0, 1) = dm.covariance(1, 0) = sh * ch * (v_out - v_along);
+  dm.covariance(0, 2) = dm.covariance(2, 0) = ch * c_out_angle;
+  dm.covariance(1, 2) = dm.covariance(2, 1) = sh * c_out_angle;
+  dm.covariance(2, 2) = sa * sa;
   addNavigationCovariance(dm, vessel, nav);
   return dm;
 }

@@ -217,7 +217,8 @@ DockMeasurement BerthPerception::measurementOf(const SlipObservation& o, const P
   return dm;
 }
 
-std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& vessel, const NavigationUncertainty& nav) const {
+std::optional<DockMeasurement> BerthPerception::quayMeasurement(const TrackedBerth& b, const Pose2& vessel,
+                                                                const NavigationUncertainty& nav) const {
   const SurveyConfig& sc = map_.config().survey;
   const Pose2 local = vessel.inverse().compose(tracker_.dock());  // the tracked dock, vessel frame
   const Vec2 a(std::cos(local.psi), std::sin(local.psi));         // its axis, towards the quay
@@ -231,8 +232,6 @@ std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& ves
   const Vec2 n = q->toward_water, u(-n.y(), n.x());
   const double out = n.dot(quay - q->centroid);  // the tracked quay line this far out of the measured one
   const double lever = u.dot(quay - q->centroid) * Vec2(-u.y(), u.x()).dot(-a);
-  const TrackedBerth* b = map_.find(chooser_.chosen());
-  if (!b) return std::nullopt;
   Vec2 c = local.position() + out * a;
   double sigma_along = 10.0;
   // The gap's ends, where both show (the boats' ends facing it, between the quay and their
@@ -240,8 +239,8 @@ std::optional<DockMeasurement> BerthPerception::quayMeasurement(const Pose2& ves
   // tilt x their distance off the quay): their middle places the berth along the quay. Accepted
   // within 1 m of the track's place and 0.5 m of its length.
   const Vec2 on_line = quay + out * a;  // on the measured line (n.a ~ -1)
-  if (const auto g = findGapEnds(points_, on_line, -n, 0.3, std::max(0.4, b->clear_width - 0.1), tracker_.size().half_width + 2.0);
-      g && std::abs(0.5 * (g->lo + g->hi)) < 1.0 && std::abs(g->hi - g->lo - b->length) < 0.5) {
+  if (const auto g = findGapEnds(points_, on_line, -n, 0.3, std::max(0.4, b.clear_width - 0.1), tracker_.size().half_width + 2.0);
+      g && std::abs(0.5 * (g->lo + g->hi)) < 1.0 && std::abs(g->hi - g->lo - b.length) < 0.5) {
     c = on_line + 0.5 * (g->lo + g->hi) * Vec2(n.y(), -n.x()) + sc.alongside_standoff * n;
     sigma_along = 0.5 * std::hypot(g->sigma_lo, g->sigma_hi);
   }
@@ -305,7 +304,7 @@ BerthSurveyResult BerthPerception::process(double stamp, const ScanView& scan, c
     }
     // Alongside, not seen whole (inside the gap the boats' outer sides are out of view): the quay.
     const TrackedBerth* b = map_.find(chosen);
-    if (!m && b && b->alongside && tracker_.initialised()) m = quayMeasurement(vessel, nav);
+    if (!m && b && b->alongside && tracker_.initialised()) m = quayMeasurement(*b, vessel, nav);
   }
   r.target = tracker_.update(stamp, m, vessel);
   const TrackedBerth* target = map_.find(chooser_.chosen());

@@ -132,7 +132,8 @@ class BerthPerception {
   /// The tracked alongside berth's quay line alone (findQuay, this scan's points) as a measurement:
   /// its heading and stand-off as the line gives them, its place along the quay the track's (a
   /// large variance along), associated (no gate: the line is the one near the tracked line).
-  std::optional<DockMeasurement> quayMeasurement(const Pose2& vessel, const NavigationUncertainty& nav) const;
+  std::optional<DockMeasurement> quayMeasurement(const TrackedBerth& chosen, const Pose2& vessel,
+                                                 const NavigationUncertainty& nav) const;
 
   DetectorConfig detector_;
   BerthMap map_;

@@ -211,7 +211,8 @@ void Optimizer::rolloutPacket(int packet, std::uint32_t pass_key, const VesselSt
     } else {
       vesselStepRk4(vessel_, s, f, dt, cps, sps);
     }
-    const Lane cp = s.psi.cos(), sp = s.psi.sin();
+    Lane cp, sp;
+    cosSinLanes(s.psi, cp, sp);
     cps = cp;
     sps = sp;
     const Lane dx = s.x - dock.cx, dy = s.y - dock.cy;

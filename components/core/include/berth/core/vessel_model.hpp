@@ -11,6 +11,17 @@
 
 namespace berth {
 
+/// The cosine c and sine sn of x, as cos(x) and sin(x) give them. A SIMD type may specialise
+/// this to share the work of the two, bit for bit the same (the MPPI's lanes do:
+/// berth/mppi/models/lanes.hpp).
+template <class S>
+inline void cosSin(const S& x, S& c, S& sn) {
+  using std::cos;
+  using std::sin;
+  c = S(cos(x));
+  sn = S(sin(x));
+}
+
 /// Physical parameters. M is diagonal with added mass lumped in; damping is linear plus an
 /// optional quadratic |nu| nu term. Defaults: the paper code's quarter-scale Roboat.
 struct VesselParams {
@@ -53,9 +64,9 @@ inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, co
 /// Time derivative of the state for a body force (thrust plus disturbance).
 template <class S, class P>
 inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f) {
-  using std::cos;
-  using std::sin;
-  return vesselDerivative(p, s, f, S(cos(s.psi)), S(sin(s.psi)));
+  S c, sn;
+  cosSin(s.psi, c, sn);
+  return vesselDerivative(p, s, f, c, sn);
 }
 
 namespace detail {
@@ -87,9 +98,9 @@ inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f
 /// The same step, the heading's cosine and sine computed here.
 template <class S, class P, class T>
 inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt) {
-  using std::cos;
-  using std::sin;
-  vesselStepRk4(p, s, f, dt, S(cos(s.psi)), S(sin(s.psi)));
+  S c, sn;
+  cosSin(s.psi, c, sn);
+  vesselStepRk4(p, s, f, dt, c, sn);
 }
 
 /// Kinetic energy 1/2 nu^T M nu (J).

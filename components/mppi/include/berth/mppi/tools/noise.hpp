@@ -47,10 +47,13 @@ class CounterNoise {
     constexpr float kTwoPi = 6.28318530718f;
     const Lane ra = (-2.0f * u0.log()).sqrt(), rb = (-2.0f * u2.log()).sqrt();
     const Lane ta = kTwoPi * u1, tb = kTwoPi * u3;
-    out[0] = ra * ta.cos();
-    out[1] = ra * ta.sin();
-    out[2] = rb * tb.cos();
-    out[3] = rb * tb.sin();
+    Lane ca, sa, cb, sb;
+    cosSinLanes(ta, ca, sa);
+    cosSinLanes(tb, cb, sb);
+    out[0] = ra * ca;
+    out[1] = ra * sa;
+    out[2] = rb * cb;
+    out[3] = rb * sb;
   }
 };
 

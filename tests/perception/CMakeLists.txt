@@ -31,3 +31,15 @@ add_executable(test_perception_sim test_perception_sim.cpp)
 target_link_libraries(test_perception_sim PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
 target_compile_options(test_perception_sim PRIVATE ${BERTH_WARNINGS})
 gtest_discover_tests(test_perception_sim PROPERTIES LABELS "unit")
+
+# The detector bench's command line: a bad N or region is refused with exit 2; one region runs alone.
+if(TARGET berth_bench_detector)
+  add_test(NAME perception.BenchDetectorCommandLine COMMAND bash -c [=[
+    set -u; b=$0
+    out=$("$b" x 2>&1); rc=$?; [ $rc -eq 2 ] && grep -q "unexpected argument 'x'" <<<"$out" || { echo "x: rc $rc: $out"; exit 1; }
+    out=$("$b" 3 --region nope 2>&1); rc=$?; [ $rc -eq 2 ] && grep -q "region 'nope'" <<<"$out" || { echo "nope: rc $rc: $out"; exit 1; }
+    out=$("$b" 3 --region paper/front); rc=$?
+    [ $rc -eq 0 ] && grep -q '"name": "paper/front", "poses": 3' <<<"$out" && ! grep -q clutter <<<"$out" || { echo "region: rc $rc: $out"; exit 1; }
+  ]=] $<TARGET_FILE:berth_bench_detector>)
+  set_tests_properties(perception.BenchDetectorCommandLine PROPERTIES LABELS "unit" TIMEOUT 120)
+endif()

@@ -58,11 +58,53 @@ struct Row {
   std::vector<double> ce, oe, ce_u, oe_u, t, cpu;
 };
 
+constexpr const char* kUsage =
+    "usage: berth_bench_detector [N] [v] [--region PRESET/REGION]\n"
+    "  N        poses per region (default 200)\n"
+    "  v        print every missed or wrong detection\n"
+    "  --region only that region (e.g. clutter/front), without the speed and survey parts: for a profiler\n";
+
+struct Args {
+  int n = 200;
+  bool verbose = false;
+  std::string region;  ///< empty: every region, then the speed and survey parts
+};
+
+/// The command line, or exit 2 with what was wrong.
+Args parseArgs(int argc, char** argv) {
+  Args a;
+  auto bad = [](const std::string& why) {
+    std::fprintf(stderr, "berth_bench_detector: %s\n%s", why.c_str(), kUsage);
+    std::exit(2);
+  };
+  bool have_n = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      std::printf("%s", kUsage);
+      std::exit(0);
+    } else if (arg == "v") {
+      a.verbose = true;
+    } else if (arg == "--region") {
+      if (i + 1 >= argc) bad("--region: expected PRESET/REGION, e.g. clutter/front");
+      a.region = argv[++i];
+    } else if (!have_n && !arg.empty() && arg.find_first_not_of("0123456789") == std::string::npos &&
+               arg.size() < 7 && std::atoi(arg.c_str()) > 0) {
+      a.n = std::atoi(arg.c_str());
+      have_n = true;
+    } else {
+      bad("unexpected argument '" + arg + "' (N must be a positive integer below 1000000)");
+    }
+  }
+  return a;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
-  const bool verbose = argc > 2;  // any second argument: print every missed or wrong detection
+  const Args args = parseArgs(argc, argv);
+  const int n = args.n;
+  const bool verbose = args.verbose;
   const Region regions[] = {{"front", 4, 8, -7, -3, -45, 45},
                             {"side", 8, 12, -2, 1, -90, 0},
                             {"behind", 14, 17, -8, -2, -180, 180},
@@ -80,6 +122,7 @@ int main(int argc, char** argv) {
     for (const Region& reg : regions) {
       Row row;
       row.name = std::string(preset) + "/" + reg.name;
+      if (!args.region.empty() && row.name != args.region) continue;
       Rng pose_rng(42, rng_stream::kStartPose);
       Rng noise(7, rng_stream::kLidar);
       while (row.poses < n) {
@@ -150,9 +193,14 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!args.region.empty() && rows.empty()) {
+    std::fprintf(stderr, "berth_bench_detector: --region '%s': expected one of paper|clutter / front|side|behind|far-front\n",
+                 args.region.c_str());
+    return 2;
+  }
   // Speed: one front view, fresh noise each time.
   std::vector<double> st, sc;
-  {
+  if (args.region.empty()) {
     const testing::Scene world = testing::Scene::preset("paper");
     Rng noise(99, rng_stream::kLidar);
     const Pose2 pose{6.0, -5.0, 0.0};
@@ -166,7 +214,7 @@ int main(int argc, char** argv) {
 
   // The berth survey (berths.survey): every slip of the marina, seen from its basin.
   std::vector<double> survey_ms;
-  {
+  if (args.region.empty()) {
     const testing::Scene marina = testing::Scene::preset("marina");
     Rng noise(7, rng_stream::kLidar), where(8);
     const SurveyConfig sc_cfg;
@@ -191,14 +239,18 @@ int main(int argc, char** argv) {
                 100 * quantile(r.ce, 0.95), quantile(r.oe, 0.5), quantile(r.oe, 0.95), 100 * quantile(r.ce_u, 0.5),
                 quantile(r.oe_u, 0.5), r.one, r.one_detected, quantile(r.t, 0.5), quantile(r.t, 0.99), quantile(r.cpu, 0.5), quantile(r.cpu, 0.99));
   }
-  std::printf("speed (front view (6,-5,0), 500 scans): wall median %.3f ms, p99 %.3f ms; thread CPU median %.3f ms, p99 %.3f ms\n",
-              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
-  std::printf("survey (marina, 300 basin views, every slip): wall median %.3f ms, p99 %.3f ms\n", quantile(survey_ms, 0.5),
-              quantile(survey_ms, 0.99));
-  std::printf("{\"speed\": {\"median_ms\": %.4f, \"p99_ms\": %.4f, \"cpu_median_ms\": %.4f, \"cpu_p99_ms\": %.4f}, "
-              "\"survey_marina\": {\"views\": 300, \"median_ms\": %.4f, \"p99_ms\": %.4f}, \"regions\": [",
-              quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99), quantile(survey_ms, 0.5),
-              quantile(survey_ms, 0.99));
+  if (args.region.empty()) {
+    std::printf("speed (front view (6,-5,0), 500 scans): wall median %.3f ms, p99 %.3f ms; thread CPU median %.3f ms, p99 %.3f ms\n",
+                quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99));
+    std::printf("survey (marina, 300 basin views, every slip): wall median %.3f ms, p99 %.3f ms\n", quantile(survey_ms, 0.5),
+                quantile(survey_ms, 0.99));
+    std::printf("{\"speed\": {\"median_ms\": %.4f, \"p99_ms\": %.4f, \"cpu_median_ms\": %.4f, \"cpu_p99_ms\": %.4f}, "
+                "\"survey_marina\": {\"views\": 300, \"median_ms\": %.4f, \"p99_ms\": %.4f}, \"regions\": [",
+                quantile(st, 0.5), quantile(st, 0.99), quantile(sc, 0.5), quantile(sc, 0.99), quantile(survey_ms, 0.5),
+                quantile(survey_ms, 0.99));
+  } else {
+    std::printf("{\"speed\": null, \"survey_marina\": null, \"regions\": [");
+  }
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     auto js = [](double v) { return std::isfinite(v) ? v : -1.0; };

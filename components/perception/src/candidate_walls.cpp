@@ -21,6 +21,29 @@ struct ClusterBox {
   }
 };
 
+/// Sorts v ascending. The positions along a wall of its points in ray order run nearly monotone
+/// (range noise swaps neighbours): reversed if descending, then an insertion sort, which gives up
+/// to std::sort past a few moves per value. The result is the one sorted order either way.
+void sortNearlyMonotone(std::vector<double>& v) {
+  const std::size_t n = v.size();
+  if (n > 1 && v.front() > v.back()) std::reverse(v.begin(), v.end());
+  std::size_t moves = 0;
+  const std::size_t budget = 4 * n;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double x = v[i];
+    std::size_t j = i;
+    for (; j > 0 && v[j - 1] > x; --j) {
+      v[j] = v[j - 1];
+      if (++moves > budget) {
+        v[j - 1] = x;  // a permutation still; std::sort finishes
+        std::sort(v.begin(), v.end());
+        return;
+      }
+    }
+    v[j] = x;
+  }
+}
+
 std::vector<ClusterBox> clusterBoxes(const std::vector<Vec2>& points, const Clustering& clusters) {
   std::vector<ClusterBox> boxes(static_cast<std::size_t>(clusters.num_clusters),
                                 ClusterBox{Vec2::Constant(1e18), Vec2::Constant(-1e18), 0});
@@ -157,7 +180,7 @@ FoundWall measureWall(const Line2& line, const std::vector<Vec2>& group, const D
   std::vector<double>& along = s.along;
   along.clear();
   for (const Vec2& p : s.inliers) along.push_back(u.dot(p));
-  std::sort(along.begin(), along.end());
+  sortNearlyMonotone(along);
   std::size_t bs = 0, be = 0, start = 0;  // the longest run [bs, be), the current one from start
   for (std::size_t i = 1; i <= along.size(); ++i) {
     if (i == along.size() || along[i] - along[i - 1] > 1.0) {

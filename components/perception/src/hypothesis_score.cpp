@@ -108,6 +108,22 @@ std::array<Segment, 3> visibleFaces(const DockTemplate& tpl, const Pose2& h, con
   return segs;
 }
 
+/// Segment::rayHit from one origin for many rays: what depends on the segment and the origin only
+/// is computed once (the same arithmetic, so the same hits).
+struct RayTarget {
+  Vec2 e, w;
+  double w_cross_e = 0.0;
+  RayTarget(const Segment& seg, const Vec2& o) : e(seg.b - seg.a), w(seg.a - o), w_cross_e(w.x() * e.y() - w.y() * e.x()) {}
+  double hit(const Vec2& d) const {
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
+    const double t = w_cross_e / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
+    return t;
+  }
+};
+
 /// Free space: rays that should hit the template at `h` but return from well beyond it, in metres
 /// of predicted wall; fills sc's expected visibility, predicted rays and violations.
 double freeSpaceViolation(const ScoringScan& s, const Pose2& h, const std::array<double, 3>& side, bool grazing,
@@ -120,6 +136,7 @@ double freeSpaceViolation(const ScoringScan& s, const Pose2& h, const std::array
   const std::array<Segment, 3> segs = visibleFaces(cfg.dock, h, side);
   std::array<Vec2, 3> seg_dir;
   for (std::size_t sk = 0; sk < 3; ++sk) seg_dir[sk] = (segs[sk].b - segs[sk].a).normalized();
+  const std::array<RayTarget, 3> targets{RayTarget(segs[0], sensor), RayTarget(segs[1], sensor), RayTarget(segs[2], sensor)};
   std::array<double, 3> elo{1e18, 1e18, 1e18}, ehi{-1e18, -1e18, -1e18};
   const Vec2 to_c = c - sensor;
   const double dist = to_c.norm();
@@ -135,16 +152,21 @@ double freeSpaceViolation(const ScoringScan& s, const Pose2& h, const std::array
   if (k1 < k0) std::swap(k0, k1);
   if (k1 - k0 > static_cast<long>(scan.count)) k1 = k0 + static_cast<long>(scan.count);
   double violated = 0.0;
+  // The ray of k: k itself, or k modulo a full turn on a 360° scan (kept by steps, not divisions).
+  long wrapped = s.is360 ? ((k0 % s.full) + s.full) % s.full : 0;
   for (long k = k0; k <= k1; ++k) {
     long idx = k;
-    if (s.is360) idx = ((k % s.full) + s.full) % s.full;
+    if (s.is360) {
+      idx = wrapped;
+      if (++wrapped == s.full) wrapped = 0;
+    }
     if (idx < 0 || idx >= static_cast<long>(scan.count)) continue;
     const Vec2& d = s.ray_dir[static_cast<std::size_t>(idx)];
     double rp = std::numeric_limits<double>::infinity();
     double incidence = 0.0;  // |cos| between the ray and the normal of the wall it hits
     int hit = -1;
     for (int sk = 0; sk < 3; ++sk) {
-      const double t = segs[static_cast<std::size_t>(sk)].rayHit(sensor, d);
+      const double t = targets[static_cast<std::size_t>(sk)].hit(d);
       if (t < rp) {
         rp = t;
         hit = sk;

@@ -27,9 +27,25 @@ std::optional<std::string> scanGeometryProblem(const ScanView& scan) {
   return std::nullopt;
 }
 
+void BeamTable::update(const ScanView& scan) {
+  if (angle_min == scan.angle_min && angle_increment == scan.angle_increment && cos.size() == scan.count) return;
+  cos.resize(scan.count);
+  sin.resize(scan.count);
+  for (std::size_t i = 0; i < scan.count; ++i) {
+    const double th = scan.angle(i);
+    cos[i] = std::cos(th);
+    sin[i] = std::sin(th);
+  }
+  angle_min = scan.angle_min;
+  angle_increment = scan.angle_increment;
+}
+
 void scanToPoints(const ScanView& scan, const Pose2& mount, double max_range, ScanPoints& out) {
   out.clear();
   if (scan.ranges == nullptr || scan.count == 0) return;
+  out.beams.update(scan);
+  const double* const cth = out.beams.cos.data();
+  const double* const sth = out.beams.sin.data();
   const double r_min = std::max(0.0, std::isfinite(scan.range_min) ? scan.range_min : 0.0);
   const double r_max = std::min(std::isnan(scan.range_max) ? max_range : scan.range_max, max_range);
   out.xy.reserve(scan.count);
@@ -38,8 +54,7 @@ void scanToPoints(const ScanView& scan, const Pose2& mount, double max_range, Sc
   for (std::size_t i = 0; i < scan.count; ++i) {
     const double r = scan.ranges[i];
     if (!std::isfinite(r) || r < r_min || r > r_max) continue;
-    const double th = scan.angle(i);
-    const double lx = r * std::cos(th), ly = r * std::sin(th);
+    const double lx = r * cth[i], ly = r * sth[i];
     out.xy.emplace_back(mount.x + c * lx - s * ly, mount.y + s * lx + c * ly);
     out.ray.push_back(static_cast<std::uint32_t>(i));
   }

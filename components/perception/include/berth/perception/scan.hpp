@@ -29,10 +29,21 @@ struct ScanView {
   double angle(std::size_t i) const { return angle_min + static_cast<double>(i) * angle_increment; }
 };
 
+/// The cosine and sine of each ray's angle in the sensor frame, for one scan geometry.
+struct BeamTable {
+  double angle_min = std::numeric_limits<double>::quiet_NaN();
+  double angle_increment = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> cos, sin;
+
+  /// Filled for `scan`'s geometry, unless it already is.
+  void update(const ScanView& scan);
+};
+
 /// Points of one scan in the vessel frame, with the ray index each came from.
 struct ScanPoints {
   std::vector<Vec2> xy;
   std::vector<std::uint32_t> ray;
+  BeamTable beams;  ///< scanToPoints' cache: kept across clear(), refilled when the geometry changes
 
   std::size_t size() const { return xy.size(); }
   void clear() {

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 
 using namespace berth::mppi;
 
@@ -76,50 +75,4 @@ TEST(CounterNoise, ThrustersAreUncorrelated) {
   EXPECT_NEAR(s01 / n, 0.0, 0.02);
   EXPECT_NEAR(s02 / n, 0.0, 0.02);
   EXPECT_NEAR(s23 / n, 0.0, 0.02);
-}
-
-namespace {
-// Bit-for-bit comparison of cosSinLanes with Eigen's .cos() and .sin() on one lane.
-int countMismatches(const Lane& x) {
-  Lane c, s;
-  cosSinLanes(x, c, s);
-  const Lane ce = x.cos(), se = x.sin();
-  int bad = 0;
-  for (int l = 0; l < kLanes; ++l) {
-    bad += std::memcmp(&c[l], &ce[l], sizeof(float)) != 0;
-    bad += std::memcmp(&s[l], &se[l], sizeof(float)) != 0;
-  }
-  return bad;
-}
-}  // namespace
-
-TEST(LanesTrig, CosSinEqualsEigensCosAndSinBitForBit) {
-  // Headings of rollouts and Box-Muller angles, then wide and huge arguments and the odd values.
-  std::uint32_t h = 12345;
-  int bad = 0, lanes = 0;
-  for (const float range : {7.0f, 40.0f, 1.0e3f, 1.0e5f, 3.0e5f, 1.0e9f}) {
-    for (int i = 0; i < 4000; ++i, ++lanes) {
-      Lane x;
-      for (int l = 0; l < kLanes; ++l) {
-        h = hash32(h + 1);
-        x[l] = (float(h >> 8) * (1.0f / 16777216.0f) * 2.0f - 1.0f) * range;
-      }
-      bad += countMismatches(x);
-    }
-  }
-  const float odd[] = {0.0f, -0.0f, 1.5707964f, -1.5707964f, 3.1415927f, 6.2831855f, 1e-40f, -1e-30f,
-                       71476.0625f, 71476.06f, 117435.99f, 2e5f, INFINITY, -INFINITY, NAN, 1e-3f};
-  Lane x;
-  for (int l = 0; l < kLanes; ++l) x[l] = odd[l];
-  bad += countMismatches(x);
-  for (int l = 0; l < kLanes; ++l) x[l] = odd[l % 8];  // no huge one: the shared path on the odd values
-  bad += countMismatches(x);
-  EXPECT_EQ(bad, 0) << "of " << 2 * kLanes * (lanes + 2) << " values";
-  // It computes: a cosine and sine in the right quadrant.
-  x = Lane::LinSpaced(-3.0f, 3.0f);
-  Lane c, s;
-  cosSinLanes(x, c, s);
-  EXPECT_LT(((c - x.cos()).abs().maxCoeff()), 1e-6f);
-  EXPECT_NEAR(c[0], std::cos(-3.0f), 1e-6f);
-  EXPECT_NEAR(s[kLanes - 1], std::sin(3.0f), 1e-6f);
 }

@@ -8,6 +8,14 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
+
+// Forced inlining where a function attribute allows it (the rollouts' RK4 stages: detail::stage).
+#if defined(__GNUC__)
+#define BERTH_MODEL_INLINE __attribute__((always_inline)) inline
+#else
+#define BERTH_MODEL_INLINE inline
+#endif
 
 namespace berth {
 
@@ -44,11 +52,20 @@ struct BodyForceT {
 };
 using BodyForce = BodyForceT<double>;
 
-/// Time derivative of the state for a body force (thrust plus disturbance), with the cosine c
-/// and sine sn of the heading s.psi given.
+/// Makes x opaque to the optimiser, its value unchanged. A no-op for plain floating point; the
+/// MPPI's lanes specialise it (berth/mppi/models/lanes.hpp).
+template <class S>
+inline void keepRounding(S& /*x*/) {}
+
+namespace detail {
+/// The derivative below, forced inline: the rollouts (SIMD lanes) inline it into the RK4 step so
+/// that a packet's state stays in registers (berth_bench_mppi 2048x64: 1.70 -> 1.49 ms). Its
+/// outputs pass keepRounding: inlined into the RK4 sums, their last multiplications could
+/// otherwise be fused into the sums' additions (floating-point contraction), and the results
+/// would depend on the compiler's inlining; with it they are bit for bit those of the call.
 template <class S, class P>
-inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f, const S& c,
-                                        const S& sn) {
+BERTH_MODEL_INLINE VesselStateT<S> derivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f, const S& c,
+                                              const S& sn) {
   using std::abs;
   VesselStateT<S> d;
   d.x = s.u * c - s.v * sn;
@@ -58,7 +75,21 @@ inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, co
   d.u = (f.X + p.m22 * s.v * s.r - p.d11 * s.u - p.d11q * abs(s.u) * s.u) * (1.0 / p.m11);
   d.v = (f.Y - p.m11 * s.u * s.r - p.d22 * s.v - p.d22q * abs(s.v) * s.v) * (1.0 / p.m22);
   d.r = (f.N - (p.m22 - p.m11) * s.u * s.v - p.d33 * s.r - p.d33q * abs(s.r) * s.r) * (1.0 / p.m33);
+  keepRounding(d.x);
+  keepRounding(d.y);
+  keepRounding(d.u);
+  keepRounding(d.v);
+  keepRounding(d.r);
   return d;
+}
+}  // namespace detail
+
+/// Time derivative of the state for a body force (thrust plus disturbance), with the cosine c
+/// and sine sn of the heading s.psi given.
+template <class S, class P>
+inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f, const S& c,
+                                        const S& sn) {
+  return detail::derivative(p, s, f, c, sn);
 }
 
 /// Time derivative of the state for a body force (thrust plus disturbance).
@@ -68,6 +99,30 @@ inline VesselStateT<S> vesselDerivative(const P& p, const VesselStateT<S>& s, co
   cosSin(s.psi, c, sn);
   return vesselDerivative(p, s, f, c, sn);
 }
+
+namespace detail {
+/// An RK4 stage: plain floating point (the simulator, the estimators) calls the derivative as it
+/// always has, and the compiler decides; SIMD lanes inline it.
+template <class S, class P>
+BERTH_MODEL_INLINE VesselStateT<S> stage(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f, const S& c,
+                                         const S& sn) {
+  if constexpr (std::is_floating_point_v<S>) {
+    return vesselDerivative(p, s, f, c, sn);
+  } else {
+    return derivative(p, s, f, c, sn);
+  }
+}
+template <class S, class P>
+BERTH_MODEL_INLINE VesselStateT<S> stage(const P& p, const VesselStateT<S>& s, const BodyForceT<S>& f) {
+  if constexpr (std::is_floating_point_v<S>) {
+    return vesselDerivative(p, s, f);
+  } else {
+    S c, sn;
+    cosSin(s.psi, c, sn);
+    return derivative(p, s, f, c, sn);
+  }
+}
+}  // namespace detail
 
 namespace detail {
 template <class S, class T>
@@ -82,10 +137,10 @@ inline VesselStateT<S> axpy(const VesselStateT<S>& s, const VesselStateT<S>& d, 
 template <class S, class P, class T>
 inline void vesselStepRk4(const P& p, VesselStateT<S>& s, const BodyForceT<S>& f, T dt, const S& cos_psi,
                           const S& sin_psi) {
-  const VesselStateT<S> k1 = vesselDerivative(p, s, f, cos_psi, sin_psi);
-  const VesselStateT<S> k2 = vesselDerivative(p, detail::axpy(s, k1, T(0.5) * dt), f);
-  const VesselStateT<S> k3 = vesselDerivative(p, detail::axpy(s, k2, T(0.5) * dt), f);
-  const VesselStateT<S> k4 = vesselDerivative(p, detail::axpy(s, k3, dt), f);
+  const VesselStateT<S> k1 = detail::stage(p, s, f, cos_psi, sin_psi);
+  const VesselStateT<S> k2 = detail::stage(p, detail::axpy(s, k1, T(0.5) * dt), f);
+  const VesselStateT<S> k3 = detail::stage(p, detail::axpy(s, k2, T(0.5) * dt), f);
+  const VesselStateT<S> k4 = detail::stage(p, detail::axpy(s, k3, dt), f);
   const T w = dt / T(6);
   s.x = s.x + w * (k1.x + 2 * k2.x + 2 * k3.x + k4.x);
   s.y = s.y + w * (k1.y + 2 * k2.y + 2 * k3.y + k4.y);

@@ -149,4 +149,34 @@ template <>
 inline void cosSin<mppi::Lane>(const mppi::Lane& x, mppi::Lane& c, mppi::Lane& sn) {
   mppi::cosSinLanes(x, c, sn);
 }
+
+/// A lane made opaque in registers: an empty asm that takes and gives back each packet (x86: an
+/// SSE/AVX register, "v"; aarch64: a SIMD register, "w"; elsewhere through memory).
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wignored-attributes"  // the vector type's alignment, as Eigen's own
+#endif
+template <>
+inline void keepRounding<mppi::Lane>(mppi::Lane& x) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__aarch64__)) && !defined(EIGEN_DONT_VECTORIZE)
+  using Packet = Eigen::internal::packet_traits<float>::type;
+  constexpr int n = Eigen::internal::unpacket_traits<Packet>::size;
+  for (int i = 0; i < mppi::kLanes; i += n) {
+    Packet p = Eigen::internal::ploadu<Packet>(x.data() + i);
+#if defined(__x86_64__)
+    asm volatile("" : "+v"(p));
+#else
+    asm volatile("" : "+w"(p));
+#endif
+    Eigen::internal::pstoreu(x.data() + i, p);
+  }
+#elif defined(__GNUC__)
+  asm volatile("" : "+m"(x));
+#else
+  (void)x;
+#endif
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 }  // namespace berth

@@ -130,6 +130,18 @@ void initialCovariances(const std::vector<Vec2>& pts, int k, const GmmConfig& cf
   }
 }
 
+/// The values made opaque to the optimiser, unchanged: products so marked are not fused into the
+/// additions that follow (floating-point contraction), so they are rounded as before.
+inline void keepRounded(double& a, double& b, double& c, double& d) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  asm volatile("" : "+x"(a), "+x"(b), "+x"(c), "+x"(d));
+#elif defined(__GNUC__) && defined(__aarch64__)
+  asm volatile("" : "+w"(a), "+w"(b), "+w"(c), "+w"(d));
+#elif defined(__GNUC__)
+  asm volatile("" : "+m"(a), "+m"(b), "+m"(c), "+m"(d));
+#endif
+}
+
 /// E step (log-sum-exp per point): responsibilities into `resp`; returns the log-likelihood.
 double expectation(const std::vector<Vec2>& pts, const GaussianMixture& g, Eigen::MatrixXd& resp) {
   const int n = static_cast<int>(pts.size()), k = g.size();
@@ -170,11 +182,21 @@ void maximisation(const std::vector<Vec2>& pts, const Eigen::MatrixXd& resp, con
     Vec2 mean = Vec2::Zero();
     for (int i = 0; i < n; ++i) mean += resp(i, c) * pts[static_cast<std::size_t>(i)];
     mean /= nk;
-    Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+    // S = sum r d d^T, each product rounded before it is added (as Eigen's outer-product
+    // temporary was), the sums in registers: the temporary's store and a wider load of it stalled.
+    double s00 = 0.0, s01 = 0.0, s10 = 0.0, s11 = 0.0;
     for (int i = 0; i < n; ++i) {
       const Vec2 d = pts[static_cast<std::size_t>(i)] - mean;
-      S += resp(i, c) * d * d.transpose();
+      const double a0 = resp(i, c) * d.x(), a1 = resp(i, c) * d.y();
+      double p00 = a0 * d.x(), p10 = a1 * d.x(), p01 = a0 * d.y(), p11 = a1 * d.y();
+      keepRounded(p00, p10, p01, p11);
+      s00 += p00;
+      s10 += p10;
+      s01 += p01;
+      s11 += p11;
     }
+    Eigen::Matrix2d S;
+    S << s00, s01, s10, s11;
     g.means[ci] = mean;
     g.covariances[ci] = S / nk + cfg.reg_covar * Eigen::Matrix2d::Identity();
     g.weights[ci] = std::max(nk / n, 1e-9);

@@ -129,9 +129,9 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   // >= 99 % detected, no phantom and 5 cm in width and length: the width is met, the rest not yet.
   EXPECT_GE(in_view, 30);
   EXPECT_GE(free_detected, 0.85 * free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(detected, 0.75 * in_view);            // occupied slips seen from outside are missed most
+  EXPECT_GE(detected, 0.9 * in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
   EXPECT_EQ(occupancy_right, detected);
-  EXPECT_LE(phantoms, 3);
+  EXPECT_LE(phantoms, 1);  // one: an occupied slip and a pier seen end-on, 4.8 m wide
   EXPECT_LE(median(width_err), 0.05);
   EXPECT_LE(median(length_err), 0.15);
   EXPECT_LE(median(pos_err), 0.08);
@@ -139,6 +139,29 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
 
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
 // (face y = -20), its centre at x = 12; the vessel berthed 1 m off the face, heading east.
+TEST(BerthSurvey, OneReturnThrownOffByNoiseDoesNotSplitAFace) {
+  // A wall 1.2 m long, 8 m ahead, across the rays, one return every 2 cm; the 31st 0.35 m off it
+  // (3.5 sigma of the range noise). Then the same wall with a corner: 0.6 m more along a second
+  // wall at right angles, which must still split off.
+  ScanPoints pts;
+  for (int i = 0; i < 60; ++i) {
+    pts.xy.emplace_back(8.0 + (i == 30 ? 0.35 : 0.0), -0.6 + 0.02 * i);
+    pts.ray.push_back(static_cast<std::uint32_t>(i));
+  }
+  const SurveyConfig cfg;
+  auto faces = extractFaces(pts, Vec2::Zero(), 0.0017, cfg);
+  ASSERT_EQ(faces.size(), 1u);
+  EXPECT_NEAR(faces[0].length(), 1.18, 0.03);
+  for (int i = 1; i <= 30; ++i) {
+    pts.xy.emplace_back(8.0 + 0.02 * i, 0.58);
+    pts.ray.push_back(static_cast<std::uint32_t>(59 + i));
+  }
+  faces = extractFaces(pts, Vec2::Zero(), 0.0017, cfg);
+  ASSERT_GE(faces.size(), 1u);
+  EXPECT_NEAR(faces[0].line.direction().x(), 0.0, 0.02);  // the first wall alone, not a chord across the corner
+  EXPECT_NEAR(faces[0].length(), 1.18, 0.05);
+}
+
 TEST(BerthSurvey, MarinaAlongsideGapBetweenTheMooredBoats) {
   const Scene scene = Scene::preset("marina");
   int views = 0, found = 0, phantoms = 0, occupied = 0;

@@ -84,8 +84,8 @@ std::vector<std::vector<int>> runs(const std::vector<Vec2>& P, const Vec2& senso
   return out;
 }
 
-/// Splits one run where a return lies more than split_threshold off the chord of its piece
-/// (chord ends: means of the first and last three returns), into `pieces`.
+/// Splits one run where it bends more than split_threshold off the chord of its piece (chord
+/// ends: means of the first and last three returns), into `pieces`.
 void splitRun(const std::vector<Vec2>& P, const std::vector<int>& run, const SurveyConfig& cfg,
               std::vector<std::vector<int>>& pieces) {
   std::vector<std::pair<std::size_t, std::size_t>> stack{{0, run.size()}};
@@ -97,11 +97,17 @@ void splitRun(const std::vector<Vec2>& P, const std::vector<int>& run, const Sur
     const Vec2 p0 = (at(lo) + at(lo + 1) + at(lo + 2)) / 3.0;
     const Vec2 p1 = (at(hi - 1) + at(hi - 2) + at(hi - 3)) / 3.0;
     const Vec2 u = (p1 - p0).norm() > 1e-9 ? Vec2((p1 - p0).normalized()) : Vec2(1.0, 0.0);
+    // A return's offset is the middle one of its own and its two neighbours': a corner moves all
+    // three off the chord, one return thrown off by the range noise (3 sigma is 0.3 m) does not.
+    const auto offset = [&](std::size_t k) {
+      const Vec2 d = at(k) - p0;
+      return std::abs(d.x() * u.y() - d.y() * u.x());
+    };
     std::size_t worst = lo;
     double dmax = 0.0;
-    for (std::size_t k = lo; k < hi; ++k) {
-      const Vec2 d = at(k) - p0;
-      const double off = std::abs(d.x() * u.y() - d.y() * u.x());
+    for (std::size_t k = lo + 1; k + 1 < hi; ++k) {
+      const double a = offset(k - 1), b = offset(k), c = offset(k + 1);
+      const double off = std::max(std::min(a, b), std::min(std::max(a, b), c));
       if (off > dmax) dmax = off, worst = k;
     }
     if (dmax > cfg.split_threshold && worst > lo + 2 && worst + 3 < hi) {

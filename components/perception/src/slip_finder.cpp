@@ -23,6 +23,28 @@ Interval along(const Face& f, const Vec2& u, const Vec2& origin) {
 struct Sight {
   const ScanView& scan;
   Pose2 mount;
+  const ScanPoints& points;
+  /// Returns lie along the line through `on` (direction u, within `tol`) from `from` to `to`
+  /// (along u, from `on`), no stretch of it longer than `hole` without one: a wall goes on there,
+  /// though its returns, seen at a grazing angle, fell into a run of their own too short for a face.
+  bool bridged(const Vec2& on, const Vec2& u, double from, double to, double tol, double hole) const {
+    if (to < from) std::swap(from, to);
+    const Vec2 n(-u.y(), u.x());
+    std::vector<double> at;
+    for (const Vec2& q : points.xy) {
+      const Vec2 d = q - on;
+      const double t = u.dot(d);
+      if (t > from - hole && t < to + hole && std::abs(n.dot(d)) < tol) at.push_back(t);
+    }
+    std::sort(at.begin(), at.end());
+    double reached = from;
+    for (const double t : at) {
+      if (t > reached + hole) return false;
+      reached = std::max(reached, t);
+      if (reached >= to) return true;
+    }
+    return reached + hole >= to;
+  }
   /// The ray towards `p` returned from well before it: something nearer hides `p`.
   bool hidden(const Vec2& p) const {
     const Vec2 l = mount.toLocal(p);
@@ -81,16 +103,18 @@ std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sigh
 }
 
 /// A moored boat's side: a face along `u` with a face across `u` at one of its ends (within
-/// 0.3 m) that runs on away from the sensor, behind it, for longer than a pier is thick (3
-/// wall_thickness, 0.6 m at least): the boat's end, seen round the corner. A pier's face meets the
-/// quay at its end too, but the quay runs on towards the sensor, into the slip it looks into.
+/// 0.45 m: at the grazing angle a boat's side is seen at, the range noise spreads its last returns
+/// that far past its corner) that runs on away from the sensor, behind it, for longer than a pier
+/// is thick (3 wall_thickness, 0.6 m at least): the boat's end, seen round the corner. A pier's
+/// face meets the quay at its end too, but the quay runs on towards the sensor, into the slip it
+/// looks into.
 bool boatSide(const Face& D, const std::vector<Face>& faces, const Vec2& u, const SurveyConfig& cfg) {
   const double min_end = std::max(0.6, 3.0 * cfg.wall_thickness);
   for (const Face& E : faces) {
     if (&E == &D || E.length() < min_end) continue;
     if (std::abs(E.line.direction().dot(u)) > std::sin(cfg.parallel_tolerance)) continue;
     for (const auto& [near, far] : {std::pair{E.a, E.b}, std::pair{E.b, E.a}}) {
-      if ((near - D.a).norm() >= 0.3 && (near - D.b).norm() >= 0.3) continue;
+      if ((near - D.a).norm() >= 0.45 && (near - D.b).norm() >= 0.45) continue;
       if ((far - near).dot(D.toward_sensor) < -min_end) return true;
     }
   }
@@ -146,7 +170,9 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
       const double gap = sh * (tau - f[w]);
       if (gap >= -0.4 && gap <= cfg.back_gap) return true;
       const Vec2 on = s.origin + (w == 0 ? 0.0 : s.offset) * s.n;
-      return gap > cfg.back_gap && sight.hidden(on + (f[w] + sh * std::min(0.4, gap - 0.1)) * s.u);
+      if (gap <= cfg.back_gap) return false;
+      return sight.hidden(on + (f[w] + sh * std::min(0.4, gap - 0.1)) * s.u) ||
+             (gap < cfg.max_bridge && sight.bridged(on, s.u, f[w], tau - sh * cfg.back_gap, cfg.inlier_threshold, cfg.bridge_hole));
     };
     if (!reaches(0) || !reaches(1)) continue;
     const Vec2 h = sh * s.u;
@@ -211,7 +237,7 @@ int insidePoints(const SlipObservation& o, const ScanPoints& points, const Surve
 
 std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const ScanPoints& points, const ScanView& scan,
                                        const Pose2& mount, const SurveyConfig& cfg) {
-  const Sight sight{scan, mount};
+  const Sight sight{scan, mount, points};
   std::vector<SlipObservation> found;
   for (std::size_t i = 0; i < faces.size(); ++i) {
     for (std::size_t j = i + 1; j < faces.size(); ++j) {

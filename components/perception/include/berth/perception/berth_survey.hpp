@@ -44,6 +44,8 @@ struct SurveyConfig {
   double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)
   double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
   double min_back_cover = 0.3;     ///< the back wall shows over this much of the slip's width (m)
+  double max_bridge = 2.5;         ///< a side wall's face may end this short of the back (m) ...
+  double bridge_hole = 0.8;        ///< ... where its line's returns go on with no hole longer than this (m)
   int occupied_min_points = 10;    ///< returns inside a slip, or in its way in, that make it occupied
   double entrance_length = 2.5;    ///< its way in: this far in front of its open face, between its walls (m)
   double occupied_margin = 0.45;   ///< ... at least this far inside its walls and open face (m): 4.5

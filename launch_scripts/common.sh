@@ -89,16 +89,18 @@ berth_lock_domain() {
 }
 
 # The processes a launch script started (append each pid to BERTH_PIDS); berth_stop_all stops
-# them: SIGTERM, up to 3 s for them to exit, then SIGKILL, and reaps them.
+# them: SIGTERM, up to 3 s for them to exit (looked at every 20 ms: a component's DDS teardown
+# takes 0.1-0.2 s, and each episode of a campaign run one by one waits for it), then SIGKILL,
+# and reaps them.
 BERTH_PIDS=()
 berth_stop_all() {
   local p alive
   for p in "${BERTH_PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for _ in $(seq 1 30); do
+  for _ in $(seq 1 150); do
     alive=0
     for p in "${BERTH_PIDS[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
     [ "$alive" -eq 0 ] && break
-    sleep 0.1
+    sleep 0.02
   done
   for p in "${BERTH_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true

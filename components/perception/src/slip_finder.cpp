@@ -24,26 +24,16 @@ struct Sight {
   const ScanView& scan;
   Pose2 mount;
   const ScanPoints& points;
-  /// Returns lie along the line through `on` (direction u, within `tol`) from `from` to `to`
-  /// (along u, from `on`), no stretch of it longer than `hole` without one: a wall goes on there,
-  /// though its returns, seen at a grazing angle, fell into a run of their own too short for a face.
-  bool bridged(const Vec2& on, const Vec2& u, double from, double to, double tol, double hole) const {
-    if (to < from) std::swap(from, to);
+  /// Where along the line through `on` (direction u) the returns within `tol` of it lie, sorted.
+  std::vector<double> alongLine(const Vec2& on, const Vec2& u, double tol) const {
     const Vec2 n(-u.y(), u.x());
     std::vector<double> at;
     for (const Vec2& q : points.xy) {
       const Vec2 d = q - on;
-      const double t = u.dot(d);
-      if (t > from - hole && t < to + hole && std::abs(n.dot(d)) < tol) at.push_back(t);
+      if (std::abs(n.dot(d)) < tol) at.push_back(u.dot(d));
     }
     std::sort(at.begin(), at.end());
-    double reached = from;
-    for (const double t : at) {
-      if (t > reached + hole) return false;
-      reached = std::max(reached, t);
-      if (reached >= to) return true;
-    }
-    return reached + hole >= to;
+    return at;
   }
   /// The ray towards `p` returned from well before it: something nearer hides `p`.
   bool hidden(const Vec2& p) const {
@@ -71,7 +61,24 @@ struct SidePair {
   bool inner;         ///< both faces are the walls' inner ones
   Interval ia, ib;
   bool hidden[2][2];  ///< [A, B][lo, hi]: that end may go on behind something nearer
+  /// Per wall, the positions along its face's line of the returns on it (Sight::alongLine), found
+  /// when a back wall first asks.
+  mutable std::optional<std::vector<double>> on_line[2];
 };
+
+/// The sorted positions `at` cover [from, to] with no stretch longer than `hole` without one: a
+/// wall goes on there, though its returns, seen at a grazing angle, fell into a run of their own
+/// too short for a face.
+bool covered(const std::vector<double>& at, double from, double to, double hole) {
+  if (to < from) std::swap(from, to);
+  double reached = from;
+  for (auto it = std::lower_bound(at.begin(), at.end(), from - hole); it != at.end(); ++it) {
+    if (*it > reached + hole) return false;
+    reached = std::max(reached, *it);
+    if (reached >= to) return true;
+  }
+  return reached + hole >= to;
+}
 
 bool parallel(const Face& f, const Face& g, double tol) {
   return std::abs(f.line.direction().dot(g.line.direction())) >= std::cos(tol);
@@ -82,7 +89,7 @@ double clearMax(const SurveyConfig& c) { return 2.0 * c.size.max_half_width - c.
 
 std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {
   if (!parallel(A, B, cfg.parallel_tolerance)) return std::nullopt;
-  SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, false, {}, {}, {}};
+  SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, false, {}, {}, {}, {}};
   if (s.offset < 0.0) s.n = -s.n, s.offset = -s.offset;
   const double t = cfg.wall_thickness;
   const bool a_inner = A.toward_sensor.dot(s.n) > 0.0, b_inner = B.toward_sensor.dot(s.n) < 0.0;
@@ -137,6 +144,12 @@ bool splitByAnother(const SidePair& s, const std::vector<Face>& faces, const Sur
   return false;
 }
 
+const std::vector<double>& returnsOn(const SidePair& s, int w, const Vec2& on, const Sight& sight, const SurveyConfig& cfg) {
+  auto& r = s.on_line[w];
+  if (!r) r = sight.alongLine(on, s.u, cfg.inlier_threshold);
+  return *r;
+}
+
 /// The back wall of a side pair: a face across the mid-line at both walls' far ends, showing over
 /// part of the width. Returns the slip without its occupancy.
 std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg) {
@@ -172,7 +185,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
       const Vec2 on = s.origin + (w == 0 ? 0.0 : s.offset) * s.n;
       if (gap <= cfg.back_gap) return false;
       return sight.hidden(on + (f[w] + sh * std::min(0.4, gap - 0.1)) * s.u) ||
-             (gap < cfg.max_bridge && sight.bridged(on, s.u, f[w], tau - sh * cfg.back_gap, cfg.inlier_threshold, cfg.bridge_hole));
+             (gap < cfg.max_bridge && covered(returnsOn(s, w, on, sight, cfg), f[w], tau - sh * cfg.back_gap, cfg.bridge_hole));
     };
     if (!reaches(0) || !reaches(1)) continue;
     const Vec2 h = sh * s.u;

@@ -73,34 +73,44 @@ const BerthTruth* matchTruth(const std::vector<BerthTruth>& truth, const SlipObs
   return nullptr;
 }
 
-TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
+/// What the survey finds over a grid of views of the marina's basin (two headings each).
+struct GridResult {
+  int views = 0, in_view = 0, detected = 0, phantoms = 0, occupancy_right = 0, measured = 0, free_in_view = 0,
+      free_detected = 0;
+  std::vector<double> width_err, length_err, pos_err;
+};
+
+struct Grid {
+  double x0, x1, dx, y0, y1, dy;
+  std::uint64_t seed;
+};
+
+GridResult surveyGrid(const Grid& g) {
   const Scene scene = Scene::preset("marina");
   const std::vector<BerthTruth> truth = scene.berths();
-  int in_view = 0, detected = 0, phantoms = 0, occupancy_right = 0, measured = 0, free_in_view = 0, free_detected = 0;
-  std::vector<double> width_err, length_err, pos_err;
-  std::uint64_t seed = 1;
-  for (double x = 6.0; x <= 13.0; x += 3.5) {
-    for (double y = -14.0; y <= 8.0; y += 2.75) {
+  GridResult r;
+  std::uint64_t seed = g.seed;
+  for (double x = g.x0; x <= g.x1 + 1e-9; x += g.dx) {
+    for (double y = g.y0; y <= g.y1 + 1e-9; y += g.dy) {
       for (double psi : {0.0, 2.0}) {
         const Pose2 vessel{x, y, psi};
-        const ViewResult r = survey(scene, vessel, seed++);
-        for (const SlipObservation& o : r.slips) {
-          const BerthTruth* b = matchTruth(truth, o);
-          if (!b) {
-            ++phantoms;
-            std::printf("phantom from (%.1f, %.1f): (%.2f, %.2f, %.0f deg) %.2f x %.2f\n", x, y, o.pose.x, o.pose.y,
-                        radToDeg(o.pose.psi), o.length, o.clear_width);
-          }
+        const ViewResult v = survey(scene, vessel, seed++);
+        ++r.views;
+        for (const SlipObservation& o : v.slips) {
+          if (matchTruth(truth, o)) continue;
+          ++r.phantoms;
+          std::printf("phantom from (%.1f, %.1f): (%.2f, %.2f, %.0f deg) %.2f x %.2f\n", x, y, o.pose.x, o.pose.y,
+                      radToDeg(o.pose.psi), o.length, o.clear_width);
         }
         for (const BerthTruth& b : truth) {
           if (!b.slip) continue;
-          const auto n = wallReturns(b.dock, r.exact_points);
+          const auto n = wallReturns(b.dock, v.exact_points);
           const int walls = (n[0] >= 15) + (n[1] >= 15) + (n[2] >= 15);
-          if (walls < 3) continue;  // TODO: >= 2
-          ++in_view;
-          free_in_view += !b.occupied;
+          if (walls < 3) continue;  // TODO: >= 2 (73 of 106 in the first grid)
+          ++r.in_view;
+          r.free_in_view += !b.occupied;
           const SlipObservation* seen = nullptr;
-          for (const SlipObservation& o : r.slips) {
+          for (const SlipObservation& o : v.slips) {
             if (matchTruth(truth, o) == &b) seen = &o;
           }
           if (!seen) {
@@ -108,14 +118,14 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
                         n[1], n[2]);
             continue;
           }
-          ++detected;
-          free_detected += !b.occupied;
-          occupancy_right += seen->occupied == b.occupied;
-          pos_err.push_back((seen->pose.position() - b.dock.pose.position()).norm());
+          ++r.detected;
+          r.free_detected += !b.occupied;
+          r.occupancy_right += seen->occupied == b.occupied;
+          r.pos_err.push_back((seen->pose.position() - b.dock.pose.position()).norm());
           if (seen->inner_faces) {
-            ++measured;
-            width_err.push_back(std::abs(seen->clear_width - (2.0 * b.dock.half_width - kPier)));
-            length_err.push_back(std::abs(seen->length - b.dock.side_length));
+            ++r.measured;
+            r.width_err.push_back(std::abs(seen->clear_width - (2.0 * b.dock.half_width - kPier)));
+            r.length_err.push_back(std::abs(seen->length - b.dock.side_length));
           }
         }
       }
@@ -123,18 +133,39 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   }
   std::printf("views %d; slips with all three walls in view %d (free %d), detected %d (free %d), measured from inside "
               "%d, occupancy right %d, phantoms %d; median errors: width %.3f, length %.3f, position %.3f m\n",
-              static_cast<int>(seed - 1), in_view, free_in_view, detected, free_detected, measured, occupancy_right,
-              phantoms, median(width_err), median(length_err), median(pos_err));
-  // What the survey does today (docs/perception.md, "Every berth in view"); issue #14's targets are
-  // >= 99 % detected, no phantom and 5 cm in width and length: the width is met, the rest not yet.
-  EXPECT_GE(in_view, 30);
-  EXPECT_GE(free_detected, 0.85 * free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(detected, 0.9 * in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
-  EXPECT_EQ(occupancy_right, detected);
-  EXPECT_LE(phantoms, 1);  // one: an occupied slip and a pier seen end-on, 4.8 m wide
-  EXPECT_LE(median(width_err), 0.05);
-  EXPECT_LE(median(length_err), 0.15);
-  EXPECT_LE(median(pos_err), 0.08);
+              r.views, r.in_view, r.free_in_view, r.detected, r.free_detected, r.measured, r.occupancy_right, r.phantoms,
+              median(r.width_err), median(r.length_err), median(r.pos_err));
+  return r;
+}
+
+// What the survey does today (docs/perception.md, "Every berth in view"); issue #14's targets are
+// >= 99 % detected, no phantom and 5 cm in width and length: width, length and phantoms are met
+// here, detection not yet.
+TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
+  const GridResult r = surveyGrid({6.0, 13.0, 3.5, -14.0, 8.0, 2.75, 1});
+  EXPECT_EQ(r.views, 54);
+  EXPECT_GE(r.in_view, 30);
+  EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
+  EXPECT_GE(r.detected, 0.9 * r.in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
+  EXPECT_EQ(r.occupancy_right, r.detected);
+  EXPECT_EQ(r.phantoms, 0);
+  EXPECT_LE(median(r.width_err), 0.05);
+  EXPECT_LE(median(r.length_err), 0.05);
+  EXPECT_LE(median(r.pos_err), 0.08);
+}
+
+// A second, denser grid of other views and other noise, that nothing was tuned on (the thirteenth
+// session's changes were read off the first grid only): 95 of 112 slips, 1 phantom (S6 measured
+// 4.0 m long); the twelfth session's code found 83, with 7 phantoms.
+TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
+  const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
+  EXPECT_EQ(r.views, 144);
+  EXPECT_GE(r.in_view, 100);
+  EXPECT_GE(r.detected, 0.82 * r.in_view);  // head-on views of the occupied S4 are missed
+  EXPECT_EQ(r.occupancy_right, r.detected);
+  EXPECT_LE(r.phantoms, 2);
+  EXPECT_LE(median(r.width_err), 0.05);
+  EXPECT_LE(median(r.length_err), 0.05);
 }
 
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay

@@ -121,7 +121,13 @@ bool boatSide(const Face& D, const std::vector<Face>& faces, const Vec2& u, cons
     if (&E == &D || E.length() < min_end) continue;
     if (std::abs(E.line.direction().dot(u)) > std::sin(cfg.parallel_tolerance)) continue;
     for (const auto& [near, far] : {std::pair{E.a, E.b}, std::pair{E.b, E.a}}) {
-      if ((near - D.a).norm() >= 0.45 && (near - D.b).norm() >= 0.45) continue;
+      // At D's end, or on its line up to 1 m beyond it (the side's last returns near the corner
+      // lost to the grazing angle).
+      const double off_line = std::abs(D.line.signedDistance(near));
+      const Vec2 dd = D.line.direction();
+      const double beyond = std::max(dd.dot(D.a - near), dd.dot(near - D.b));
+      const bool at_end = (near - D.a).norm() < 0.45 || (near - D.b).norm() < 0.45;
+      if (!at_end && !(off_line < 0.15 && beyond > 0.0 && beyond < 1.0)) continue;
       if ((far - near).dot(D.toward_sensor) < -min_end) return true;
     }
   }

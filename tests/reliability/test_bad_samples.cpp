@@ -41,22 +41,21 @@ TEST(BadSamples, ComponentsRejectOrClampAndKeepRunning) {
     future.thrust({6, 6, 6, 6});
     cmd_pub->publish(future);
 
-    sensor_msgs::msg::LaserScan short_scan;
-    short_scan.header().stamp(stamp);
-    short_scan.angle_min(-3.14159f);
-    short_scan.angle_increment(0.0017453f);
-    short_scan.range_max(50.0f);
-    short_scan.ranges(std::vector<float>(10, 5.0f));
-    scan_pub->publish(short_scan);
-    sensor_msgs::msg::LaserScan nan_scan = short_scan;
-    nan_scan.ranges(std::vector<float>(3600, std::numeric_limits<float>::quiet_NaN()));
-    scan_pub->publish(nan_scan);
-    sensor_msgs::msg::LaserScan bad_angles = nan_scan;
-    bad_angles.angle_increment(std::numeric_limits<float>::quiet_NaN());
-    scan_pub->publish(bad_angles);
-    sensor_msgs::msg::LaserScan future_scan = nan_scan;
-    future_scan.header().stamp(bd::toTimeMsg(t + 500.0));
-    scan_pub->publish(future_scan);
+    // One bad scan a round, in turn: the perception takes the newest scan only, so a burst of
+    // them would leave it the last one (under load, every round).
+    sensor_msgs::msg::LaserScan scan;
+    scan.header().stamp(stamp);
+    scan.angle_min(-3.14159f);
+    scan.angle_increment(0.0017453f);
+    scan.range_max(50.0f);
+    scan.ranges(std::vector<float>(3600, std::numeric_limits<float>::quiet_NaN()));
+    switch (rounds % 4) {
+      case 0: scan.ranges(std::vector<float>(10, 5.0f)); break;                            // 10 rays
+      case 1: break;                                                                       // all NaN
+      case 2: scan.angle_increment(std::numeric_limits<float>::quiet_NaN()); break;        // bad angles
+      default: scan.header().stamp(bd::toTimeMsg(t + 500.0)); break;                       // future
+    }
+    scan_pub->publish(scan);
 
     berth_msgs::msg::DockDetection nan_det;
     nan_det.header().stamp(stamp);

@@ -1,7 +1,12 @@
-// The berth survey's topics (berth_topics.hpp).
+// The berth survey's topics and the messages of the perception's answers (berth_topics.hpp).
 #include "berth_topics.hpp"
 
 #include "berth/common/conversions.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
 
 namespace berth::perception_node {
 
@@ -107,6 +112,58 @@ void BerthTopics::publish(const builtin_interfaces::msg::Time& stamp, const bp::
   if (!marks.markers().empty() || last_marker_count_ > 0) markers_->publish(marks);
   last_marker_count_ = marks.markers().size();
 }
+
+namespace {
+/// Wall lines of no role (berth_msgs WallSegment ROLE_UNKNOWN), appended to msg.walls.
+void addUnknownWalls(berth_msgs::msg::DockDetection& msg, const std::vector<berth::Segment>& segs) {
+  for (const auto& seg : segs) {
+    berth_msgs::msg::WallSegment ws;
+    ws.start(bd::toPoint(seg.a));
+    ws.end(bd::toPoint(seg.b));
+    ws.role(berth_msgs::msg::WallSegment_Constants::ROLE_UNKNOWN);
+    ws.clearance(std::numeric_limits<double>::infinity());
+    msg.walls().push_back(ws);
+  }
+}
+}  // namespace
+
+void fillDetection(berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
+  msg.detected(e.detected);
+  msg.measured(e.measured);
+  msg.center(bd::toPoint(e.dock.position()));
+  // Alongside: the estimate's pose is the axis towards the quay; a berthed vessel lies along it.
+  msg.orientation(e.alongside ? berth::wrapAngle(e.dock.psi + 0.5 * std::numbers::pi) : e.dock.psi);
+  msg.berth_type(e.alongside ? berth_msgs::msg::DockDetection_Constants::BERTH_ALONGSIDE
+                             : berth_msgs::msg::DockDetection_Constants::BERTH_SLIP);
+  msg.entry(bd::toPoint(e.entry));
+  msg.quality(e.quality);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) msg.pose_covariance()[3 * i + j] = e.covariance(i, j);
+  }
+  msg.num_points(static_cast<uint32_t>(std::max(0, e.num_points)));
+  msg.visible_walls(static_cast<uint32_t>(std::max(0, e.visible_walls)));
+  msg.age(e.age);
+  msg.processing_time_ms(static_cast<float>(e.processing_time_ms));
+  msg.min_clearance(e.detected ? e.min_clearance : std::numeric_limits<double>::infinity());
+  namespace W = berth_msgs::msg::WallSegment_Constants;
+  if (!e.detected) {
+    // No dock recognised: report the wall lines seen (role unknown) so the controller can
+    // look around them.
+    addUnknownWalls(msg, e.observed_walls);
+    return;
+  }
+  for (const auto& w : e.walls) {
+    berth_msgs::msg::WallSegment ws;
+    ws.start(bd::toPoint(w.segment.a));
+    ws.end(bd::toPoint(w.segment.b));
+    ws.role(w.role == bp::WallRole::Left ? W::ROLE_LEFT : w.role == bp::WallRole::Right ? W::ROLE_RIGHT : W::ROLE_BACK);
+    ws.clearance(w.clearance);
+    ws.num_points(static_cast<uint32_t>(std::max(0, w.num_points)));
+    msg.walls().push_back(ws);
+  }
+  addUnknownWalls(msg, e.obstacles);  // other walls near the vessel, after the dock's three
+}
+
 
 visualization_msgs::msg::MarkerArray dockMarkers(const berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
   namespace M = visualization_msgs::msg::Marker_Constants;

@@ -16,6 +16,10 @@
 
 namespace berth::perception_node {
 
+/// The perception's answer `e` into `msg` (berth_msgs/DockDetection; its stamp set already): the
+/// dock, its walls with their roles and clearances, or without a dock the wall lines seen.
+void fillDetection(berth_msgs::msg::DockDetection& msg, const perception::DockEstimate& e);
+
 /// /dock/markers for one answer of the perception (either mode): the dock's walls (orange when
 /// measured in this scan, grey when tracked), its centre, its entry point and a label.
 visualization_msgs::msg::MarkerArray dockMarkers(const berth_msgs::msg::DockDetection& msg,

@@ -202,18 +202,51 @@ class PerceptionNode {
     return std::nullopt;
   }
 
-  void handle(const sensor_msgs::msg::LaserScan& s) {
-    const double t = bd::fromTimeMsg(s.header().stamp());
+  /// The answer to scan s before it is looked at: its stamp, nothing detected.
+  static berth_msgs::msg::DockDetection answerTo(const sensor_msgs::msg::LaserScan& s) {
+    berth_msgs::msg::DockDetection msg;
+    msg.header().stamp(s.header().stamp());
+    msg.header().frame_id("map");
+    msg.min_clearance(std::numeric_limits<double>::infinity());
+    return msg;
+  }
+
+  /// Whether scan s, stamped t, goes on to the detector. One stamped in the future of the
+  /// odometry is dropped unanswered (its stamp would release the simulator's lockstep wait for
+  /// scans not yet taken) and does not move last_stamp_. Before the first odometry (another
+  /// topic: it may come just after) it waits as poseAt does; without any, the scan's stamp cannot
+  /// be judged: it is answered (not detected) and does not become the newest stamp either. A
+  /// future-stamped one that did made the next true scan look like a new episode whose odometry
+  /// never came, and every later scan went unanswered.
+  bool admit(const sensor_msgs::msg::LaserScan& s, double t) {
+    bool no_odometry = false;
     {
-      // A scan stamped in the future of the odometry is not answered (its stamp would release
-      // the simulator's lockstep wait for scans not yet taken) and does not move last_stamp_.
-      std::lock_guard<std::mutex> l(m_);
+      std::unique_lock<std::mutex> l(m_);
+      cv_.wait_for(l, std::chrono::milliseconds(static_cast<long>(nc_.odom_wait_s * 1000)), [&] { return !odom_.empty(); });
       if (!odom_.empty() && t > odom_.back().t + nc_.max_future_s) {
         future_scan_warning_.warn("dropped a scan stamped t = " + fmt(t, 2) + " s, after the newest odometry at t = " +
                            fmt(odom_.back().t, 2) + " s (more than node.max_future_s)");
-        return;
+        return false;
       }
+      no_odometry = odom_.empty();
     }
+    if (no_odometry) {
+      odom_warning_.warn("no odometry yet for the scan at t = " + fmt(t, 2) + " s; answering not detected");
+      det_pub_->publish(answerTo(s));
+      return false;
+    }
+    return true;
+  }
+
+  void handle(const sensor_msgs::msg::LaserScan& s) {
+    const double t = bd::fromTimeMsg(s.header().stamp());
+    if (auto err = validate(s)) {  // answered, and its stamp not taken: a malformed scan is no clock
+      // One rate limit per kind of defect, so each kind is reported.
+      (err->find("ranges: expected") != std::string::npos ? length_warning_ : scan_warning_).warn("rejected " + *err);
+      det_pub_->publish(answerTo(s));
+      return;
+    }
+    if (!admit(s, t)) return;
     if (t < last_stamp_) {
       perception_ = bp::DockPerception(dc_);  // sim time went back: a new episode, forget the old dock
       if (berths_) berths_ = std::make_unique<bp::BerthPerception>(dc_, bc_);
@@ -228,16 +261,7 @@ class PerceptionNode {
                                      " s): new episode, tracker reset");
     }
     last_stamp_ = t;
-    berth_msgs::msg::DockDetection msg;
-    msg.header().stamp(s.header().stamp());
-    msg.header().frame_id("map");
-    msg.min_clearance(std::numeric_limits<double>::infinity());
-    if (auto err = validate(s)) {
-      // One rate limit per kind of defect, so each kind is reported.
-      (err->find("ranges: expected") != std::string::npos ? length_warning_ : scan_warning_).warn("rejected " + *err);
-      det_pub_->publish(msg);
-      return;
-    }
+    berth_msgs::msg::DockDetection msg = answerTo(s);
     const auto pose = poseAt(t);
     if (!pose) {
       odom_warning_.warn("no odometry yet for the scan at t = " + fmt(t, 2) + " s; answering not detected");
@@ -254,7 +278,7 @@ class PerceptionNode {
     if (auto rule = berth_topics_ ? berth_topics_->takeRule() : std::nullopt) berths_->chooser().setRule(*rule);
     const bp::DockEstimate e =
         berths_ ? berths_->process(t, view, *pose, pose_nav_).target : perception_.process(t, view, *pose, pose_nav_);
-    fill(msg, e);
+    berth::perception_node::fillDetection(msg, e);
     if (berths_) {  // the choice and its reason ride with the detection (the simulator's /episode)
       const auto& ch = berths_->chooser();
       msg.berth_id(ch.chosen() ? "B" + std::to_string(ch.chosen()) : std::string());
@@ -273,55 +297,6 @@ class PerceptionNode {
     }
     marker_pub_->publish(berth::perception_node::dockMarkers(msg, e));
     writeCsv(t, e);
-  }
-
-  /// Wall lines of no role (berth_msgs WallSegment ROLE_UNKNOWN), appended to msg.walls.
-  static void addUnknownWalls(berth_msgs::msg::DockDetection& msg, const std::vector<berth::Segment>& segs) {
-    for (const auto& seg : segs) {
-      berth_msgs::msg::WallSegment ws;
-      ws.start(bd::toPoint(seg.a));
-      ws.end(bd::toPoint(seg.b));
-      ws.role(berth_msgs::msg::WallSegment_Constants::ROLE_UNKNOWN);
-      ws.clearance(std::numeric_limits<double>::infinity());
-      msg.walls().push_back(ws);
-    }
-  }
-
-  void fill(berth_msgs::msg::DockDetection& msg, const bp::DockEstimate& e) {
-    msg.detected(e.detected);
-    msg.measured(e.measured);
-    msg.center(bd::toPoint(e.dock.position()));
-    // Alongside: the estimate's pose is the axis towards the quay; a berthed vessel lies along it.
-    msg.orientation(e.alongside ? berth::wrapAngle(e.dock.psi + 0.5 * std::numbers::pi) : e.dock.psi);
-    msg.berth_type(e.alongside ? berth_msgs::msg::DockDetection_Constants::BERTH_ALONGSIDE
-                               : berth_msgs::msg::DockDetection_Constants::BERTH_SLIP);
-    msg.entry(bd::toPoint(e.entry));
-    msg.quality(e.quality);
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) msg.pose_covariance()[3 * i + j] = e.covariance(i, j);
-    }
-    msg.num_points(static_cast<uint32_t>(std::max(0, e.num_points)));
-    msg.visible_walls(static_cast<uint32_t>(std::max(0, e.visible_walls)));
-    msg.age(e.age);
-    msg.processing_time_ms(static_cast<float>(e.processing_time_ms));
-    msg.min_clearance(e.detected ? e.min_clearance : std::numeric_limits<double>::infinity());
-    namespace W = berth_msgs::msg::WallSegment_Constants;
-    if (!e.detected) {
-      // No dock recognised: report the wall lines seen (role unknown) so the controller can
-      // look around them.
-      addUnknownWalls(msg, e.observed_walls);
-      return;
-    }
-    for (const auto& w : e.walls) {
-      berth_msgs::msg::WallSegment ws;
-      ws.start(bd::toPoint(w.segment.a));
-      ws.end(bd::toPoint(w.segment.b));
-      ws.role(w.role == bp::WallRole::Left ? W::ROLE_LEFT : w.role == bp::WallRole::Right ? W::ROLE_RIGHT : W::ROLE_BACK);
-      ws.clearance(w.clearance);
-      ws.num_points(static_cast<uint32_t>(std::max(0, w.num_points)));
-      msg.walls().push_back(ws);
-    }
-    addUnknownWalls(msg, e.obstacles);  // other walls near the vessel, after the dock's three
   }
 
   void writeCsv(double t, const bp::DockEstimate& e) {

@@ -150,18 +150,19 @@ TEST(Docking, MarinaNearestFreePassesTheOccupiedSlipsInFront) {
 }
 
 TEST(Docking, MarinaOccupiedSlipAskedForIsRefused) {
-  // Asked for B4: from (8, -3) with seed 3 the perception numbers an occupied slip (S3 or S4)
-  // fourth (ids go by the order berths are first seen, the alongside gap included: deterministic in
-  // lockstep). It refuses it once it is confirmed, says why (log, /dock/detections, /diagnostics),
-  // and keeps the nearest free slip, S5.
+  // Asked for B3: from (8, -3) with seed 3 the perception numbers an occupied slip (S3 or S4)
+  // third. Ids go by the order berths are first seen, the alongside gap included: deterministic in
+  // lockstep, but a change to the survey can renumber them (it was B4 until the thirteenth
+  // session). It refuses it once it is confirmed, says why (log, /dock/detections,
+  // /diagnostics), and keeps the nearest free slip, S5.
   DockingOptions o = nearestFree("8,-3,0");
-  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B4"};
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B3"};
   const DockingRun r = runDocking("docking_marina_occupied_asked", o);
   expectDockedInAFreeSlip(r, {"S5"});
-  EXPECT_NE(r.perception_log.find("B4 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+  EXPECT_NE(r.perception_log.find("B3 is occupied: keeping B1"), std::string::npos) << r.perception_log;
   // The simulator keeps the choices and the reasons in result.json ("targets", also on /episode).
-  EXPECT_NE(r.result_json.find("\"reason\":\"B4 is occupied: keeping B1\""), std::string::npos) << r.result_json;
-  EXPECT_NE(r.sim_log.find("the perception's target is B1 (B4 is occupied: keeping B1)"), std::string::npos) << r.sim_log;
+  EXPECT_NE(r.result_json.find("\"reason\":\"B3 is occupied: keeping B1\""), std::string::npos) << r.result_json;
+  EXPECT_NE(r.sim_log.find("the perception's target is B1 (B3 is occupied: keeping B1)"), std::string::npos) << r.sim_log;
 }
 
 TEST(Docking, MarinaAlongsideBetweenTheMooredBoats) {

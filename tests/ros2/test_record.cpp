@@ -161,16 +161,22 @@ std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGr
         std::lock_guard<std::mutex> l(m);
         got[stampNs(det.header().stamp())] = det;
       });
-  const int perc = procs.start(name + "_perception", {"berth_perception", "--domain", d});
+  // As for an offline replay, so that a loaded machine (fresh-clone CI, ASan, tests beside) does
+  // not change the answers. node.scan_queue: every scan is answered, in order; by default only the
+  // newest is (live, a late answer is worth nothing), and a replay paced at 2.5 Hz still had a scan
+  // overtaken now and then. node.odom_wait_s: the first odometry can come a second late (its
+  // reliable reader matched the player after the first samples: they come with a repair), and
+  // after the default 0.5 s the first scan was answered "no odometry yet".
+  const int perc = procs.start(name + "_perception", {"berth_perception", "--domain", d, "--param",
+                                                      "node.scan_queue=100", "--param", "node.odom_wait_s=5"});
   if (!procs.waitForLog(perc, "ready", 20s)) {
     ADD_FAILURE() << "berth_perception did not start\n" << procs.log(perc);
     return {};
   }
   for (int i = 0; i < 200 && sub->matched() == 0; ++i) std::this_thread::sleep_for(50ms);
   // The bag is of a lockstep run, recorded faster than real time: paced by its /clock it plays
-  // at the simulated pace, here at half of it (2.5 Hz scans), which the perception (it answers
-  // the newest scan) keeps up with also beside other tests on 2 cores; played at its receive
-  // times, a burst of scans would be thinned.
+  // at the simulated pace, here at half of it (2.5 Hz scans); played at its receive times, the
+  // whole episode would come as one burst, more than the best-effort /scan reader's history holds.
   const auto play_start = std::chrono::steady_clock::now();
   const int play = procs.start(name + "_play", {"berth_play", "--domain", d, "--bag", bag, "--topics", "/scan,/odom",
                                                 "--wait-s", "10", "--pace-by-clock", "--rate", "0.5"});
@@ -186,6 +192,7 @@ std::map<std::int64_t, berth_msgs::msg::DockDetection> perceptionOnBag(ProcessGr
   }
   procs.signal(perc, SIGTERM);
   EXPECT_TRUE(procs.waitExit(perc, 10s).has_value()) << procs.log(perc);
+  EXPECT_NE(procs.log(perc).find(" 0 superseded by newer ones"), std::string::npos) << procs.log(perc);
   std::lock_guard<std::mutex> l(m);
   return got;
 }
@@ -498,8 +505,9 @@ TEST(Ros2Bag, McapAndSqliteRecordingsLoseNothingAndDriveThePerceptionAlike) {
         << stamp << (histories_equal ? " (same scans answered so far)" : " (after a scan one replay missed)");
     EXPECT_NEAR(a->second.orientation(), b->second.orientation(), 0.02) << stamp;
   }
-  std::printf("[bag replay] %zu scans answered by both, %zu with the dock, %zu of those with the same history\n", common,
-              detected, same_history);
+  std::printf("[bag replay] %zu scans answered by both, %zu with the dock, %zu of those with the same history\n"
+              "[bag replay] unanswered (sim time, s): sqlite3%s; mcap%s\n",
+              common, detected, same_history, missing(from_sqlite).c_str(), missing(from_mcap).c_str());
   EXPECT_GE(common, scans * 9 / 10);
   EXPECT_GE(detected, common / 2) << "the dock was seen in at least half the scans";
 }

@@ -38,6 +38,7 @@ struct NodeConfig {
   double odom_buffer_s = 5.0;
   double max_future_s = 1.0;
   double diag_stale_s = 2.0;
+  int scan_queue = 1;
   bool odometry_covariance = true;
 };
 
@@ -51,6 +52,10 @@ NodeConfig nodeConfig(berth::params::Parameters& p) {
   c.odom_buffer_s = p.declareDouble("node.odom_buffer_s", 5.0, 0.1, 600.0, "odometry history kept (s)");
   c.max_future_s = p.declareDouble("node.max_future_s", 1.0, 0.0, 3600.0,
                                    "scans stamped this far after the newest odometry are dropped (s)");
+  c.scan_queue = static_cast<int>(p.declareInt(
+      "node.scan_queue", 1, 1, 1000,
+      "scans kept waiting their turn: 1 answers only the newest (live: a late answer is worth nothing); more "
+      "answers every scan in order while no more than this many wait (replaying a bag)"));
   c.diag_stale_s = p.declareDouble("diagnostics.stale_after_s", 2.0, 0.05, 600.0,
                                    "/diagnostics: a peer topic without a sample this long (wall s) is WARN");
   c.odometry_covariance = p.declareBool("node.odometry_covariance", true,
@@ -118,7 +123,12 @@ class PerceptionNode {
         "/scan", bd::QosProfile::kSensorData, [this](const sensor_msgs::msg::LaserScan& s, const auto&) {
           scan_peer_->touch();
           std::lock_guard<std::mutex> l(m_);
-          pending_ = s;
+          ++scans_received_;
+          pending_.push_back(s);
+          if (pending_.size() > static_cast<std::size_t>(nc_.scan_queue)) {
+            pending_.pop_front();
+            ++scans_superseded_;
+          }
           cv_.notify_all();
         });
     scan_peer_->bind(*scan_sub_);
@@ -140,13 +150,17 @@ class PerceptionNode {
       std::optional<sensor_msgs::msg::LaserScan> scan;
       {
         std::unique_lock<std::mutex> l(m_);
-        cv_.wait_for(l, std::chrono::milliseconds(50), [&] { return pending_.has_value(); });
-        if (!pending_) continue;
-        scan = std::move(pending_);
-        pending_.reset();
+        cv_.wait_for(l, std::chrono::milliseconds(50), [&] { return !pending_.empty(); });
+        if (pending_.empty()) continue;
+        scan = std::move(pending_.front());
+        pending_.pop_front();
       }
       handle(*scan);
     }
+    std::lock_guard<std::mutex> l(m_);
+    bd::logLine(kNode, "INFO", "scans: " + std::to_string(scans_received_) + " received, " +
+                                   std::to_string(scans_superseded_) +
+                                   " superseded by newer ones before their turn (node.scan_queue " + std::to_string(nc_.scan_queue) + ")");
     return 0;
   }
 
@@ -328,7 +342,8 @@ class PerceptionNode {
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<OdomSample> odom_;
-  std::optional<sensor_msgs::msg::LaserScan> pending_;
+  std::deque<sensor_msgs::msg::LaserScan> pending_;  ///< oldest first, at most node.scan_queue
+  std::uint64_t scans_received_ = 0, scans_superseded_ = 0;  ///< under m_
   double last_stamp_ = -1e300;
   // Episodes (sim time going back) as the odometry and the scans have seen them: a scan of
   // episode k is paired only with odometry of episode k.

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace berth::perception {
 namespace {
@@ -76,7 +77,7 @@ const BerthTruth* matchTruth(const std::vector<BerthTruth>& truth, const SlipObs
 /// What the survey finds over a grid of views of the marina's basin (two headings each).
 struct GridResult {
   int views = 0, in_view = 0, detected = 0, phantoms = 0, occupancy_right = 0, measured = 0, free_in_view = 0,
-      free_detected = 0;
+      free_detected = 0, two_in_view = 0, two_detected = 0;
   std::vector<double> width_err, length_err, pos_err;
 };
 
@@ -106,7 +107,17 @@ GridResult surveyGrid(const Grid& g) {
           if (!b.slip) continue;
           const auto n = wallReturns(b.dock, v.exact_points);
           const int walls = (n[0] >= 15) + (n[1] >= 15) + (n[2] >= 15);
-          if (walls < 3) continue;  // TODO: >= 2 (73 of 106 in the first grid)
+          if (walls < 2) continue;
+          if (walls == 2) {  // issue #14's target counts these too; not yet asserted
+            ++r.two_in_view;
+            bool hit = false;
+            for (const SlipObservation& o : v.slips) hit = hit || matchTruth(truth, o) == &b;
+            r.two_detected += hit;
+            if (!hit && std::getenv("BERTH_SURVEY_VERBOSE"))
+              std::printf("missed (2 walls) %s from (%.1f, %.1f, %.0f): walls %d %d %d%s\n", b.id.c_str(), x, y,
+                          radToDeg(psi), n[0], n[1], n[2], b.occupied ? " occupied" : "");
+            continue;
+          }
           ++r.in_view;
           r.free_in_view += !b.occupied;
           const SlipObservation* seen = nullptr;
@@ -135,6 +146,7 @@ GridResult surveyGrid(const Grid& g) {
               "%d, occupancy right %d, phantoms %d; median errors: width %.3f, length %.3f, position %.3f m\n",
               r.views, r.in_view, r.free_in_view, r.detected, r.free_detected, r.measured, r.occupancy_right, r.phantoms,
               median(r.width_err), median(r.length_err), median(r.pos_err));
+  std::printf("slips with two walls in view %d, detected %d\n", r.two_in_view, r.two_detected);
   return r;
 }
 
@@ -147,6 +159,7 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_GE(r.detected, 0.9 * r.in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
+  EXPECT_GE(r.two_detected, 0.7 * r.two_in_view);  // 49 of 68 (37 before the back from returns and the tips)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -161,11 +174,42 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.82 * r.in_view);  // head-on views of the occupied S4 are missed
+  EXPECT_GE(r.detected, 0.88 * r.in_view);  // 102 of 112; head-on views of the occupied S4 are missed
+  EXPECT_GE(r.two_detected, 0.65 * r.two_in_view);  // 133 of 196 (111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
+}
+
+// Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have
+// one side wall in view and the back. Each is found from the shadow the tip casts on the back (its
+// other side wall a guess wall_thickness / 2 inside the tip's middle), or, where the back's piece
+// in view is too short for a face of its own, from the returns across the side walls' far ends.
+TEST(BerthSurvey, ASlipWhoseSidePierIsSeenEndOnIsFound) {
+  const Scene scene = Scene::preset("marina");
+  const std::vector<BerthTruth> truth = scene.berths();
+  int views = 0, found = 0, phantoms = 0;
+  std::uint64_t seed = 700;
+  for (const double pier_y : {4.5, -6.2}) {  // pier1 (S1 | S2) and pier4 (S4 | S5)
+    for (const double x : {8.0, 10.0, 12.0}) {
+      const ViewResult v = survey(scene, {x, pier_y, 0.0}, seed++);
+      ++views;
+      for (const SlipObservation& o : v.slips) {
+        const BerthTruth* b = matchTruth(truth, o);
+        phantoms += b == nullptr;
+        // The free slip beside the pier (S1 north of pier1, S5 south of pier4), its width right.
+        if (b && b->id == (pier_y > 0 ? "S1" : "S5")) {
+          ++found;
+          EXPECT_NEAR(o.clear_width, 2.0 * b->dock.half_width - kPier, 0.1) << b->id << " from x = " << x;
+          EXPECT_FALSE(o.inner_faces) << "one side wall is a guess";
+        }
+      }
+    }
+  }
+  std::printf("views along a pier: %d, the free slip beside it found in %d, phantoms %d\n", views, found, phantoms);
+  EXPECT_GE(found, 5);
+  EXPECT_EQ(phantoms, 0);
 }
 
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
@@ -354,6 +398,7 @@ TEST(BerthChooser, RefusesABadRuleByName) {
     EXPECT_NE(problem->find("nearest_free, nearest_alongside or a berth id B<n>"), std::string::npos) << *problem;
   }
 }
+
 
 }  // namespace
 }  // namespace berth::perception

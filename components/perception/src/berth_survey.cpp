@@ -191,6 +191,20 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
   return out;
 }
 
+std::optional<Face> fitFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConfig& cfg, int min_points,
+                            double min_length) {
+  SurveyConfig c = cfg;
+  c.min_face_points = min_points;
+  c.min_face_length = min_length;
+  FaceBuild fb;
+  fb.idx.resize(P.size());
+  for (std::size_t i = 0; i < P.size(); ++i) fb.idx[i] = static_cast<int>(i);
+  if (!finishFace(P, sensor, c, fb)) return std::nullopt;
+  std::vector<double> along;
+  growExtent(P, fb.face, 0.5 * cfg.inlier_threshold, cfg.end_trim, along);
+  return fb.face;
+}
+
 DockTemplate SlipObservation::tpl(double thickness, double approach) const {
   DockTemplate t;
   if (alongside) {

@@ -44,6 +44,10 @@ struct SurveyConfig {
   double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)
   double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
   double min_back_cover = 0.3;     ///< the back wall shows over this much of the slip's width (m)
+  /// A back wall too short for a face of its own: min_back_points returns within back_search (m)
+  /// of the side walls' far ends along them, and inlier_threshold or more from either wall's line.
+  int min_back_points = 8;
+  double back_search = 0.4;
   double max_bridge = 2.5;         ///< a side wall's face may end this short of the back (m) ...
   double bridge_hole = 0.8;        ///< ... where its line's returns go on with no hole longer than this (m)
   int occupied_min_points = 10;    ///< returns inside a slip, or in its way in, that make it occupied
@@ -89,6 +93,12 @@ struct Face {
 /// from a sensor at `sensor`; `angle_increment` (rad) scales the break gap with range.
 std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, double angle_increment,
                                const SurveyConfig& cfg);
+
+/// One face fitted to all of `points` as extractFaces fits each of its pieces (refitted on the
+/// inliers, extent, sides), with its own floor of `min_points` inliers over `min_length`: nullopt
+/// below it.
+std::optional<Face> fitFace(const std::vector<Vec2>& points, const Vec2& sensor, const SurveyConfig& cfg,
+                            int min_points, double min_length);
 
 /// One slip as one scan shows it (frame of the points it was found in).
 struct SlipObservation {

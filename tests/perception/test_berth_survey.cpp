@@ -159,7 +159,7 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_GE(r.detected, 0.9 * r.in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
-  EXPECT_GE(r.two_detected, 0.6 * r.two_in_view);  // 43 of 68 (37 before the back from returns)
+  EXPECT_GE(r.two_detected, 0.7 * r.two_in_view);  // 49 of 68 (37 before the back from returns and the tips)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -175,11 +175,41 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.88 * r.in_view);  // 102 of 112; head-on views of the occupied S4 are missed
-  EXPECT_GE(r.two_detected, 0.6 * r.two_in_view);  // 121 of 196 (111 before)
+  EXPECT_GE(r.two_detected, 0.65 * r.two_in_view);  // 133 of 196 (111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
+}
+
+// Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have
+// one side wall in view and the back. Each is found from the shadow the tip casts on the back (its
+// other side wall a guess wall_thickness / 2 inside the tip's middle), or, where the back's piece
+// in view is too short for a face of its own, from the returns across the side walls' far ends.
+TEST(BerthSurvey, ASlipWhoseSidePierIsSeenEndOnIsFound) {
+  const Scene scene = Scene::preset("marina");
+  const std::vector<BerthTruth> truth = scene.berths();
+  int views = 0, found = 0, phantoms = 0;
+  std::uint64_t seed = 700;
+  for (const double pier_y : {4.5, -6.2}) {  // pier1 (S1 | S2) and pier4 (S4 | S5)
+    for (const double x : {8.0, 10.0, 12.0}) {
+      const ViewResult v = survey(scene, {x, pier_y, 0.0}, seed++);
+      ++views;
+      for (const SlipObservation& o : v.slips) {
+        const BerthTruth* b = matchTruth(truth, o);
+        phantoms += b == nullptr;
+        // The free slip beside the pier (S1 north of pier1, S5 south of pier4), its width right.
+        if (b && b->id == (pier_y > 0 ? "S1" : "S5")) {
+          ++found;
+          EXPECT_NEAR(o.clear_width, 2.0 * b->dock.half_width - kPier, 0.1) << b->id << " from x = " << x;
+          EXPECT_FALSE(o.inner_faces) << "one side wall is a guess";
+        }
+      }
+    }
+  }
+  std::printf("views along a pier: %d, the free slip beside it found in %d, phantoms %d\n", views, found, phantoms);
+  EXPECT_GE(found, 5);
+  EXPECT_EQ(phantoms, 0);
 }
 
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
@@ -336,6 +366,19 @@ TEST(BerthMap, KeepsIdsAcrossScansAndReportsOnlyConfirmedBerths) {
   EXPECT_TRUE(map.berths()[1].occupied);
   // A slip 1.5 m away is another berth.
   EXPECT_EQ(map.update(1.0, {slipAt(18.0, 4.5, false)}).front(), 3);
+}
+
+// Seed 1032 of the marina campaign: in one scan a phantom 0.7 m off the chosen berth came before
+// the berth's own view; taken in the views' order it took the berth (moving it 0.7 m), the true
+// view started another, and the chosen berth was never seen again: the vessel stopped short.
+TEST(BerthMap, AStrayViewNearABerthDoesNotTakeItFromItsOwnView) {
+  BerthMap map;
+  for (int k = 0; k < 3; ++k) map.update(0.2 * k, {slipAt(18.0, -7.7, false)});
+  const auto ids = map.update(0.6, {slipAt(18.35, -7.1, false), slipAt(18.02, -7.7, false)});
+  ASSERT_EQ(ids.size(), 2u);
+  EXPECT_EQ(ids[1], 1);  // the nearer view keeps the berth
+  EXPECT_EQ(ids[0], 2);  // the stray one is another
+  EXPECT_NEAR(map.find(1)->pose.y, -7.7, 1e-9);
 }
 
 TEST(BerthChooser, TakesTheNearestFreeBerthThatFitsAndLeavesOneFoundOccupied) {

@@ -66,28 +66,48 @@ std::vector<Segment> obstaclesNear(const std::vector<Face>& faces, const Pose2& 
 
 std::vector<int> BerthMap::update(double stamp, const std::vector<SlipObservation>& slips) {
   for (TrackedBerth& b : berths_) b.seen = false;
-  std::vector<int> ids;
-  for (const SlipObservation& o : slips) {
-    TrackedBerth* best = nullptr;
-    double best_d = config_.gate_distance;
-    for (TrackedBerth& b : berths_) {
+  // Nearest pairs first (each berth takes one view per scan): taken in the views' order, a stray
+  // view (a phantom or a guess) near a berth could take it from the true view of it in the same
+  // scan, which then started a second berth, and the berth chosen was not seen again.
+  struct Pair {
+    double d;
+    std::size_t view, berth;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < slips.size(); ++i) {
+    const SlipObservation& o = slips[i];
+    for (std::size_t k = 0; k < berths_.size(); ++k) {
+      const TrackedBerth& b = berths_[k];
       const double d = (b.pose.position() - o.pose.position()).norm();
-      if (!b.seen && b.alongside == o.alongside && d < best_d && std::abs(wrapAngle(b.pose.psi - o.pose.psi)) < config_.gate_angle)
-        best = &b, best_d = d;
+      if (b.alongside == o.alongside && d < config_.gate_distance && std::abs(wrapAngle(b.pose.psi - o.pose.psi)) < config_.gate_angle)
+        pairs.push_back({d, i, k});
     }
-    if (!best) {
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> berth_of(slips.size(), kNone);
+  for (const Pair& p : pairs) {
+    if (berth_of[p.view] != kNone || berths_[p.berth].seen) continue;
+    berth_of[p.view] = p.berth;
+    berths_[p.berth].seen = true;
+  }
+  std::vector<int> ids;
+  for (std::size_t i = 0; i < slips.size(); ++i) {
+    const SlipObservation& o = slips[i];
+    if (berth_of[i] == kNone) {
       berths_.emplace_back();
-      best = &berths_.back();
-      best->id = next_id_++;
-      best->alongside = o.alongside;
+      berths_.back().id = next_id_++;
+      berths_.back().alongside = o.alongside;
+      berth_of[i] = berths_.size() - 1;
     }
-    best->history.push_back(o);
-    while (static_cast<int>(best->history.size()) > config_.window) best->history.pop_front();
-    ++best->observations;
-    best->last_seen = stamp;
-    best->seen = true;
-    summarise(*best);
-    ids.push_back(best->id);
+    TrackedBerth& b = berths_[berth_of[i]];
+    b.history.push_back(o);
+    while (static_cast<int>(b.history.size()) > config_.window) b.history.pop_front();
+    ++b.observations;
+    b.last_seen = stamp;
+    b.seen = true;
+    summarise(b);
+    ids.push_back(b.id);
   }
   return ids;
 }

@@ -108,22 +108,6 @@ std::array<Segment, 3> visibleFaces(const DockTemplate& tpl, const Pose2& h, con
   return segs;
 }
 
-/// Segment::rayHit from one origin for many rays: what depends on the segment and the origin only
-/// is computed once (the same arithmetic, so the same hits).
-struct RayTarget {
-  Vec2 e, w;
-  double w_cross_e = 0.0;
-  RayTarget(const Segment& seg, const Vec2& o) : e(seg.b - seg.a), w(seg.a - o), w_cross_e(w.x() * e.y() - w.y() * e.x()) {}
-  double hit(const Vec2& d) const {
-    const double den = d.x() * e.y() - d.y() * e.x();
-    if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
-    const double t = w_cross_e / den;
-    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
-    if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
-    return t;
-  }
-};
-
 /// Free space: rays that should hit the template at `h` but return from well beyond it, in metres
 /// of predicted wall; fills sc's expected visibility, predicted rays and violations.
 double freeSpaceViolation(const ScoringScan& s, const Pose2& h, const std::array<double, 3>& side, bool grazing,

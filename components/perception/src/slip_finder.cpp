@@ -35,18 +35,28 @@ struct Sight {
     std::sort(at.begin(), at.end());
     return at;
   }
-  /// The ray towards `p` returned from well before it: something nearer hides `p`.
-  bool hidden(const Vec2& p) const {
+  /// The ray towards `p`, -1 outside the scan.
+  long rayToward(const Vec2& p) const {
     const Vec2 l = mount.toLocal(p);
-    if (!(scan.angle_increment > 0.0) || scan.count == 0) return false;
+    if (!(scan.angle_increment > 0.0) || scan.count == 0) return -1;
     const double full = 2.0 * 3.14159265358979323846;
     double k = (std::atan2(l.y(), l.x()) - scan.angle_min) / scan.angle_increment;
     const double per_turn = full / scan.angle_increment;
     if (k < -0.5) k += per_turn;
     const long i = std::lround(k);
-    if (i < 0 || i >= static_cast<long>(scan.count)) return false;
-    const double r = scan.ranges[i];
-    return std::isfinite(r) && r >= scan.range_min && r < l.norm() - 0.3;
+    return i >= 0 && i < static_cast<long>(scan.count) ? i : -1;
+  }
+  /// The ray towards `p` returned from well before it: something nearer hides `p`.
+  bool hidden(const Vec2& p) const {
+    const long i = rayToward(p);
+    if (i < 0) return false;
+    const double r = scan.ranges[static_cast<std::size_t>(i)];
+    return std::isfinite(r) && r >= scan.range_min && r < mount.toLocal(p).norm() - 0.3;
+  }
+  /// The return of ray i among `points` (in ray order), if it is one.
+  const Vec2* returnOf(long i) const {
+    const auto it = std::lower_bound(points.ray.begin(), points.ray.end(), static_cast<std::uint32_t>(std::max(i, 0L)));
+    return i >= 0 && it != points.ray.end() && *it == static_cast<std::uint32_t>(i) ? &points.xy[static_cast<std::size_t>(it - points.ray.begin())] : nullptr;
   }
 };
 
@@ -110,24 +120,24 @@ std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sigh
 }
 
 /// A moored boat's side: a face along `u` with a face across `u` at one of its ends (within
-/// 0.45 m: at the grazing angle a boat's side is seen at, the range noise spreads its last returns
-/// that far past its corner) that runs on away from the sensor, behind it, for longer than a pier
-/// is thick (3 wall_thickness, 0.6 m at least): the boat's end, seen round the corner. A pier's
-/// face meets the quay at its end too, but the quay runs on towards the sensor, into the slip it
-/// looks into.
+/// boat_corner_reach: at the grazing angle a boat's side is seen at, the range noise spreads its
+/// last returns that far past its corner) that runs on away from the sensor, behind it, for longer
+/// than a pier is thick (3 wall_thickness, 0.6 m at least): the boat's end, seen round the corner.
+/// A pier's face meets the quay at its end too, but the quay runs on towards the sensor, into the
+/// slip it looks into.
 bool boatSide(const Face& D, const std::vector<Face>& faces, const Vec2& u, const SurveyConfig& cfg) {
   const double min_end = std::max(0.6, 3.0 * cfg.wall_thickness);
   for (const Face& E : faces) {
     if (&E == &D || E.length() < min_end) continue;
     if (std::abs(E.line.direction().dot(u)) > std::sin(cfg.parallel_tolerance)) continue;
     for (const auto& [near, far] : {std::pair{E.a, E.b}, std::pair{E.b, E.a}}) {
-      // At D's end, or on its line up to 1 m beyond it (the side's last returns near the corner
-      // lost to the grazing angle).
+      // At D's end, or on its line up to boat_corner_beyond past it (the side's last returns near
+      // the corner lost to the grazing angle).
       const double off_line = std::abs(D.line.signedDistance(near));
       const Vec2 dd = D.line.direction();
       const double beyond = std::max(dd.dot(D.a - near), dd.dot(near - D.b));
-      const bool at_end = (near - D.a).norm() < 0.45 || (near - D.b).norm() < 0.45;
-      if (!at_end && !(off_line < 0.15 && beyond > 0.0 && beyond < 1.0)) continue;
+      const bool at_end = (near - D.a).norm() < cfg.boat_corner_reach || (near - D.b).norm() < cfg.boat_corner_reach;
+      if (!at_end && !(off_line < cfg.boat_corner_off_line && beyond > 0.0 && beyond < cfg.boat_corner_beyond)) continue;
       if ((far - near).dot(D.toward_sensor) < -min_end) return true;
     }
   }
@@ -241,6 +251,59 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
   return back;
 }
 
+/// The other side wall of a slip seen end-on, where its tip alone shows: across from side face A
+/// (on the side `side` of its line) along the back wall C, which A reaches, the first rays towards
+/// C that return from well before it, clearMin or more from A, cast by returns no wider across
+/// than a pier's end (2 wall_thickness) with C's returns going on past them. Returns a face on the
+/// pier's inner side, wall_thickness / 2 from the middle of its tip (a guess: the slip is not
+/// measured), from its tip to C.
+std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, const Sight& sight, const SurveyConfig& cfg) {
+  const Vec2 u = A.line.direction(), n = side * A.line.normal(), o = A.mid();
+  const Vec2 dc = C.line.direction();
+  if (&A == &C || std::abs(dc.dot(n)) < std::cos(cfg.parallel_tolerance)) return std::nullopt;
+  const double xc = (C.line.d - C.line.normal().dot(o)) / C.line.normal().dot(u);  // C meets A's line at o + xc u
+  const Interval ia = along(A, u, o);
+  const double sh = xc > 0.0 ? 1.0 : -1.0;
+  if (std::abs(xc - (sh > 0.0 ? ia.hi : ia.lo)) > cfg.back_search) return std::nullopt;
+  const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
+  const Interval ic = along(C, n, o);
+  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
+  double y = 0.3;
+  while (y < y_max && !sight.hidden(onC(y))) y += step;
+  if (y > ic.hi + 0.3) return std::nullopt;  // C's returns stop short of it: no shadow cast on C
+  if (y < clearMin(cfg) || y >= y_max) return std::nullopt;  // nothing across the back, or a boat's shadow
+  std::vector<double> tip_x, tip_y;
+  const double shadow_max = y + 2.0 * cfg.wall_thickness + 0.4;
+  for (; y < shadow_max && sight.hidden(onC(y)); y += step) {
+    if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
+      tip_x.push_back(u.dot(*q - o));
+      tip_y.push_back(n.dot(*q - o));
+    }
+  }
+  if (tip_y.size() < 3 || y >= shadow_max) return std::nullopt;  // wider than a pier: a boat, a quay
+  const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
+  if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
+  // The tip's returns lie together along the pier too (the range noise apart); spread along it,
+  // they are a pier's face seen at a grazing angle (a face of its own, or no slip).
+  std::sort(tip_x.begin(), tip_x.end());
+  const std::size_t k = tip_x.size() / 10;
+  if (tip_x[tip_x.size() - 1 - k] - tip_x[k] > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
+  const double x_tip = tip_x[tip_x.size() / 2], len = sh * (xc - x_tip);
+  if (len < cfg.size.min_side_length || len > cfg.size.max_side_length) return std::nullopt;
+  const double y_in = 0.5 * (*y_lo + *y_hi) - 0.5 * cfg.wall_thickness;
+  Face B;
+  B.line = Line2::throughPoint(o + y_in * n, u);
+  const Vec2 d = B.line.direction(), p0 = o + y_in * n + x_tip * u, p1 = o + y_in * n + xc * u;
+  B.a = d.dot(p0) < d.dot(p1) ? p0 : p1;
+  B.b = d.dot(p0) < d.dot(p1) ? p1 : p0;
+  B.end_lo = d.dot(B.a);
+  B.end_hi = d.dot(B.b);
+  B.count = static_cast<int>(tip_y.size());
+  B.toward_sensor = -n;  // its inner face, towards A
+  B.rms = cfg.inlier_threshold;
+  return B;
+}
+
 /// A wall along the inside of the slip that runs to its back or out of its open face: a pier
 /// between two slips (the pair is the outer walls of both), not a moored boat (which lies in it;
 /// its side may seem to reach the back where the range noise closes the gap to the quay, but a
@@ -297,6 +360,21 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
         if (o && !pierInside(*o, faces, cfg)) best = o;
       }
       if (best) found.push_back(*best);
+    }
+  }
+  for (const Face& A : faces) {  // slips with one side wall seen end-on
+    if (boatSide(A, faces, A.line.direction(), cfg)) continue;
+    for (const Face& C : faces) {
+      for (const double side : {1.0, -1.0}) {
+        const auto B = pierSeenEndOn(A, C, side, sight, cfg);
+        if (!B) continue;
+        const auto pair = sidePair(A, *B, sight, cfg);
+        if (!pair || splitByAnother(*pair, faces, cfg)) continue;
+        auto o = closeSlip(*pair, C, sight, cfg);
+        if (!o || pierInside(*o, faces, cfg)) continue;
+        o->inner_faces = false;
+        found.push_back(*o);
+      }
     }
   }
   std::stable_sort(found.begin(), found.end(),

@@ -74,18 +74,29 @@ struct Segment {
     return a + t * d;
   }
   double distanceTo(const Vec2& p) const { return (p - closestPoint(p)).norm(); }
-  /// Range t > 0 along the ray o + t d (d a unit vector) to this segment, or +inf.
-  double rayHit(const Vec2& o, const Vec2& d) const {
-    const Vec2 e = b - a;
+  /// Range t > 0 along the ray o + t d (d a unit vector) to this segment, or +inf (RayTarget).
+  double rayHit(const Vec2& o, const Vec2& d) const;
+};
+
+/// A segment as rays from one origin see it: what depends on the segment and the origin only is
+/// computed once, for many rays (a template's faces against a scan's rays).
+struct RayTarget {
+  Vec2 e, w;               ///< the segment's vector b - a; from the origin to a
+  double w_cross_e = 0.0;
+
+  RayTarget(const Segment& seg, const Vec2& o) : e(seg.b - seg.a), w(seg.a - o), w_cross_e(w.x() * e.y() - w.y() * e.x()) {}
+  /// Range t > 0 along the ray o + t d (d a unit vector) to the segment, or +inf.
+  double hit(const Vec2& d) const {
     const double den = d.x() * e.y() - d.y() * e.x();
     if (std::abs(den) < 1e-12) return std::numeric_limits<double>::infinity();
-    const Vec2 w = a - o;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double t = w_cross_e / den;
     const double u = (w.x() * d.y() - w.y() * d.x()) / den;
     if (t <= 0.0 || u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
     return t;
   }
 };
+
+inline double Segment::rayHit(const Vec2& o, const Vec2& d) const { return RayTarget(*this, o).hit(d); }
 
 /// The vessel's rectangular hull footprint, centred on base_link.
 struct Footprint {

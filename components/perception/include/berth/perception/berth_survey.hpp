@@ -50,6 +50,12 @@ struct SurveyConfig {
   double back_search = 0.4;
   double max_bridge = 2.5;         ///< a side wall's face may end this short of the back (m) ...
   double bridge_hole = 0.8;        ///< ... where its line's returns go on with no hole longer than this (m)
+  /// A moored boat's side (not a slip's side wall) ends at a face across it, its end, seen round
+  /// the corner: the end's near corner within boat_corner_reach of the side's last return (m), or
+  /// within boat_corner_off_line of the side's line (m) and up to boat_corner_beyond past it (m).
+  double boat_corner_reach = 0.45;
+  double boat_corner_off_line = 0.15;
+  double boat_corner_beyond = 1.0;
   int occupied_min_points = 10;    ///< returns inside a slip, or in its way in, that make it occupied
   double entrance_length = 2.5;    ///< its way in: this far in front of its open face, between its walls (m)
   double occupied_margin = 0.45;   ///< ... at least this far inside its walls and open face (m): 4.5

@@ -159,7 +159,7 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_GE(r.detected, 0.9 * r.in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
-  EXPECT_GE(r.two_detected, 0.7 * r.two_in_view);  // 49 of 68 (37 before the back from returns and the tips)
+  EXPECT_GE(r.two_detected, 0.72 * r.two_in_view);  // 51 of 68 (37 before the back from returns and the tips)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -175,7 +175,7 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.88 * r.in_view);  // 102 of 112; head-on views of the occupied S4 are missed
-  EXPECT_GE(r.two_detected, 0.65 * r.two_in_view);  // 133 of 196 (111 before)
+  EXPECT_GE(r.two_detected, 0.67 * r.two_in_view);  // 136 of 196 (111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
   EXPECT_LE(median(r.width_err), 0.05);

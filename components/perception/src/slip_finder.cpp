@@ -241,7 +241,7 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
   for (const Vec2& q : sight.points.xy) {
     const Vec2 d = q - s.origin;
     const double x = s.u.dot(d), y = s.n.dot(d);
-    const double clear_of = cfg.inlier_threshold;  // the side walls' own returns
+    const double clear_of = 0.5 * cfg.inlier_threshold;  // the side walls' own returns
     if (std::abs(x - far) < cfg.back_search && y > clear_of && y < s.offset - clear_of) near_back.push_back(q);
   }
   auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover);

@@ -15,6 +15,7 @@ add_library(berth_perception_lib STATIC
   src/size_search.cpp
   src/berth_survey.cpp
   src/slip_finder.cpp
+  src/pier_tip.cpp
   src/alongside_finder.cpp
   src/berth_map.cpp
   src/hypothesis_score.cpp

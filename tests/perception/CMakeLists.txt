@@ -17,7 +17,7 @@ target_compile_definitions(test_perception PRIVATE
 add_dependencies(test_perception berth_detect)
 gtest_discover_tests(test_perception PROPERTIES LABELS "unit")
 
-add_executable(test_berth_survey test_berth_survey.cpp)
+add_executable(test_berth_survey test_berth_survey.cpp test_berth_map.cpp)
 target_link_libraries(test_berth_survey PRIVATE berth_perception_lib berth_test_support GTest::gtest_main)
 target_compile_options(test_berth_survey PRIVATE ${BERTH_WARNINGS})
 gtest_discover_tests(test_berth_survey PROPERTIES LABELS "unit")

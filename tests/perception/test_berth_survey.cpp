@@ -212,6 +212,33 @@ TEST(BerthSurvey, ASlipWhoseSidePierIsSeenEndOnIsFound) {
   EXPECT_EQ(phantoms, 0);
 }
 
+// From pier 4's line, pier 4 shows only its tip, and pier 5's face and the side of the boat moored
+// in S4 made a slip 4 m wide across it (the marina campaign's seed 1032 met it). The tip's shadow
+// on the back splits the pair (tipBetween): 1 such phantom in 102 views along the line (4 without).
+TEST(BerthSurvey, APierSeenEndOnBetweenTwoFacesSplitsThem) {
+  const Scene scene = Scene::preset("marina");
+  const std::vector<BerthTruth> truth = scene.berths();
+  int views = 0, phantoms = 0, s5 = 0;
+  std::uint64_t seed = 900;
+  for (double x = 8.0; x <= 12.0 + 1e-9; x += 0.25) {
+    for (const double y : {-6.3, -6.2, -6.1}) {
+      for (const double psi : {-0.05, 0.0}) {
+        const ViewResult v = survey(scene, {x, y, psi}, seed++);
+        ++views;
+        for (const SlipObservation& o : v.slips) {
+          const BerthTruth* b = matchTruth(truth, o);
+          phantoms += b == nullptr;
+          s5 += b && b->id == "S5";
+        }
+      }
+    }
+  }
+  std::printf("views along pier 4: %d, S5 found in %d, phantoms %d\n", views, s5, phantoms);
+  EXPECT_EQ(views, 102);
+  EXPECT_GE(s5, 90);  // 94
+  EXPECT_LE(phantoms, 1);
+}
+
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
 // (face y = -20), its centre at x = 12; the vessel berthed 1 m off the face, heading east.
 TEST(BerthSurvey, OneReturnThrownOffByNoiseDoesNotSplitAFace) {
@@ -341,77 +368,6 @@ TEST(BerthSurvey, QuayLineAndGapEndsFromInsideTheGap) {
   EXPECT_FALSE(findQuay(pts, {0.0, -0.4}, down, 2.5, cfg));
   EXPECT_TRUE(findQuay(pts, {0.0, -1.0}, down, 2.5, cfg));
 }
-
-SlipObservation slipAt(double x, double y, bool occupied, double width = 3.3, double length = 4.0) {
-  SlipObservation o;
-  o.pose = {x, y, 0.0};
-  o.clear_width = width;
-  o.length = length;
-  o.occupied = occupied;
-  o.inner_faces = true;
-  return o;
-}
-
-TEST(BerthMap, KeepsIdsAcrossScansAndReportsOnlyConfirmedBerths) {
-  BerthMap map;
-  for (int k = 0; k < 3; ++k) {
-    const double jitter = 0.02 * k;
-    const auto ids = map.update(0.2 * k, {slipAt(18.0 + jitter, 6.25, false), slipAt(18.0, 3.0 - jitter, true)});
-    ASSERT_EQ(ids.size(), 2u);
-    EXPECT_EQ(ids[0], 1);
-    EXPECT_EQ(ids[1], 2);
-    EXPECT_EQ(map.berths()[0].confirmed(map.config()), k == 2);
-  }
-  EXPECT_NEAR(map.berths()[0].pose.x, 18.02, 1e-9);  // the mean of its observations
-  EXPECT_TRUE(map.berths()[1].occupied);
-  // A slip 1.5 m away is another berth.
-  EXPECT_EQ(map.update(1.0, {slipAt(18.0, 4.5, false)}).front(), 3);
-}
-
-// Seed 1032 of the marina campaign: in one scan a phantom 0.7 m off the chosen berth came before
-// the berth's own view; taken in the views' order it took the berth (moving it 0.7 m), the true
-// view started another, and the chosen berth was never seen again: the vessel stopped short.
-TEST(BerthMap, AStrayViewNearABerthDoesNotTakeItFromItsOwnView) {
-  BerthMap map;
-  for (int k = 0; k < 3; ++k) map.update(0.2 * k, {slipAt(18.0, -7.7, false)});
-  const auto ids = map.update(0.6, {slipAt(18.35, -7.1, false), slipAt(18.02, -7.7, false)});
-  ASSERT_EQ(ids.size(), 2u);
-  EXPECT_EQ(ids[1], 1);  // the nearer view keeps the berth
-  EXPECT_EQ(ids[0], 2);  // the stray one is another
-  EXPECT_NEAR(map.find(1)->pose.y, -7.7, 1e-9);
-}
-
-TEST(BerthChooser, TakesTheNearestFreeBerthThatFitsAndLeavesOneFoundOccupied) {
-  BerthMap map;
-  const Footprint vessel{1.5, 1.0};
-  BerthChooser chooser("nearest_free", vessel);
-  const Pose2 at{10.0, 3.0, 0.0};
-  for (int k = 0; k < 3; ++k) map.update(0.2 * k, {slipAt(18, 3, true), slipAt(18, 6.5, false), slipAt(18, -1, false, 1.2)});
-  EXPECT_EQ(chooser.update(map, at), 2);  // 1 is occupied, 3 is too narrow for a 1 m beam with 0.3 m margins
-  EXPECT_TRUE(chooser.changed());
-  EXPECT_NE(chooser.reason().find("nearest free"), std::string::npos) << chooser.reason();
-  // Berth 2 turns out occupied (by majority of its recent observations): the next one is taken.
-  for (int k = 0; k < 25; ++k) map.update(1.0 + 0.2 * k, {slipAt(18, 6.5, true), slipAt(18, 10, false)});
-  EXPECT_EQ(chooser.update(map, at), 4);
-  EXPECT_NE(chooser.reason().find("B2 is occupied"), std::string::npos) << chooser.reason();
-  // Asked for by id: that one while it is free and fits, else the nearest free.
-  chooser.setRule("B4");
-  EXPECT_EQ(chooser.update(map, at), 4);
-  chooser.setRule("B1");
-  EXPECT_EQ(chooser.update(map, at), 4);
-  EXPECT_NE(chooser.reason().find("B1 is occupied"), std::string::npos) << chooser.reason();
-}
-
-TEST(BerthChooser, RefusesABadRuleByName) {
-  EXPECT_FALSE(targetRuleProblem("nearest_free"));
-  EXPECT_FALSE(targetRuleProblem("B12"));
-  for (const char* bad : {"", "B", "B0", "S1", "nearest", "B1x"}) {
-    const auto problem = targetRuleProblem(bad);
-    ASSERT_TRUE(problem) << bad;
-    EXPECT_NE(problem->find("nearest_free, nearest_alongside or a berth id B<n>"), std::string::npos) << *problem;
-  }
-}
-
 
 }  // namespace
 }  // namespace berth::perception

@@ -2,6 +2,7 @@
 #include "berth/perception/berth_survey.hpp"
 
 #include "berth/perception/detector_stages.hpp"
+#include "slip_parts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,71 +11,7 @@
 namespace berth::perception {
 namespace {
 
-/// Extent of a face along the unit direction u (relative to `origin`).
-struct Interval {
-  double lo, hi;
-};
-Interval along(const Face& f, const Vec2& u, const Vec2& origin) {
-  const double s = u.dot(f.a - origin), e = u.dot(f.b - origin);
-  return {std::min(s, e), std::max(s, e)};
-}
-
-/// What the scan's rays say about a point (vessel frame).
-struct Sight {
-  const ScanView& scan;
-  Pose2 mount;
-  const ScanPoints& points;
-  /// Where along the line through `on` (direction u) the returns within `tol` of it lie, sorted.
-  std::vector<double> alongLine(const Vec2& on, const Vec2& u, double tol) const {
-    const Vec2 n(-u.y(), u.x());
-    std::vector<double> at;
-    for (const Vec2& q : points.xy) {
-      const Vec2 d = q - on;
-      if (std::abs(n.dot(d)) < tol) at.push_back(u.dot(d));
-    }
-    std::sort(at.begin(), at.end());
-    return at;
-  }
-  /// The ray towards `p`, -1 outside the scan.
-  long rayToward(const Vec2& p) const {
-    const Vec2 l = mount.toLocal(p);
-    if (!(scan.angle_increment > 0.0) || scan.count == 0) return -1;
-    const double full = 2.0 * 3.14159265358979323846;
-    double k = (std::atan2(l.y(), l.x()) - scan.angle_min) / scan.angle_increment;
-    const double per_turn = full / scan.angle_increment;
-    if (k < -0.5) k += per_turn;
-    const long i = std::lround(k);
-    return i >= 0 && i < static_cast<long>(scan.count) ? i : -1;
-  }
-  /// The ray towards `p` returned from well before it: something nearer hides `p`.
-  bool hidden(const Vec2& p) const {
-    const long i = rayToward(p);
-    if (i < 0) return false;
-    const double r = scan.ranges[static_cast<std::size_t>(i)];
-    return std::isfinite(r) && r >= scan.range_min && r < mount.toLocal(p).norm() - 0.3;
-  }
-  /// The return of ray i among `points` (in ray order), if it is one.
-  const Vec2* returnOf(long i) const {
-    const auto it = std::lower_bound(points.ray.begin(), points.ray.end(), static_cast<std::uint32_t>(std::max(i, 0L)));
-    return i >= 0 && it != points.ray.end() && *it == static_cast<std::uint32_t>(i) ? &points.xy[static_cast<std::size_t>(it - points.ray.begin())] : nullptr;
-  }
-};
-
-/// Two side-wall faces in the frame of the first: n points from A to B, offset along it.
-struct SidePair {
-  const Face* A;
-  const Face* B;
-  Vec2 u, n, origin;  ///< along the walls, across them (A -> B), A's mid
-  double offset;      ///< B's line from A's (m)
-  double clear;       ///< between the inner faces (m)
-  double axis;        ///< the mid-line's offset from A's face (m)
-  bool inner;         ///< both faces are the walls' inner ones
-  Interval ia, ib;
-  bool hidden[2][2];  ///< [A, B][lo, hi]: that end may go on behind something nearer
-  /// Per wall, the positions along its face's line of the returns on it (Sight::alongLine), found
-  /// when a back wall first asks.
-  mutable std::optional<std::vector<double>> on_line[2];
-};
+using namespace slip;
 
 /// The sorted positions `at` cover [from, to] with no stretch longer than `hole` without one: a
 /// wall goes on there, though its returns, seen at a grazing angle, fell into a run of their own
@@ -89,13 +26,6 @@ bool covered(const std::vector<double>& at, double from, double to, double hole)
   }
   return reached + hole >= to;
 }
-
-bool parallel(const Face& f, const Face& g, double tol) {
-  return std::abs(f.line.direction().dot(g.line.direction())) >= std::cos(tol);
-}
-
-double clearMin(const SurveyConfig& c) { return 2.0 * c.size.min_half_width - c.wall_thickness; }
-double clearMax(const SurveyConfig& c) { return 2.0 * c.size.max_half_width - c.wall_thickness; }
 
 std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {
   if (!parallel(A, B, cfg.parallel_tolerance)) return std::nullopt;
@@ -232,78 +162,6 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
   return std::nullopt;
 }
 
-/// The back wall of a side pair that no face of its own closes: the returns across the pair's far
-/// ends (at +u for sh = 1), fitted as one face. The piece of the back that shows between the
-/// walls may be too short for a face, or its returns may have run into a side wall's.
-std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& sight, const SurveyConfig& cfg) {
-  const double far = sh > 0 ? std::max(s.ia.hi, s.ib.hi) : std::min(s.ia.lo, s.ib.lo);
-  std::vector<Vec2> near_back;
-  for (const Vec2& q : sight.points.xy) {
-    const Vec2 d = q - s.origin;
-    const double x = s.u.dot(d), y = s.n.dot(d);
-    const double clear_of = 0.5 * cfg.inlier_threshold;  // the side walls' own returns
-    if (std::abs(x - far) < cfg.back_search && y > clear_of && y < s.offset - clear_of) near_back.push_back(q);
-  }
-  auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover);
-  // Seen from inside the slip, through its open end: returns across an open end seen from outside
-  // (a moored boat's stern, a pier's tip) are no back.
-  if (back && back->toward_sensor.dot(sh * s.u) >= 0.0) return std::nullopt;
-  return back;
-}
-
-/// The other side wall of a slip seen end-on, where its tip alone shows: across from side face A
-/// (on the side `side` of its line) along the back wall C, which A reaches, the first rays towards
-/// C that return from well before it, clearMin or more from A, cast by returns no wider across
-/// than a pier's end (2 wall_thickness) with C's returns going on past them. Returns a face on the
-/// pier's inner side, wall_thickness / 2 from the middle of its tip (a guess: the slip is not
-/// measured), from its tip to C.
-std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, const Sight& sight, const SurveyConfig& cfg) {
-  const Vec2 u = A.line.direction(), n = side * A.line.normal(), o = A.mid();
-  const Vec2 dc = C.line.direction();
-  if (&A == &C || std::abs(dc.dot(n)) < std::cos(cfg.parallel_tolerance)) return std::nullopt;
-  const double xc = (C.line.d - C.line.normal().dot(o)) / C.line.normal().dot(u);  // C meets A's line at o + xc u
-  const Interval ia = along(A, u, o);
-  const double sh = xc > 0.0 ? 1.0 : -1.0;
-  if (std::abs(xc - (sh > 0.0 ? ia.hi : ia.lo)) > cfg.back_search) return std::nullopt;
-  const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
-  const Interval ic = along(C, n, o);
-  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
-  double y = 0.3;
-  while (y < y_max && !sight.hidden(onC(y))) y += step;
-  if (y > ic.hi + 0.3) return std::nullopt;  // C's returns stop short of it: no shadow cast on C
-  if (y < clearMin(cfg) || y >= y_max) return std::nullopt;  // nothing across the back, or a boat's shadow
-  std::vector<double> tip_x, tip_y;
-  const double shadow_max = y + 2.0 * cfg.wall_thickness + 0.4;
-  for (; y < shadow_max && sight.hidden(onC(y)); y += step) {
-    if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
-      tip_x.push_back(u.dot(*q - o));
-      tip_y.push_back(n.dot(*q - o));
-    }
-  }
-  if (tip_y.size() < 3 || y >= shadow_max) return std::nullopt;  // wider than a pier: a boat, a quay
-  const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
-  if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  // The tip's returns lie together along the pier too (the range noise apart); spread along it,
-  // they are a pier's face seen at a grazing angle (a face of its own, or no slip).
-  std::sort(tip_x.begin(), tip_x.end());
-  const std::size_t k = tip_x.size() / 10;
-  if (tip_x[tip_x.size() - 1 - k] - tip_x[k] > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  const double x_tip = tip_x[tip_x.size() / 2], len = sh * (xc - x_tip);
-  if (len < cfg.size.min_side_length || len > cfg.size.max_side_length) return std::nullopt;
-  const double y_in = 0.5 * (*y_lo + *y_hi) - 0.5 * cfg.wall_thickness;
-  Face B;
-  B.line = Line2::throughPoint(o + y_in * n, u);
-  const Vec2 d = B.line.direction(), p0 = o + y_in * n + x_tip * u, p1 = o + y_in * n + xc * u;
-  B.a = d.dot(p0) < d.dot(p1) ? p0 : p1;
-  B.b = d.dot(p0) < d.dot(p1) ? p1 : p0;
-  B.end_lo = d.dot(B.a);
-  B.end_hi = d.dot(B.b);
-  B.count = static_cast<int>(tip_y.size());
-  B.toward_sensor = -n;  // its inner face, towards A
-  B.rms = cfg.inlier_threshold;
-  return B;
-}
-
 /// A wall along the inside of the slip that runs to its back or out of its open face: a pier
 /// between two slips (the pair is the outer walls of both), not a moored boat (which lies in it;
 /// its side may seem to reach the back where the range noise closes the gap to the quay, but a
@@ -350,14 +208,16 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
       std::optional<SlipObservation> best;
       for (const Face& C : faces) {
         auto o = closeSlip(*pair, C, sight, cfg);
-        if (o && (!best || o->wall_points > best->wall_points) && !pierInside(*o, faces, cfg)) best = o;
+        if (o && (!best || o->wall_points > best->wall_points) && !pierInside(*o, faces, cfg) &&
+            !tipBetween(*pair, C, sight, cfg))
+          best = o;
       }
       for (const double sh : {1.0, -1.0}) {
         if (best) break;
         const auto C = backFromReturns(*pair, sh, sight, cfg);
         if (!C) continue;
         auto o = closeSlip(*pair, *C, sight, cfg);
-        if (o && !pierInside(*o, faces, cfg)) best = o;
+        if (o && !pierInside(*o, faces, cfg) && !tipBetween(*pair, *C, sight, cfg)) best = o;
       }
       if (best) found.push_back(*best);
     }

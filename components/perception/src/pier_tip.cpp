@@ -9,11 +9,11 @@ namespace berth::perception::slip {
 /// walls may be too short for a face, or its returns may have run into a side wall's.
 std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& sight, const SurveyConfig& cfg) {
   const double far = sh > 0 ? std::max(s.ia.hi, s.ib.hi) : std::min(s.ia.lo, s.ib.lo);
+  const double clear_of = 0.5 * cfg.inlier_threshold;  // the side walls' own returns
   std::vector<Vec2> near_back;
   for (const Vec2& q : sight.points.xy) {
     const Vec2 d = q - s.origin;
     const double x = s.u.dot(d), y = s.n.dot(d);
-    const double clear_of = 0.5 * cfg.inlier_threshold;  // the side walls' own returns
     if (std::abs(x - far) < cfg.back_search && y > clear_of && y < s.offset - clear_of) near_back.push_back(q);
   }
   auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover);
@@ -60,8 +60,9 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   Face B;
   B.line = Line2::throughPoint(o + y_in * n, u);
   const Vec2 d = B.line.direction(), p0 = o + y_in * n + x_tip * u, p1 = o + y_in * n + xc * u;
-  B.a = d.dot(p0) < d.dot(p1) ? p0 : p1;
-  B.b = d.dot(p0) < d.dot(p1) ? p1 : p0;
+  const bool tip_first = d.dot(p0) < d.dot(p1);
+  B.a = tip_first ? p0 : p1;
+  B.b = tip_first ? p1 : p0;
   B.end_lo = d.dot(B.a);
   B.end_hi = d.dot(B.b);
   B.count = static_cast<int>(tip_y.size());

@@ -38,8 +38,17 @@ struct Sight {
     return at;
   }
   /// The ray towards `p`, -1 outside the scan.
-  long rayToward(const Vec2& p) const {
+  long rayToward(const Vec2& p) const { return rayOf(mount.toLocal(p)); }
+  /// The ray towards `p` returned from well before it: something nearer hides `p`.
+  bool hidden(const Vec2& p) const {
     const Vec2 l = mount.toLocal(p);
+    const long i = rayOf(l);
+    if (i < 0) return false;
+    const double r = scan.ranges[static_cast<std::size_t>(i)];
+    return std::isfinite(r) && r >= scan.range_min && r < l.norm() - 0.3;
+  }
+  /// The ray along `l` (sensor frame), -1 outside the scan.
+  long rayOf(const Vec2& l) const {
     if (!(scan.angle_increment > 0.0) || scan.count == 0) return -1;
     const double full = 2.0 * 3.14159265358979323846;
     double k = (std::atan2(l.y(), l.x()) - scan.angle_min) / scan.angle_increment;
@@ -47,13 +56,6 @@ struct Sight {
     if (k < -0.5) k += per_turn;
     const long i = std::lround(k);
     return i >= 0 && i < static_cast<long>(scan.count) ? i : -1;
-  }
-  /// The ray towards `p` returned from well before it: something nearer hides `p`.
-  bool hidden(const Vec2& p) const {
-    const long i = rayToward(p);
-    if (i < 0) return false;
-    const double r = scan.ranges[static_cast<std::size_t>(i)];
-    return std::isfinite(r) && r >= scan.range_min && r < mount.toLocal(p).norm() - 0.3;
   }
   /// The return of ray i among `points` (in ray order), if it is one.
   const Vec2* returnOf(long i) const {
@@ -91,7 +93,7 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
 /// The other side wall of a slip seen end-on, where its tip alone shows: across from side face A
 /// (on the side `side` of its line) along the back wall C, which A reaches, the first rays towards
 /// C that return from well before it, clearMin or more from A, cast by returns no wider across
-/// than a pier's end (2 wall_thickness) with C's returns going on past them. Returns a face on the
+/// than a pier's end (2 wall_thickness + 0.2 m) with C's returns going on past them. Returns a face on the
 /// pier's inner side, wall_thickness / 2 from the middle of its tip (a guess: the slip is not
 /// measured), from its tip to C.
 std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, const Sight& sight, const SurveyConfig& cfg);

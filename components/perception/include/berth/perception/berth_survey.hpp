@@ -45,7 +45,8 @@ struct SurveyConfig {
   double back_gap = 0.2;           ///< side walls end this close to the back wall (m)
   double min_back_cover = 0.3;     ///< the back wall shows over this much of the slip's width (m)
   /// A back wall too short for a face of its own: min_back_points returns within back_search (m)
-  /// of the side walls' far ends along them, and inlier_threshold or more from either wall's line.
+  /// of the side walls' far ends along them, and half inlier_threshold or more from either wall's
+  /// line.
   int min_back_points = 8;
   double back_search = 0.4;
   double max_bridge = 2.5;         ///< a side wall's face may end this short of the back (m) ...

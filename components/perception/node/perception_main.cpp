@@ -14,7 +14,7 @@
 #include "berth_topics.hpp"
 
 #include <cmath>
-#include <numbers>
+#include <limits>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>

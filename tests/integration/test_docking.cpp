@@ -8,6 +8,7 @@
 #include <algorithm>
 
 #include <cstdio>
+#include <regex>
 
 using namespace berth::testing;
 
@@ -150,19 +151,28 @@ TEST(Docking, MarinaNearestFreePassesTheOccupiedSlipsInFront) {
 }
 
 TEST(Docking, MarinaOccupiedSlipAskedForIsRefused) {
-  // Asked for B3: from (8, -3) with seed 3 the perception numbers an occupied slip (S3 or S4)
-  // third. Ids go by the order berths are first seen, the alongside gap included: deterministic in
-  // lockstep, but a change to the survey can renumber them (it was B4 until the thirteenth
-  // session). It refuses it once it is confirmed, says why (log, /dock/detections,
-  // /diagnostics), and keeps the nearest free slip, S5.
+  // Ids go by the order berths are first seen: deterministic in lockstep, but any change to the
+  // survey may renumber them. So a first run from (8, -3), seed 3, finds the id of an occupied slip
+  // (S3 or S4, both in view from the first scan, so numbered before the two runs' paths part) in
+  // the perception's log ("B<n> confirmed: slip ... occupied"). Asked for that one, the perception
+  // refuses it as soon as it is confirmed, says why (log, /dock/detections, /diagnostics), and keeps the
+  // nearest free slip, S5.
+  const DockingRun first = runDocking("docking_marina_occupied_find_id", nearestFree("8,-3,0"));
+  std::smatch m;
+  const std::regex occupied(R"(INFO: (B[0-9]+) confirmed: slip [^\n]*occupied)");
+  ASSERT_TRUE(std::regex_search(first.perception_log, m, occupied)) << first.perception_log;
+  const std::string id = m[1];
   DockingOptions o = nearestFree("8,-3,0");
-  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=B3"};
+  o.perception_args = {"--param", "berths.survey=true", "--param", "berths.target=" + id};
   const DockingRun r = runDocking("docking_marina_occupied_asked", o);
   expectDockedInAFreeSlip(r, {"S5"});
-  EXPECT_NE(r.perception_log.find("B3 is occupied: keeping B1"), std::string::npos) << r.perception_log;
+  // "B<n> is occupied: keeping B<k>" when it is refused after another was chosen, "B<n> is
+  // occupied: B<k>, the nearest free berth that fits" when it is already known at the first choice.
+  const std::string refused = id + " is occupied: ";
+  EXPECT_NE(r.perception_log.find(refused), std::string::npos) << r.perception_log;
   // The simulator keeps the choices and the reasons in result.json ("targets", also on /episode).
-  EXPECT_NE(r.result_json.find("\"reason\":\"B3 is occupied: keeping B1\""), std::string::npos) << r.result_json;
-  EXPECT_NE(r.sim_log.find("the perception's target is B1 (B3 is occupied: keeping B1)"), std::string::npos) << r.sim_log;
+  EXPECT_NE(r.result_json.find("\"reason\":\"" + refused), std::string::npos) << r.result_json;
+  EXPECT_NE(r.sim_log.find("(" + refused), std::string::npos) << r.sim_log;
 }
 
 TEST(Docking, MarinaAlongsideBetweenTheMooredBoats) {

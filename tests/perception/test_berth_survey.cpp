@@ -146,7 +146,9 @@ GridResult surveyGrid(const Grid& g) {
               "%d, occupancy right %d, phantoms %d; median errors: width %.3f, length %.3f, position %.3f m\n",
               r.views, r.in_view, r.free_in_view, r.detected, r.free_detected, r.measured, r.occupancy_right, r.phantoms,
               median(r.width_err), median(r.length_err), median(r.pos_err));
-  std::printf("slips with two walls in view %d, detected %d\n", r.two_in_view, r.two_detected);
+  std::printf("slips with two walls in view %d, detected %d; with two walls or more %d of %d (%.1f %%)\n", r.two_in_view,
+              r.two_detected, r.detected + r.two_detected, r.in_view + r.two_in_view,
+              100.0 * (r.detected + r.two_detected) / std::max(1, r.in_view + r.two_in_view));
   return r;
 }
 
@@ -158,8 +160,8 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_EQ(r.views, 54);
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(r.detected, 0.9 * r.in_view);  // 36 of 38: an occupied S4 at a grazing angle and S1 are missed
-  EXPECT_GE(r.two_detected, 0.72 * r.two_in_view);  // 51 of 68 (37 before the back from returns and the tips)
+  EXPECT_GE(r.detected, 0.95 * r.in_view);  // 37 of 38: S1 seen past pier 1 is missed
+  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);  // 62 of 68 (51 in the fourteenth session, 37 before it)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -167,17 +169,33 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_LE(median(r.pos_err), 0.08);
 }
 
-// A second, denser grid of other views and other noise, that nothing was tuned on (the thirteenth
-// session's changes were read off the first grid only): 95 of 112 slips, 1 phantom (S6 measured
-// 4.0 m long); the twelfth session's code found 83, with 7 phantoms.
+// A second, denser grid of other views and other noise. The thirteenth session's changes were read
+// off the first grid only (95 of 112 slips here then, 1 phantom: S6 measured 4.0 m long; the
+// twelfth session's code found 83, with 7 phantoms); the fifteenth session read missed views off
+// this one too, so the third grid below is the one nothing was tuned on.
 TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.88 * r.in_view);  // 102 of 112; head-on views of the occupied S4 are missed
-  EXPECT_GE(r.two_detected, 0.67 * r.two_in_view);  // 136 of 196 (111 before)
+  EXPECT_GE(r.detected, 0.93 * r.in_view);  // 105 of 112 (102 in the fourteenth session)
+  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);  // 178 of 196 (136 in the fourteenth session, 111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
+  EXPECT_LE(median(r.width_err), 0.05);
+  EXPECT_LE(median(r.length_err), 0.05);
+}
+
+// A third grid, offset from both, with its own noise: measured once, after the fifteenth session's
+// changes, and not read view by view (its misses were not looked at), so it says how the survey
+// does on views it was not made for.
+TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
+  const GridResult r = surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001});
+  EXPECT_EQ(r.views, 150);
+  EXPECT_GE(r.in_view, 100);
+  EXPECT_GE(r.detected, 0.92 * r.in_view);          // 96 of 102
+  EXPECT_GE(r.two_detected, 0.78 * r.two_in_view);  // 161 of 200: 257 of 302 with two walls or more (85 %)
+  EXPECT_EQ(r.occupancy_right, r.detected);
+  EXPECT_LE(r.phantoms, 1);                          // none
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
 }
@@ -367,6 +385,35 @@ TEST(BerthSurvey, QuayLineAndGapEndsFromInsideTheGap) {
   EXPECT_FALSE(findQuay(pts, {0.0, -1.0}, Vec2(std::sin(degToRad(10.0)), -std::cos(degToRad(10.0))), 2.5, cfg));
   EXPECT_FALSE(findQuay(pts, {0.0, -0.4}, down, 2.5, cfg));
   EXPECT_TRUE(findQuay(pts, {0.0, -1.0}, down, 2.5, cfg));
+}
+
+// Seen from the slips' side of the basin, a piece of the south quay may split off its face at a
+// slant (two faces over one stretch): the gap along both is one berth, reported once (it was
+// twice from (11.3, -5.4), and the map then tracked a second alongside berth 0.1 m off the first).
+TEST(BerthSurvey, AnAlongsideGapSeenAlongTwoFacesIsReportedOnce) {
+  const Scene scene = Scene::preset("marina");
+  int views = 0, twice = 0, seen = 0;
+  std::uint64_t seed = 900;
+  for (double x = 9.0; x <= 13.0 + 1e-9; x += 0.5) {
+    for (double y = -7.0; y <= -3.0 + 1e-9; y += 0.5) {
+      test::SimScan noisy;
+      Rng rng(seed++);
+      ScanPoints pts;
+      const Pose2 vessel{x, y, 0.13};
+      const ScanView view = noisy.take(scene, vessel, rng);
+      scanToPoints(view, Pose2{}, 40.0, pts);
+      const SurveyConfig cfg;
+      int gaps = 0;
+      for (const SlipObservation& o : findAlongside(extractFaces(pts, Vec2::Zero(), view.angle_increment, cfg), pts, cfg))
+        gaps += (o.transformed(vessel).pose.position() - Vec2(12.0, -19.0)).norm() < 0.5;
+      ++views;
+      seen += gaps > 0;
+      twice += gaps > 1;
+    }
+  }
+  std::printf("alongside gap from the slips' side: seen in %d of %d views, twice in %d\n", seen, views, twice);
+  EXPECT_GE(seen, views / 2);
+  EXPECT_EQ(twice, 0);
 }
 
 }  // namespace

@@ -74,6 +74,15 @@ void BerthTopics::publish(const builtin_interfaces::msg::Time& stamp, const bp::
   const double stamp_s = bd::fromTimeMsg(stamp);
   for (const bp::TrackedBerth& b : map.berths()) {
     if (!b.confirmed(map.config())) continue;
+    if (b.seen && b.observations == map.config().confirm_after) {  // confirmed in this scan: once per berth
+      berth::logLine(processNodeName(), "INFO",
+                     b.name() + " confirmed: " +
+                         (b.alongside ? "alongside, a gap of " + formatFixed(b.length, 2)
+                                      : "slip " + formatFixed(b.clear_width, 2) + " x " + formatFixed(b.length, 2)) +
+                         " m at (" + formatFixed(b.pose.x, 2) + ", " +
+                         formatFixed(b.pose.y, 2) + "), heading " + formatFixed(radToDeg(b.pose.psi), 1) + " deg, " +
+                         (b.occupied ? "occupied" : "free"));
+    }
     const bp::SlipObservation& last = b.history.back();
     berth_msgs::msg::BerthDetection d;
     d.id(static_cast<uint32_t>(b.id));

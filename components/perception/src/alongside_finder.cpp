@@ -2,6 +2,9 @@
 // face alone (berth_survey.hpp).
 #include "berth/perception/berth_survey.hpp"
 
+#include "berth/perception/detector_stages.hpp"
+#include "tls_line.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -67,7 +70,16 @@ std::vector<SlipObservation> findAlongside(const std::vector<Face>& faces, const
       out.push_back(o);
     }
   }
-  return out;
+  // One gap seen along two faces (a piece of the quay split off its face, at a slant): the view
+  // along more of the quay's returns is kept.
+  std::stable_sort(out.begin(), out.end(),
+                   [](const SlipObservation& a, const SlipObservation& b) { return a.wall_points > b.wall_points; });
+  std::vector<SlipObservation> kept;
+  for (const SlipObservation& o : out) {
+    if (std::none_of(kept.begin(), kept.end(), [&](const SlipObservation& k) { return samePose(k.pose, o.pose); }))
+      kept.push_back(o);
+  }
+  return kept;
 }
 
 double QuayView::sigmaOffset() const {
@@ -99,13 +111,10 @@ int fitLine(const std::vector<Vec2>& pts, double keep, Vec2& c, Vec2& normal, do
     const Vec2 d = p - c;
     sxx += d.x() * d.x(), sxy += d.x() * d.y(), syy += d.y() * d.y();
   }
-  // Its eigen-decomposition in closed form: the major axis at 0.5 atan2(2 sxy, sxx - syy), the
-  // eigenvalues the mean plus or minus the radius.
-  const double theta = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-  const double mean = 0.5 * (sxx + syy), radius = std::hypot(0.5 * (sxx - syy), sxy);
-  normal = Vec2(-std::sin(theta), std::cos(theta));  // across the line
-  rms = std::sqrt(std::max(0.0, mean - radius) / n);
-  spread = std::sqrt(12.0 * std::max(0.0, mean + radius) / n);
+  const tls::Axes axes = tls::fromScatter(sxx, sxy, syy);
+  normal = axes.normal;
+  rms = std::sqrt(axes.across / n);
+  spread = std::sqrt(12.0 * axes.along / n);
   return n;
 }
 

@@ -2,11 +2,11 @@
 #include "berth/perception/berth_survey.hpp"
 
 #include "berth/perception/detector_stages.hpp"
-
-#include <Eigen/Eigenvalues>
+#include "tls_line.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace berth::perception {
 namespace {
@@ -17,28 +17,33 @@ struct FaceBuild {
   std::vector<int> idx;
 };
 
-/// Total least squares line of P[idx]; false for fewer than 2 points.
-bool fitLine(const std::vector<Vec2>& P, const std::vector<int>& idx, Line2& out) {
+/// Total least squares line of P[idx]; false for fewer than 2 points. With `normal`, the line
+/// through their mean along it (least squares with the direction given).
+bool fitLine(const std::vector<Vec2>& P, const std::vector<int>& idx, Line2& out, const std::optional<Vec2>& normal = {}) {
   if (idx.size() < 2) return false;
   Vec2 c = Vec2::Zero();
   for (int i : idx) c += P[static_cast<std::size_t>(i)];
   c /= static_cast<double>(idx.size());
-  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  if (normal) {
+    out = Line2::normalised(std::atan2(normal->y(), normal->x()), normal->dot(c));
+    return true;
+  }
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
   for (int i : idx) {
     const Vec2 d = P[static_cast<std::size_t>(i)] - c;
-    S += d * d.transpose();
+    sxx += d.x() * d.x(), sxy += d.x() * d.y(), syy += d.y() * d.y();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-  const Vec2 n = es.eigenvectors().col(0);  // smallest eigenvalue: the normal
+  const Vec2 n = tls::fromScatter(sxx, sxy, syy).normal;
   out = Line2::normalised(std::atan2(n.y(), n.x()), n.dot(c));
   return true;
 }
 
 /// Fits `fb` to its returns, twice keeping only the inliers; measures extent, rms, sensor side.
-bool finishFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConfig& cfg, FaceBuild& fb) {
+bool finishFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConfig& cfg, FaceBuild& fb,
+                const std::optional<Vec2>& normal = {}) {
   Line2 line;
   for (int pass = 0; pass < 3; ++pass) {
-    if (!fitLine(P, fb.idx, line)) return false;
+    if (!fitLine(P, fb.idx, line, normal)) return false;
     if (pass == 2) break;
     std::vector<int> kept;
     const auto dist = line.distance();
@@ -192,14 +197,14 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
 }
 
 std::optional<Face> fitFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConfig& cfg, int min_points,
-                            double min_length) {
+                            double min_length, const std::optional<Vec2>& normal) {
   SurveyConfig c = cfg;
   c.min_face_points = min_points;
   c.min_face_length = min_length;
   FaceBuild fb;
   fb.idx.resize(P.size());
   for (std::size_t i = 0; i < P.size(); ++i) fb.idx[i] = static_cast<int>(i);
-  if (!finishFace(P, sensor, c, fb)) return std::nullopt;
+  if (!finishFace(P, sensor, c, fb, normal)) return std::nullopt;
   std::vector<double> along;
   growExtent(P, fb.face, 0.5 * cfg.inlier_threshold, cfg.end_trim, along);
   return fb.face;

@@ -16,7 +16,9 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
     const double x = s.u.dot(d), y = s.n.dot(d);
     if (std::abs(x - far) < cfg.back_search && y > clear_of && y < s.offset - clear_of) near_back.push_back(q);
   }
-  auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover);
+  // Across the walls: a piece this short, seen at a slant, would take its direction from the range
+  // noise along the rays (a 0.4 m piece fitted 30 degrees off).
+  auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover, s.u);
   // Seen from inside the slip, through its open end: returns across an open end seen from outside
   // (a moored boat's stern, a pier's tip) are no back.
   if (back && back->toward_sensor.dot(sh * s.u) >= 0.0) return std::nullopt;
@@ -30,14 +32,25 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   const double xc = (C.line.d - C.line.normal().dot(o)) / C.line.normal().dot(u);  // C meets A's line at o + xc u
   const Interval ia = along(A, u, o);
   const double sh = xc > 0.0 ? 1.0 : -1.0;
-  if (std::abs(xc - (sh > 0.0 ? ia.hi : ia.lo)) > cfg.back_search) return std::nullopt;
+  // A reaches C, or the rays towards the rest of its line, short of C, return from something nearer
+  // (a moored boat in the slip).
+  const double a_far = sh > 0.0 ? ia.hi : ia.lo, gap = sh * (xc - a_far);
+  if (std::abs(gap) > cfg.back_search &&
+      (gap < 0.0 || gap > cfg.max_bridge || !sight.hidden(o + (a_far + sh * std::min(0.4, gap - 0.1)) * u)))
+    return std::nullopt;
   const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
   const Interval ic = along(C, n, o);
   const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
   double y = 0.3;
-  while (y < y_max && !sight.hidden(onC(y))) y += step;
+  // A shadow on C that starts nearer A than a slip's width is not the other pier's (a moored boat's
+  // in the slip): past it, C shows again before the tip's shadow.
+  for (;;) {
+    while (y < y_max && !sight.hidden(onC(y))) y += step;
+    if (y >= clearMin(cfg) || y >= y_max) break;
+    while (y < y_max && sight.hidden(onC(y))) y += step;
+  }
   if (y > ic.hi + 0.3) return std::nullopt;  // C's returns stop short of it: no shadow cast on C
-  if (y < clearMin(cfg) || y >= y_max) return std::nullopt;  // nothing across the back, or a boat's shadow
+  if (y >= y_max) return std::nullopt;       // nothing across the back
   std::vector<double> tip_x, tip_y;
   const double shadow_max = y + 2.0 * cfg.wall_thickness + 0.4;
   for (; y < shadow_max && sight.hidden(onC(y)); y += step) {
@@ -49,12 +62,18 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   if (tip_y.size() < 3 || y >= shadow_max) return std::nullopt;  // wider than a pier: a boat, a quay
   const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
   if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  // The tip's returns lie together along the pier too (the range noise apart); spread along it,
-  // they are a pier's face seen at a grazing angle (a face of its own, or no slip).
-  std::sort(tip_x.begin(), tip_x.end());
-  const std::size_t k = tip_x.size() / 10;
-  if (tip_x[tip_x.size() - 1 - k] - tip_x[k] > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  const double x_tip = tip_x[tip_x.size() / 2], len = sh * (xc - x_tip);
+  // The tip's returns on A's side of the pier lie together along it too (the range noise apart);
+  // spread along it, they are the pier's face towards A seen at a grazing angle (a face of its own,
+  // or no slip). Its far face, seen past the tip, may show in the same shadow.
+  std::vector<double> near_x;
+  for (std::size_t i = 0; i < tip_y.size(); ++i) {
+    if (tip_y[i] <= *y_lo + 0.5 * cfg.wall_thickness + 0.05) near_x.push_back(tip_x[i]);
+  }
+  if (near_x.size() < 3) return std::nullopt;
+  std::sort(near_x.begin(), near_x.end());
+  const std::size_t k = near_x.size() / 10;
+  if (near_x[near_x.size() - 1 - k] - near_x[k] > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
+  const double x_tip = near_x[near_x.size() / 2], len = sh * (xc - x_tip);
   if (len < cfg.size.min_side_length || len > cfg.size.max_side_length) return std::nullopt;
   const double y_in = 0.5 * (*y_lo + *y_hi) - 0.5 * cfg.wall_thickness;
   Face B;

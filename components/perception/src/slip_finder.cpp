@@ -27,7 +27,10 @@ bool covered(const std::vector<double>& at, double from, double to, double hole)
   return reached + hole >= to;
 }
 
+/// The pair in the frame of its longer face, whose direction is the better measured (a short
+/// face seen at a grazing angle tilts with its few returns).
 std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {
+  if (B.length() > A.length()) return sidePair(B, A, sight, cfg);
   if (!parallel(A, B, cfg.parallel_tolerance)) return std::nullopt;
   SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, false, {}, {}, {}, {}};
   if (s.offset < 0.0) s.n = -s.n, s.offset = -s.offset;

@@ -103,9 +103,9 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
 
 /// One face fitted to all of `points` as extractFaces fits each of its pieces (refitted on the
 /// inliers, extent, sides), with its own floor of `min_points` inliers over `min_length`: nullopt
-/// below it.
+/// below it. With `normal` (unit), the face's direction is given and only its offset fitted.
 std::optional<Face> fitFace(const std::vector<Vec2>& points, const Vec2& sensor, const SurveyConfig& cfg,
-                            int min_points, double min_length);
+                            int min_points, double min_length, const std::optional<Vec2>& normal = {});
 
 /// One slip as one scan shows it (frame of the points it was found in).
 struct SlipObservation {

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <string>
 
 namespace berth::perception {
 namespace {
@@ -160,8 +162,8 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_EQ(r.views, 54);
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(r.detected, 0.95 * r.in_view);  // 37 of 38: S1 seen past pier 1 is missed
-  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);  // 62 of 68 (51 in the fourteenth session, 37 before it)
+  EXPECT_GE(r.detected, 0.97 * r.in_view);  // 38 of 38 (36 in the fourteenth session)
+  EXPECT_GE(r.two_detected, 0.94 * r.two_in_view);  // 65 of 68 (51 in the fourteenth session, 37 before it)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -177,23 +179,23 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.93 * r.in_view);  // 105 of 112 (102 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);  // 178 of 196 (136 in the fourteenth session, 111 before)
+  EXPECT_GE(r.detected, 0.96 * r.in_view);  // 110 of 112 (102 in the fourteenth session)
+  EXPECT_GE(r.two_detected, 0.93 * r.two_in_view);  // 187 of 196 (136 in the fourteenth session, 111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
 }
 
-// A third grid, offset from both, with its own noise: measured once, after the fifteenth session's
-// changes, and not read view by view (its misses were not looked at), so it says how the survey
-// does on views it was not made for.
+// A third grid, offset from both, with its own noise: only its totals were looked at (after each of
+// the fifteenth session's changes), never its views one by one, so it says how the survey does on
+// views it was not made for.
 TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   const GridResult r = surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001});
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.92 * r.in_view);          // 96 of 102
-  EXPECT_GE(r.two_detected, 0.78 * r.two_in_view);  // 161 of 200: 257 of 302 with two walls or more (85 %)
+  EXPECT_GE(r.detected, 0.94 * r.in_view);          // 98 of 102 (96 with the fourteenth session's code)
+  EXPECT_GE(r.two_detected, 0.85 * r.two_in_view);  // 175 of 200 (131): 273 of 302 with two walls or more (90 %; 75 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 1);                          // none
   EXPECT_LE(median(r.width_err), 0.05);
@@ -385,6 +387,61 @@ TEST(BerthSurvey, QuayLineAndGapEndsFromInsideTheGap) {
   EXPECT_FALSE(findQuay(pts, {0.0, -1.0}, Vec2(std::sin(degToRad(10.0)), -std::cos(degToRad(10.0))), 2.5, cfg));
   EXPECT_FALSE(findQuay(pts, {0.0, -0.4}, down, 2.5, cfg));
   EXPECT_TRUE(findQuay(pts, {0.0, -1.0}, down, 2.5, cfg));
+}
+
+/// Views from (x, y) for x in xs, heading 0: per slip id, how often it was found (its width within
+/// 0.1 m, its occupancy right), and the phantoms.
+struct EndOnViews {
+  std::map<std::string, int> found;
+  int views = 0, phantoms = 0;
+};
+EndOnViews viewsAlong(double y, const std::vector<double>& xs, std::uint64_t seed) {
+  const Scene scene = Scene::preset("marina");
+  const std::vector<BerthTruth> truth = scene.berths();
+  EndOnViews r;
+  for (const double x : xs) {
+    const ViewResult v = survey(scene, {x, y, 0.0}, seed++);
+    ++r.views;
+    for (const SlipObservation& o : v.slips) {
+      const BerthTruth* b = matchTruth(truth, o);
+      if (!b) {
+        ++r.phantoms;
+        continue;
+      }
+      const bool width_right = std::abs(o.clear_width - (2.0 * b->dock.half_width - kPier)) < 0.1;
+      EXPECT_TRUE(width_right) << b->id << " from (" << x << ", " << y << "): " << o.clear_width;
+      EXPECT_EQ(o.occupied, b->occupied) << b->id << " from (" << x << ", " << y << ")";
+      r.found[b->id] += width_right && o.occupied == b->occupied;
+    }
+  }
+  return r;
+}
+
+// Along pier 3's line, between the occupied S3 and S4, each boat hides most of its slip's back
+// from the sensor: the shadow it casts there starts nearer the side wall in view than a slip's
+// width, so the pier tip's shadow is looked for past it (the fourteenth session's code found
+// neither slip from any of these views).
+TEST(BerthSurvey, OccupiedSlipsSeenAlongTheirSharedPiersLineAreFound) {
+  EndOnViews r = viewsAlong(-2.8, {6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0}, 1300);
+  std::printf("views along pier 3: %d; S3 found in %d, S4 in %d; phantoms %d\n", r.views, r.found["S3"],
+              r.found["S4"], r.phantoms);
+  EXPECT_GE(r.found["S3"], r.views - 1);
+  EXPECT_GE(r.found["S4"], r.views - 1);
+  EXPECT_EQ(r.phantoms, 0);
+}
+
+// 0.4 m either side of pier 5's line, the pier's face on the sensor's side shows at a grazing
+// angle, its returns a metre apart near the quay: the slip across the pier is found from its tip
+// and that face (its inner face a wall's thickness in from the face seen, where that is the far
+// one), and the slip on the sensor's side with the face as its wall.
+TEST(BerthSurvey, SlipsEitherSideOfAPierSeenNearlyEndOnAreFound) {
+  EndOnViews r = viewsAlong(-9.6, {6.0, 7.5, 9.0, 10.5, 12.0}, 1400);
+  EndOnViews n = viewsAlong(-8.8, {6.0, 7.5, 9.0, 10.5, 12.0}, 1500);
+  std::printf("views 0.4 m south of pier 5: S5 found in %d, S6 in %d of %d; north: S5 %d, S6 %d of %d; phantoms %d\n",
+              r.found["S5"], r.found["S6"], r.views, n.found["S5"], n.found["S6"], n.views, r.phantoms + n.phantoms);
+  EXPECT_GE(r.found["S5"] + n.found["S5"], r.views + n.views - 2);
+  EXPECT_GE(r.found["S6"] + n.found["S6"], r.views + n.views - 2);
+  EXPECT_EQ(r.phantoms + n.phantoms, 0);
 }
 
 // Seen from the slips' side of the basin, a piece of the south quay may split off its face at a

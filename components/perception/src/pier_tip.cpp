@@ -25,6 +25,31 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
   return back;
 }
 
+namespace {
+
+/// The returns along the line through `on` (direction u, within tol of it) cover [from, to] with no
+/// hole longer than `hole`, or than 2.5 times the spacing the rays' angle step gives at that range
+/// and slant: seen at a grazing angle, a wall's returns lie a metre apart and more at 13 m.
+bool raysCover(const Sight& sight, const Vec2& on, const Vec2& u, double from, double to, double tol, double hole) {
+  if (to < from) std::swap(from, to);
+  const std::vector<double> at = sight.alongLine(on, u, tol);
+  const Vec2 sensor = sight.mount.position();
+  const double slant = std::max(0.05, std::abs(Vec2(-u.y(), u.x()).dot(sensor - on)));
+  const auto allowed = [&](double x) {
+    const double r = (on + x * u - sensor).norm();
+    return std::max(hole, 2.5 * r * r * sight.scan.angle_increment / slant);
+  };
+  double reached = from;
+  for (auto it = std::lower_bound(at.begin(), at.end(), from - hole); it != at.end(); ++it) {
+    if (*it > reached + allowed(reached)) return false;
+    reached = std::max(reached, *it);
+    if (reached >= to) return true;
+  }
+  return reached + allowed(reached) >= to;
+}
+
+}  // namespace
+
 std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, const Sight& sight, const SurveyConfig& cfg) {
   const Vec2 u = A.line.direction(), n = side * A.line.normal(), o = A.mid();
   const Vec2 dc = C.line.direction();
@@ -62,20 +87,31 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   if (tip_y.size() < 3 || y >= shadow_max) return std::nullopt;  // wider than a pier: a boat, a quay
   const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
   if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  // The tip's returns on A's side of the pier lie together along it too (the range noise apart);
-  // spread along it, they are the pier's face towards A seen at a grazing angle (a face of its own,
-  // or no slip). Its far face, seen past the tip, may show in the same shadow.
-  std::vector<double> near_x;
+  // The tip's returns on A's side of the pier: together along it (the range noise apart), or
+  // spread along it, its face towards A seen at a grazing angle. That face is taken only where it
+  // runs on to C, as a pier does (a moored boat's side stops short of the quay). The pier's far
+  // face, seen past the tip, may show in the same shadow.
+  std::vector<double> near_x, near_y;
   for (std::size_t i = 0; i < tip_y.size(); ++i) {
-    if (tip_y[i] <= *y_lo + 0.5 * cfg.wall_thickness + 0.05) near_x.push_back(tip_x[i]);
+    if (tip_y[i] <= *y_lo + 0.5 * cfg.wall_thickness + 0.05) near_x.push_back(tip_x[i]), near_y.push_back(tip_y[i]);
   }
   if (near_x.size() < 3) return std::nullopt;
   std::sort(near_x.begin(), near_x.end());
   const std::size_t k = near_x.size() / 10;
-  if (near_x[near_x.size() - 1 - k] - near_x[k] > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
-  const double x_tip = near_x[near_x.size() / 2], len = sh * (xc - x_tip);
+  const double x_lo = near_x[k], x_hi = near_x[near_x.size() - 1 - k];
+  double x_tip = near_x[near_x.size() / 2], y_in = 0.5 * (*y_lo + *y_hi) - 0.5 * cfg.wall_thickness;
+  if (x_hi - x_lo > 2.0 * cfg.wall_thickness + 0.2) {
+    x_tip = sh > 0 ? x_lo : x_hi;
+    std::nth_element(near_y.begin(), near_y.begin() + static_cast<long>(near_y.size() / 2), near_y.end());
+    const double y_face = near_y[near_y.size() / 2];
+    if (!raysCover(sight, o + y_face * n, u, x_tip, xc - sh * cfg.back_gap, 0.5 * cfg.wall_thickness, cfg.bridge_hole))
+      return std::nullopt;
+    // The sensor beyond that face, as seen from A: it is the pier's far face, past a tip whose
+    // returns did not show its near corner.
+    y_in = n.dot(sight.mount.position() - o) > y_face ? y_face - cfg.wall_thickness : y_face;
+  }
+  const double len = sh * (xc - x_tip);
   if (len < cfg.size.min_side_length || len > cfg.size.max_side_length) return std::nullopt;
-  const double y_in = 0.5 * (*y_lo + *y_hi) - 0.5 * cfg.wall_thickness;
   Face B;
   B.line = Line2::throughPoint(o + y_in * n, u);
   const Vec2 d = B.line.direction(), p0 = o + y_in * n + x_tip * u, p1 = o + y_in * n + xc * u;

@@ -13,20 +13,6 @@ namespace {
 
 using namespace slip;
 
-/// The sorted positions `at` cover [from, to] with no stretch longer than `hole` without one: a
-/// wall goes on there, though its returns, seen at a grazing angle, fell into a run of their own
-/// too short for a face.
-bool covered(const std::vector<double>& at, double from, double to, double hole) {
-  if (to < from) std::swap(from, to);
-  double reached = from;
-  for (auto it = std::lower_bound(at.begin(), at.end(), from - hole); it != at.end(); ++it) {
-    if (*it > reached + hole) return false;
-    reached = std::max(reached, *it);
-    if (reached >= to) return true;
-  }
-  return reached + hole >= to;
-}
-
 /// The pair in the frame of its longer face, whose direction is the better measured (a short
 /// face seen at a grazing angle tilts with its few returns).
 std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {

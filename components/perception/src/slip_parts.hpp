@@ -21,6 +21,20 @@ inline Interval along(const Face& f, const Vec2& u, const Vec2& origin) {
   return {std::min(s, e), std::max(s, e)};
 }
 
+/// The sorted positions `at` cover [from, to] with no stretch longer than `hole` without one: a
+/// wall goes on there, though its returns, seen at a grazing angle, fell into a run of their own
+/// too short for a face.
+inline bool covered(const std::vector<double>& at, double from, double to, double hole) {
+  if (to < from) std::swap(from, to);
+  double reached = from;
+  for (auto it = std::lower_bound(at.begin(), at.end(), from - hole); it != at.end(); ++it) {
+    if (*it > reached + hole) return false;
+    reached = std::max(reached, *it);
+    if (reached >= to) return true;
+  }
+  return reached + hole >= to;
+}
+
 /// What the scan's rays say about a point (vessel frame).
 struct Sight {
   const ScanView& scan;

@@ -163,7 +163,7 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_GE(r.detected, 0.97 * r.in_view);  // 38 of 38 (36 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.94 * r.two_in_view);  // 65 of 68 (51 in the fourteenth session, 37 before it)
+  EXPECT_GE(r.two_detected, 0.96 * r.two_in_view);  // 66 of 68 (51 in the fourteenth session, 37 before it)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -179,8 +179,8 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.96 * r.in_view);  // 110 of 112 (102 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.93 * r.two_in_view);  // 187 of 196 (136 in the fourteenth session, 111 before)
+  EXPECT_GE(r.detected, 0.98 * r.in_view);  // 112 of 112 (102 in the fourteenth session)
+  EXPECT_GE(r.two_detected, 0.96 * r.two_in_view);  // 190 of 196 (136 in the fourteenth session, 111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 2);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -194,8 +194,8 @@ TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   const GridResult r = surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001});
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.94 * r.in_view);          // 98 of 102 (96 with the fourteenth session's code)
-  EXPECT_GE(r.two_detected, 0.85 * r.two_in_view);  // 175 of 200 (131): 273 of 302 with two walls or more (90 %; 75 %)
+  EXPECT_GE(r.detected, 0.97 * r.in_view);          // 101 of 102 (96 with the fourteenth session's code)
+  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);   // 184 of 200 (131): 285 of 302 with two walls or more (94 %; 75 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_LE(r.phantoms, 1);                          // none
   EXPECT_LE(median(r.width_err), 0.05);
@@ -442,6 +442,46 @@ TEST(BerthSurvey, SlipsEitherSideOfAPierSeenNearlyEndOnAreFound) {
   EXPECT_GE(r.found["S5"] + n.found["S5"], r.views + n.views - 2);
   EXPECT_GE(r.found["S6"] + n.found["S6"], r.views + n.views - 2);
   EXPECT_EQ(r.phantoms + n.phantoms, 0);
+}
+
+// One wall is one face: a piece of it that the split put in a run of its own, fitted a few degrees
+// off with its range noise, is merged back into it (from (11.4, -2.8) a 2 m piece of pier 2's face
+// at 4 degrees made a slip 2.1 m long inside S3). Over the second grid's views, no two faces lie on
+// one line over the same stretch.
+TEST(BerthSurvey, NoWallIsTwoFacesOverOneStretch) {
+  const Scene scene = Scene::preset("marina");
+  int views = 0, doubled = 0;
+  std::uint64_t seed = 5001;
+  for (double x = 5.0; x <= 13.0 + 1e-9; x += 1.6) {
+    for (double y = -13.0; y <= 7.0 + 1e-9; y += 1.7) {
+      for (double psi : {0.0, 2.0}) {
+        test::SimScan noisy;
+        Rng rng(seed++);
+        ScanPoints pts;
+        const ScanView view = noisy.take(scene, {x, y, psi}, rng);
+        scanToPoints(view, Pose2{}, 40.0, pts);
+        const SurveyConfig cfg;
+        const std::vector<Face> faces = extractFaces(pts, Vec2::Zero(), view.angle_increment, cfg);
+        ++views;
+        for (const Face& f : faces) {
+          for (const Face& g : faces) {
+            if (&f == &g || g.length() > f.length() || std::abs(f.line.direction().dot(g.line.direction())) < std::cos(0.1))
+              continue;
+            const Vec2 u = f.line.direction();
+            const double lo = std::max(std::min(u.dot(f.a), u.dot(f.b)), std::min(u.dot(g.a), u.dot(g.b)));
+            const double hi = std::min(std::max(u.dot(f.a), u.dot(f.b)), std::max(u.dot(g.a), u.dot(g.b)));
+            if (hi - lo > 0.3 && std::abs(f.line.signedDistance(g.mid())) < 0.5 * cfg.inlier_threshold) {
+              ++doubled;
+              std::printf("two faces over one stretch from (%.1f, %.1f, %.0f): %.2f and %.2f m long\n", x, y, radToDeg(psi),
+                          f.length(), g.length());
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(views, 144);
+  EXPECT_EQ(doubled, 0);
 }
 
 // Seen from the slips' side of the basin, a piece of the south quay may split off its face at a

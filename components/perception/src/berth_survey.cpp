@@ -134,6 +134,22 @@ bool collinear(const Face& f, const Face& g) {
   return std::max(f0, g0) - std::min(f1, g1) < 2.0;
 }
 
+/// Most (70 %) of `piece`'s returns lie on `f`'s line (within tol), at most 2 m beyond its ends (as
+/// collinear): a piece of f's wall that the split put in a run of its own, fitted at a slant (4
+/// degrees off a pier's face, 2.5 off the quay) with its few returns' range noise.
+bool pieceOf(const std::vector<Vec2>& P, const Face& f, const FaceBuild& piece, double tol) {
+  if (piece.face.length() > f.length()) return false;
+  const Vec2 u = f.line.direction();
+  const double f0 = std::min(u.dot(f.a), u.dot(f.b)) - 2.0, f1 = std::max(u.dot(f.a), u.dot(f.b)) + 2.0;
+  const auto dist = f.line.distance();
+  std::size_t on = 0;
+  for (int i : piece.idx) {
+    const Vec2& p = P[static_cast<std::size_t>(i)];
+    on += std::abs(dist(p)) < tol && u.dot(p) > f0 && u.dot(p) < f1;
+  }
+  return static_cast<double>(on) >= 0.7 * static_cast<double>(piece.idx.size());
+}
+
 /// A face's extent grown along its line over every return of the scan within `band` of it, as
 /// long as they follow one another without a gap over 0.2 m: the split at a corner cuts a wall's
 /// returns short of it, and the length of a slip is measured at its walls' ends.
@@ -173,11 +189,14 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
     FaceBuild fb{{}, std::move(piece)};
     if (finishFace(P, sensor, cfg, fb)) faces.push_back(std::move(fb));
   }
-  for (bool merged = true; merged;) {  // a wall seen in pieces (occluded in between) is one face
+  // A wall seen in pieces (occluded in between, or split over one stretch) is one face.
+  for (bool merged = true; merged;) {
     merged = false;
     for (std::size_t i = 0; i < faces.size() && !merged; ++i) {
       for (std::size_t j = i + 1; j < faces.size() && !merged; ++j) {
-        if (!collinear(faces[i].face, faces[j].face)) continue;
+        if (!collinear(faces[i].face, faces[j].face) && !pieceOf(P, faces[i].face, faces[j], cfg.inlier_threshold) &&
+            !pieceOf(P, faces[j].face, faces[i], cfg.inlier_threshold))
+          continue;
         FaceBuild both{{}, faces[i].idx};
         both.idx.insert(both.idx.end(), faces[j].idx.begin(), faces[j].idx.end());
         if (!finishFace(P, sensor, cfg, both)) continue;

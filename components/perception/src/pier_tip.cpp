@@ -77,14 +77,19 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   if (y > ic.hi + 0.3) return std::nullopt;  // C's returns stop short of it: no shadow cast on C
   if (y >= y_max) return std::nullopt;       // nothing across the back
   std::vector<double> tip_x, tip_y;
-  const double shadow_max = y + 2.0 * cfg.wall_thickness + 0.4;
-  for (; y < shadow_max && sight.hidden(onC(y)); y += step) {
+  // A pier's end, 2 wall_thickness + 0.4 m across at most, casts a shadow as much wider on C as C
+  // is farther from the sensor than the tip (a tip 1.5 m off, the quay 7 m: 4.7 times).
+  const double start = y;
+  double tip_range = 0.0;
+  for (; y < y_max && sight.hidden(onC(y)); y += step) {
     if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
       tip_x.push_back(u.dot(*q - o));
       tip_y.push_back(n.dot(*q - o));
+      if (tip_range == 0.0) tip_range = (*q - sight.mount.position()).norm();
     }
   }
-  if (tip_y.size() < 3 || y >= shadow_max) return std::nullopt;  // wider than a pier: a boat, a quay
+  const double widen = tip_range > 0.0 ? std::max(1.0, (onC(start) - sight.mount.position()).norm() / tip_range) : 1.0;
+  if (tip_y.size() < 3 || y - start > (2.0 * cfg.wall_thickness + 0.4) * widen) return std::nullopt;  // a boat, a quay
   const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
   if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
   // The tip's returns on A's side of the pier: together along it (the range noise apart), or

@@ -219,7 +219,12 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
         if (!B) continue;
         const auto pair = sidePair(A, *B, sight, cfg);
         if (!pair || splitByAnother(*pair, faces, cfg)) continue;
+        // C may be a piece of the quay beside the slip (its own back hidden, or too short for a face).
         auto o = closeSlip(*pair, C, sight, cfg);
+        for (const double sh : {1.0, -1.0}) {
+          if (o) break;
+          if (const auto back = backFromReturns(*pair, sh, sight, cfg)) o = closeSlip(*pair, *back, sight, cfg);
+        }
         if (!o || pierInside(*o, faces, cfg)) continue;
         o->inner_faces = false;
         found.push_back(*o);

@@ -182,7 +182,7 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   EXPECT_GE(r.detected, 0.98 * r.in_view);  // 112 of 112 (102 in the fourteenth session)
   EXPECT_GE(r.two_detected, 0.96 * r.two_in_view);  // 190 of 196 (136 in the fourteenth session, 111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_LE(r.phantoms, 2);
+  EXPECT_EQ(r.phantoms, 0);  // 1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
 }
@@ -195,9 +195,9 @@ TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.97 * r.in_view);          // 101 of 102 (96 with the fourteenth session's code)
-  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);   // 184 of 200 (131): 285 of 302 with two walls or more (94 %; 75 %)
+  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);   // 185 of 200 (131): 286 of 302 with two walls or more (94.7 %; 75 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_LE(r.phantoms, 1);                          // none
+  EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
 }
@@ -255,8 +255,8 @@ TEST(BerthSurvey, APierSeenEndOnBetweenTwoFacesSplitsThem) {
   }
   std::printf("views along pier 4: %d, S5 found in %d, phantoms %d\n", views, s5, phantoms);
   EXPECT_EQ(views, 102);
-  EXPECT_GE(s5, 90);  // 94
-  EXPECT_LE(phantoms, 1);
+  EXPECT_GE(s5, 92);  // 96
+  EXPECT_EQ(phantoms, 0);  // 1 before the fifteenth session
 }
 
 // The marina's alongside berth A1: the 5 m gap between two moored boats along the south quay
@@ -426,7 +426,7 @@ TEST(BerthSurvey, OccupiedSlipsSeenAlongTheirSharedPiersLineAreFound) {
   std::printf("views along pier 3: %d; S3 found in %d, S4 in %d; phantoms %d\n", r.views, r.found["S3"],
               r.found["S4"], r.phantoms);
   EXPECT_GE(r.found["S3"], r.views - 1);
-  EXPECT_GE(r.found["S4"], r.views - 1);
+  EXPECT_GE(r.found["S4"], r.views - 1);  // 7 and 7
   EXPECT_EQ(r.phantoms, 0);
 }
 

@@ -151,9 +151,14 @@ bool pieceOf(const std::vector<Vec2>& P, const Face& f, const FaceBuild& piece, 
 }
 
 /// A face's extent grown along its line over every return of the scan within `band` of it, as
-/// long as they follow one another without a gap over 0.2 m: the split at a corner cuts a wall's
-/// returns short of it, and the length of a slip is measured at its walls' ends.
-void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, std::vector<double>& along) {
+/// long as they follow one another without a gap over 0.2 m, or over 2.5 times the spacing the
+/// rays' angle step gives there and the range noise along the wall (seen at a grazing angle, a
+/// wall's returns lie a metre apart at 13 m from 0.3 m off its line; 1.5 m at most), with
+/// angle_increment > 0: the split at a corner cuts a wall's returns short
+/// of it, a grazing wall's sparse returns fall out of its runs, and the length of a slip is
+/// measured at its walls' ends.
+void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, const Vec2& sensor, double angle_increment,
+                std::vector<double>& along) {
   const Vec2 u = f.line.direction();
   along.clear();
   const auto dist = f.line.distance();
@@ -161,13 +166,21 @@ void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, std:
     if (std::abs(dist(p)) < band) along.push_back(u.dot(p));
   }
   std::sort(along.begin(), along.end());
+  const Vec2 foot = f.line.d * f.line.normal();
+  const double slant = std::max(0.05, std::abs(dist(sensor)));
+  const auto gap = [&](double s) {
+    const Vec2 ray = foot + s * u - sensor;
+    const double r = ray.norm();
+    // The range noise moves a grazing return along the wall: up to 3 band (3 sigma) there.
+    const double along_noise = 3.0 * band * std::abs(ray.dot(u)) / std::max(r, 1e-9);
+    return std::clamp(2.5 * r * r * angle_increment / slant + along_noise, 0.2, 1.5);
+  };
   double lo = u.dot(f.a), hi = u.dot(f.b);
   const auto start = std::lower_bound(along.begin(), along.end(), hi);
-  for (auto it = start; it != along.end() && *it - hi < 0.2; ++it) hi = std::max(hi, *it);
+  for (auto it = start; it != along.end() && *it - hi < gap(hi); ++it) hi = std::max(hi, *it);
   for (auto it = std::make_reverse_iterator(std::lower_bound(along.begin(), along.end(), lo));
-       it != along.rend() && lo - *it < 0.2; ++it)
+       it != along.rend() && lo - *it < gap(lo); ++it)
     lo = std::min(lo, *it);
-  const Vec2 foot = f.line.d * f.line.normal();
   f.a = foot + lo * u;
   f.b = foot + hi * u;
   const auto first = std::lower_bound(along.begin(), along.end(), lo);
@@ -210,7 +223,7 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
   std::vector<double> along;
   for (const FaceBuild& fb : faces) {
     out.push_back(fb.face);
-    growExtent(P, out.back(), 0.5 * cfg.inlier_threshold, cfg.end_trim, along);
+    growExtent(P, out.back(), 0.5 * cfg.inlier_threshold, cfg.end_trim, sensor, angle_increment, along);
   }
   return out;
 }
@@ -225,7 +238,7 @@ std::optional<Face> fitFace(const std::vector<Vec2>& P, const Vec2& sensor, cons
   for (std::size_t i = 0; i < P.size(); ++i) fb.idx[i] = static_cast<int>(i);
   if (!finishFace(P, sensor, c, fb, normal)) return std::nullopt;
   std::vector<double> along;
-  growExtent(P, fb.face, 0.5 * cfg.inlier_threshold, cfg.end_trim, along);
+  growExtent(P, fb.face, 0.5 * cfg.inlier_threshold, cfg.end_trim, sensor, 0.0, along);  // gaps to 0.2 m + the noise along
   return fb.face;
 }
 

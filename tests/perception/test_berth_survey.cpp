@@ -180,7 +180,7 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.98 * r.in_view);  // 112 of 112 (102 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.96 * r.two_in_view);  // 190 of 196 (136 in the fourteenth session, 111 before)
+  EXPECT_GE(r.two_detected, 0.97 * r.two_in_view);  // 193 of 196 (136 in the fourteenth session, 111 before)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);  // 1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short
   EXPECT_LE(median(r.width_err), 0.05);
@@ -195,7 +195,7 @@ TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.97 * r.in_view);          // 101 of 102 (96 with the fourteenth session's code)
-  EXPECT_GE(r.two_detected, 0.9 * r.two_in_view);   // 185 of 200 (131): 286 of 302 with two walls or more (94.7 %; 75 %)
+  EXPECT_GE(r.two_detected, 0.94 * r.two_in_view);  // 192 of 200 (131): 293 of 302 with two walls or more (97.0 %; 75 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -255,7 +255,7 @@ TEST(BerthSurvey, APierSeenEndOnBetweenTwoFacesSplitsThem) {
   }
   std::printf("views along pier 4: %d, S5 found in %d, phantoms %d\n", views, s5, phantoms);
   EXPECT_EQ(views, 102);
-  EXPECT_GE(s5, 92);  // 96
+  EXPECT_GE(s5, 98);  // 102
   EXPECT_EQ(phantoms, 0);  // 1 before the fifteenth session
 }
 

@@ -2,6 +2,7 @@
 #include "berth/perception/berth_survey.hpp"
 
 #include "berth/perception/detector_stages.hpp"
+#include "ray_spacing.hpp"
 #include "tls_line.hpp"
 
 #include <algorithm>
@@ -151,10 +152,8 @@ bool pieceOf(const std::vector<Vec2>& P, const Face& f, const FaceBuild& piece, 
 }
 
 /// A face's extent grown along its line over every return of the scan within `band` of it, as
-/// long as they follow one another without a gap over 0.2 m, or over 2.5 times the spacing the
-/// rays' angle step gives there and the range noise along the wall (seen at a grazing angle, a
-/// wall's returns lie a metre apart at 13 m from 0.3 m off its line; 1.5 m at most), with
-/// angle_increment > 0: the split at a corner cuts a wall's returns short
+/// long as they follow one another without a gap over 0.2 m, or over what the rays' spacing there
+/// allows (returnGap, 1.5 m at most; with angle_increment > 0): the split at a corner cuts a wall's returns short
 /// of it, a grazing wall's sparse returns fall out of its runs, and the length of a slip is
 /// measured at its walls' ends.
 void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, const Vec2& sensor, double angle_increment,
@@ -167,13 +166,9 @@ void growExtent(const std::vector<Vec2>& P, Face& f, double band, int trim, cons
   }
   std::sort(along.begin(), along.end());
   const Vec2 foot = f.line.d * f.line.normal();
-  const double slant = std::max(0.05, std::abs(dist(sensor)));
+  const double slant = std::abs(dist(sensor));
   const auto gap = [&](double s) {
-    const Vec2 ray = foot + s * u - sensor;
-    const double r = ray.norm();
-    // The range noise moves a grazing return along the wall: up to 3 band (3 sigma) there.
-    const double along_noise = 3.0 * band * std::abs(ray.dot(u)) / std::max(r, 1e-9);
-    return std::clamp(2.5 * r * r * angle_increment / slant + along_noise, 0.2, 1.5);
+    return returnGap(sensor, foot + s * u, u, slant, angle_increment, band, 0.2, 1.5);  // band: one sigma
   };
   double lo = u.dot(f.a), hi = u.dot(f.b);
   const auto start = std::lower_bound(along.begin(), along.end(), hi);

@@ -1,5 +1,6 @@
 // The slip finder's searches beyond two side faces and a back face (slip_parts.hpp): a back too
 // short for a face, a side pier seen end-on.
+#include "ray_spacing.hpp"
 #include "slip_parts.hpp"
 
 namespace berth::perception::slip {
@@ -28,24 +29,70 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
 namespace {
 
 /// The returns along the line through `on` (direction u, within tol of it) cover [from, to] with no
-/// hole longer than `hole`, or than 2.5 times the spacing the rays' angle step gives at that range
-/// and slant: seen at a grazing angle, a wall's returns lie a metre apart and more at 13 m.
+/// hole longer than `hole`, or than the rays' spacing there allows (returnGap, tol taken for one
+/// sigma of the range noise): seen at a grazing angle, a wall's returns lie a metre apart and more
+/// at 13 m.
 bool raysCover(const Sight& sight, const Vec2& on, const Vec2& u, double from, double to, double tol, double hole) {
   if (to < from) std::swap(from, to);
   const std::vector<double> at = sight.alongLine(on, u, tol);
   const Vec2 sensor = sight.mount.position();
-  const double slant = std::max(0.05, std::abs(Vec2(-u.y(), u.x()).dot(sensor - on)));
+  const double slant = std::abs(Vec2(-u.y(), u.x()).dot(sensor - on));
   const auto allowed = [&](double x) {
-    const double r = (on + x * u - sensor).norm();
-    return std::max(hole, 2.5 * r * r * sight.scan.angle_increment / slant);
+    return returnGap(sensor, on + x * u, u, slant, sight.scan.angle_increment, tol, hole, 1e9);
   };
   double reached = from;
   for (auto it = std::lower_bound(at.begin(), at.end(), from - hole); it != at.end(); ++it) {
-    if (*it > reached + allowed(reached)) return false;
     reached = std::max(reached, *it);
     if (reached >= to) return true;
   }
   return reached + allowed(reached) >= to;
+}
+
+}  // namespace
+
+namespace {
+
+/// The shadow a pier's tip casts on the back C (from A's line, across it along n).
+struct TipShadow {
+  double start = 0.0, end = 0.0;  ///< along C from A's line (m)
+  double tip_range = 0.0;         ///< from the sensor to the shadow's first return (m)
+  std::vector<double> x, y;       ///< its returns, along A and across it from A's mid (m)
+};
+
+/// The first shadow on C (the line o + xc u + t dc, met at y across A along n) that starts a slip's
+/// width or more from A and is cast by 3 returns or more. A shadow that starts nearer A is not the
+/// other pier's (a moored boat's in the slip): past it, C shows again before the tip's shadow. One
+/// or two rays hidden are a noisy return, not a tip.
+std::optional<TipShadow> tipShadow(const Sight& sight, const Vec2& o, const Vec2& u, const Vec2& n, double xc,
+                                   const Vec2& dc, const Interval& ic, const SurveyConfig& cfg) {
+  const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
+  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
+  double y = 0.3;
+  for (;;) {
+    while (y < y_max && !sight.hidden(onC(y))) y += step;
+    if (y < clearMin(cfg) && y < y_max) {
+      while (y < y_max && sight.hidden(onC(y))) y += step;
+      continue;
+    }
+    if (y > ic.hi + 0.3 || y >= y_max) return std::nullopt;  // no shadow cast on C, or nothing across it
+    TipShadow t;
+    t.start = y;
+    for (; y < y_max && sight.hidden(onC(y)); y += step) {
+      if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
+        t.x.push_back(u.dot(*q - o));
+        t.y.push_back(n.dot(*q - o));
+        if (t.tip_range == 0.0) t.tip_range = (*q - sight.mount.position()).norm();
+      }
+    }
+    t.end = y;
+    if (t.y.size() >= 3) {
+      // A pier's end, 2 wall_thickness + 0.4 m across at most, casts a shadow as much wider on C as
+      // C is farther from the sensor than the tip (a tip 1.5 m off, the quay 7 m: 4.7 times).
+      const double widen = std::max(1.0, (onC(t.start) - sight.mount.position()).norm() / t.tip_range);
+      if (t.end - t.start > (2.0 * cfg.wall_thickness + 0.4) * widen) return std::nullopt;  // a boat, a quay
+      return t;
+    }
+  }
 }
 
 }  // namespace
@@ -63,42 +110,17 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   if (std::abs(gap) > cfg.back_search &&
       (gap < 0.0 || gap > cfg.max_bridge || !sight.hidden(o + (a_far + sh * std::min(0.4, gap - 0.1)) * u)))
     return std::nullopt;
-  const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
-  const Interval ic = along(C, n, o);
-  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
-  double y = 0.3;
-  // A shadow on C that starts nearer A than a slip's width is not the other pier's (a moored boat's
-  // in the slip): past it, C shows again before the tip's shadow.
-  for (;;) {
-    while (y < y_max && !sight.hidden(onC(y))) y += step;
-    if (y >= clearMin(cfg) || y >= y_max) break;
-    while (y < y_max && sight.hidden(onC(y))) y += step;
-  }
-  if (y > ic.hi + 0.3) return std::nullopt;  // C's returns stop short of it: no shadow cast on C
-  if (y >= y_max) return std::nullopt;       // nothing across the back
-  std::vector<double> tip_x, tip_y;
-  // A pier's end, 2 wall_thickness + 0.4 m across at most, casts a shadow as much wider on C as C
-  // is farther from the sensor than the tip (a tip 1.5 m off, the quay 7 m: 4.7 times).
-  const double start = y;
-  double tip_range = 0.0;
-  for (; y < y_max && sight.hidden(onC(y)); y += step) {
-    if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
-      tip_x.push_back(u.dot(*q - o));
-      tip_y.push_back(n.dot(*q - o));
-      if (tip_range == 0.0) tip_range = (*q - sight.mount.position()).norm();
-    }
-  }
-  const double widen = tip_range > 0.0 ? std::max(1.0, (onC(start) - sight.mount.position()).norm() / tip_range) : 1.0;
-  if (tip_y.size() < 3 || y - start > (2.0 * cfg.wall_thickness + 0.4) * widen) return std::nullopt;  // a boat, a quay
-  const auto [y_lo, y_hi] = std::minmax_element(tip_y.begin(), tip_y.end());
+  const auto shadow = tipShadow(sight, o, u, n, xc, dc, along(C, n, o), cfg);
+  if (!shadow) return std::nullopt;
+  const auto [y_lo, y_hi] = std::minmax_element(shadow->y.begin(), shadow->y.end());
   if (*y_hi - *y_lo > 2.0 * cfg.wall_thickness + 0.2) return std::nullopt;
   // The tip's returns on A's side of the pier: together along it (the range noise apart), or
   // spread along it, its face towards A seen at a grazing angle. That face is taken only where it
   // runs on to C, as a pier does (a moored boat's side stops short of the quay). The pier's far
   // face, seen past the tip, may show in the same shadow.
   std::vector<double> near_x, near_y;
-  for (std::size_t i = 0; i < tip_y.size(); ++i) {
-    if (tip_y[i] <= *y_lo + 0.5 * cfg.wall_thickness + 0.05) near_x.push_back(tip_x[i]), near_y.push_back(tip_y[i]);
+  for (std::size_t i = 0; i < shadow->y.size(); ++i) {
+    if (shadow->y[i] <= *y_lo + 0.5 * cfg.wall_thickness + 0.05) near_x.push_back(shadow->x[i]), near_y.push_back(shadow->y[i]);
   }
   if (near_x.size() < 3) return std::nullopt;
   std::sort(near_x.begin(), near_x.end());
@@ -125,7 +147,7 @@ std::optional<Face> pierSeenEndOn(const Face& A, const Face& C, double side, con
   B.b = tip_first ? p1 : p0;
   B.end_lo = d.dot(B.a);
   B.end_hi = d.dot(B.b);
-  B.count = static_cast<int>(tip_y.size());
+  B.count = static_cast<int>(shadow->y.size());
   B.toward_sensor = -n;  // its inner face, towards A
   B.rms = cfg.inlier_threshold;
   return B;

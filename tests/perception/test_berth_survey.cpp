@@ -202,6 +202,20 @@ TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   EXPECT_LE(median(r.length_err), 0.05);
 }
 
+// A fourth grid, offset from the others: the fifteenth session read its missed views (as the first
+// two grids') after the third grid's totals, to find what the survey still misses.
+TEST(BerthSurvey, MarinaViewsOfAFourthGrid) {
+  const GridResult r = surveyGrid({6.25, 13.25, 1.75, -13.75, 7.25, 1.5, 7001});
+  EXPECT_EQ(r.views, 150);
+  EXPECT_GE(r.in_view, 100);
+  EXPECT_GE(r.detected, 0.98 * r.in_view);          // 110 of 110
+  EXPECT_GE(r.two_detected, 0.95 * r.two_in_view);  // 181 of 186: 291 of 296 with two walls or more (98.3 %)
+  EXPECT_EQ(r.occupancy_right, r.detected);
+  EXPECT_EQ(r.phantoms, 0);
+  EXPECT_LE(median(r.width_err), 0.05);
+  EXPECT_LE(median(r.length_err), 0.05);
+}
+
 // Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have
 // one side wall in view and the back. Each is found from the shadow the tip casts on the back (its
 // other side wall a guess wall_thickness / 2 inside the tip's middle), or, where the back's piece

@@ -180,7 +180,9 @@ TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
   EXPECT_EQ(r.views, 144);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.98 * r.in_view);  // 112 of 112 (102 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.97 * r.two_in_view);  // 193 of 196 (136 in the fourteenth session, 111 before)
+  // 195 of 196 (136 in the fourteenth session, 111 before); 193 with a short back needing 0.3 m
+  // (SurveyConfig::min_short_back_cover is 0.2 m: S6's back seen at its corner from pier 4's line).
+  EXPECT_GE(r.two_detected, 0.99 * r.two_in_view);
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);  // 1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short
   EXPECT_LE(median(r.width_err), 0.05);
@@ -195,7 +197,7 @@ TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.97 * r.in_view);          // 101 of 102 (96 with the fourteenth session's code)
-  EXPECT_GE(r.two_detected, 0.94 * r.two_in_view);  // 192 of 200 (131): 293 of 302 with two walls or more (97.0 %; 75 %)
+  EXPECT_GE(r.two_detected, 0.95 * r.two_in_view);  // 196 of 200 (131): 297 of 302 with two walls or more (98.3 %; 75 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -209,7 +211,7 @@ TEST(BerthSurvey, MarinaViewsOfAFourthGrid) {
   EXPECT_EQ(r.views, 150);
   EXPECT_GE(r.in_view, 100);
   EXPECT_GE(r.detected, 0.98 * r.in_view);          // 110 of 110
-  EXPECT_GE(r.two_detected, 0.95 * r.two_in_view);  // 181 of 186: 291 of 296 with two walls or more (98.3 %)
+  EXPECT_GE(r.two_detected, 0.97 * r.two_in_view);  // 184 of 186: 294 of 296 with two walls or more (99.3 %)
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
@@ -262,6 +264,9 @@ TEST(BerthSurvey, APierSeenEndOnBetweenTwoFacesSplitsThem) {
         for (const SlipObservation& o : v.slips) {
           const BerthTruth* b = matchTruth(truth, o);
           phantoms += b == nullptr;
+          if (!b)
+            std::printf("phantom along pier 4 from (%.2f, %.2f, %.2f): (%.2f, %.2f, %.0f deg) %.2f x %.2f\n", x, y, psi,
+                        o.pose.x, o.pose.y, radToDeg(o.pose.psi), o.length, o.clear_width);
           s5 += b && b->id == "S5";
         }
       }

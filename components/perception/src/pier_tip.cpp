@@ -19,7 +19,7 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
   }
   // Across the walls: a piece this short, seen at a slant, would take its direction from the range
   // noise along the rays (a 0.4 m piece fitted 30 degrees off).
-  auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_back_cover, s.u);
+  auto back = fitFace(near_back, sight.mount.position(), cfg, cfg.min_back_points, cfg.min_short_back_cover, s.u);
   // Seen from inside the slip, through its open end: returns across an open end seen from outside
   // (a moored boat's stern, a pier's tip) are no back.
   if (back && back->toward_sensor.dot(sh * s.u) >= 0.0) return std::nullopt;

@@ -86,8 +86,9 @@ const std::vector<double>& returnsOn(const SidePair& s, int w, const Vec2& on, c
 }
 
 /// The back wall of a side pair: a face across the mid-line at both walls' far ends, showing over
-/// part of the width. Returns the slip without its occupancy.
-std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg) {
+/// min_cover or more of the width. Returns the slip without its occupancy.
+std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg,
+                                         double min_cover) {
   // A short piece of the back (between a moored boat and a pier) has a noisy direction: up to
   // twice the tolerance, and then its place along the slip is its middle's, not where its line
   // meets the mid-line.
@@ -100,7 +101,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
                                                              : (C.line.d - nc.dot(p0)) / nc.dot(s.u);  // C meets the mid-line at p0 + tau u
   const double la = s.n.dot(C.a - p0), lb = s.n.dot(C.b - p0);
   const double cover = std::min(std::max(la, lb), 0.5 * s.clear - 0.1) - std::max(std::min(la, lb), -0.5 * s.clear + 0.1);
-  if (cover < cfg.min_back_cover) return std::nullopt;
+  if (cover < min_cover) return std::nullopt;
   const double t = cfg.wall_thickness, tc = cfg.template_thickness;
   for (const double sh : {1.0, -1.0}) {  // the back at +u or at -u
     const int near = sh > 0 ? 0 : 1;
@@ -196,7 +197,7 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
       if (boatSide(faces[i], faces, pair->u, cfg) || boatSide(faces[j], faces, pair->u, cfg)) continue;
       std::optional<SlipObservation> best;
       for (const Face& C : faces) {
-        auto o = closeSlip(*pair, C, sight, cfg);
+        auto o = closeSlip(*pair, C, sight, cfg, cfg.min_back_cover);
         if (o && (!best || o->wall_points > best->wall_points) && !pierInside(*o, faces, cfg) &&
             !tipBetween(*pair, C, sight, cfg))
           best = o;
@@ -205,7 +206,7 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
         if (best) break;
         const auto C = backFromReturns(*pair, sh, sight, cfg);
         if (!C) continue;
-        auto o = closeSlip(*pair, *C, sight, cfg);
+        auto o = closeSlip(*pair, *C, sight, cfg, cfg.min_short_back_cover);
         if (o && !pierInside(*o, faces, cfg) && !tipBetween(*pair, *C, sight, cfg)) best = o;
       }
       if (best) found.push_back(*best);
@@ -220,10 +221,11 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
         const auto pair = sidePair(A, *B, sight, cfg);
         if (!pair || splitByAnother(*pair, faces, cfg)) continue;
         // C may be a piece of the quay beside the slip (its own back hidden, or too short for a face).
-        auto o = closeSlip(*pair, C, sight, cfg);
+        auto o = closeSlip(*pair, C, sight, cfg, cfg.min_back_cover);
         for (const double sh : {1.0, -1.0}) {
           if (o) break;
-          if (const auto back = backFromReturns(*pair, sh, sight, cfg)) o = closeSlip(*pair, *back, sight, cfg);
+          if (const auto back = backFromReturns(*pair, sh, sight, cfg))
+            o = closeSlip(*pair, *back, sight, cfg, cfg.min_short_back_cover);
         }
         if (!o || pierInside(*o, faces, cfg)) continue;
         o->inner_faces = false;

@@ -49,6 +49,10 @@ struct SurveyConfig {
   /// line.
   int min_back_points = 8;
   double back_search = 0.4;
+  /// ... over this much of the width (m): its direction is the walls' normal, only its offset is
+  /// fitted, so less of it than of a face does (0.3 m of S6's back at a corner, 0.1 m of it near the
+  /// wall left out).
+  double min_short_back_cover = 0.2;
   double max_bridge = 2.5;         ///< a side wall's face may end this short of the back (m) ...
   double bridge_hole = 0.8;        ///< ... where its line's returns go on with no hole longer than this (m)
   /// A moored boat's side (not a slip's side wall) ends at a face across it, its end, seen round

@@ -163,7 +163,9 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   EXPECT_GE(r.in_view, 30);
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_GE(r.detected, 0.97 * r.in_view);  // 38 of 38 (36 in the fourteenth session)
-  EXPECT_GE(r.two_detected, 0.96 * r.two_in_view);  // 66 of 68 (51 in the fourteenth session, 37 before it)
+  // 68 of 68 (51 in the fourteenth session, 37 before it); 66 without the back behind a boat (the
+  // occupied S3 from 0.2 m off pier 3's line, its back hidden whole).
+  EXPECT_GE(r.two_detected, 0.99 * r.two_in_view);
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);

@@ -193,9 +193,27 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
   std::vector<std::vector<int>> pieces;
   for (const auto& run : runs(P, sensor, angle_increment, cfg)) splitRun(P, run, cfg, pieces);
   std::vector<FaceBuild> faces;
+  // Two neighbouring pieces each too short for a face, that make one together: a wall seen head-on
+  // through range noise as large as the split threshold (3 sigma across it) was split in two (the
+  // 1.2 m end of a moored boat, in halves of 0.54 and 0.66 m).
+  std::vector<int> held;  // the last piece that made no face, while the next may continue it
   for (auto& piece : pieces) {
-    FaceBuild fb{{}, std::move(piece)};
-    if (finishFace(P, sensor, cfg, fb)) faces.push_back(std::move(fb));
+    FaceBuild fb{{}, piece};
+    if (finishFace(P, sensor, cfg, fb)) {
+      faces.push_back(std::move(fb));
+      held.clear();
+      continue;
+    }
+    if (!held.empty() && held.back() + 1 == piece.front()) {
+      FaceBuild both{{}, held};
+      both.idx.insert(both.idx.end(), piece.begin(), piece.end());
+      if (finishFace(P, sensor, cfg, both) && both.face.rms < 0.5 * cfg.inlier_threshold) {
+        faces.push_back(std::move(both));
+        held.clear();
+        continue;
+      }
+    }
+    held = std::move(piece);
   }
   // A wall seen in pieces (occluded in between, or split over one stretch) is one face.
   for (bool merged = true; merged;) {

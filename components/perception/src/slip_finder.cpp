@@ -85,8 +85,39 @@ const std::vector<double>& returnsOn(const SidePair& s, int w, const Vec2& on, c
   return *r;
 }
 
+/// Returns inside the slip or in its way in (entrance_length in front of its open face), occupied_margin clear of its walls and open face.
+int insidePoints(const SlipObservation& o, const ScanPoints& points, const SurveyConfig& cfg) {
+  const Pose2& p = o.pose;
+  const double t = cfg.template_thickness, m = cfg.occupied_margin;
+  const double x0 = -0.5 * o.length - 0.5 * t - cfg.entrance_length, x1 = 0.5 * o.length - 0.5 * t - m, y = 0.5 * o.clear_width - m;
+  int n = 0;
+  for (const Vec2& q : points.xy) {
+    const Vec2 l = p.toLocal(q);
+    if (l.x() > x0 && l.x() < x1 && std::abs(l.y()) < y) ++n;
+  }
+  return n;
+}
+
+/// The back of a side pair (its line across the mid-line at p0 + tau u) out of view behind a moored
+/// boat that fills the slip: 90 % of the rays towards it between the walls return from something
+/// nearer, and 50 % from something in the slip, 0.3 m or more clear of both walls, within a
+/// slip's length of the back (the rest, near the walls, behind a pier's tip or the walls).
+bool backBehindABoat(const SidePair& s, const Vec2& p0, double tau, const Sight& sight, const SurveyConfig& cfg) {
+  int hidden = 0, behind = 0, n = 0;
+  for (double y = -0.5 * s.clear + 0.1; y <= 0.5 * s.clear - 0.1; y += 0.1, ++n) {
+    const Vec2 q = p0 + tau * s.u + y * s.n;
+    if (!sight.hidden(q)) continue;
+    ++hidden;
+    const Vec2* r = sight.returnOf(sight.rayToward(q));
+    behind += r && std::abs(s.n.dot(*r - p0)) < 0.5 * s.clear - 0.3 &&
+              std::abs(s.u.dot(*r - p0) - tau) < cfg.size.max_side_length;
+  }
+  return n > 0 && hidden >= 0.9 * n && behind >= 0.5 * n;
+}
+
 /// The back wall of a side pair: a face across the mid-line at both walls' far ends, showing over
-/// min_cover or more of the width. Returns the slip without its occupancy.
+/// min_cover or more of the width, or its line there out of view behind a moored boat (the slip is
+/// then occupied, its length measured to that line). Returns the slip without its occupancy.
 std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const Sight& sight, const SurveyConfig& cfg,
                                          double min_cover) {
   // A short piece of the back (between a moored boat and a pier) has a noisy direction: up to
@@ -97,11 +128,18 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
   const Vec2 p0 = s.origin + s.axis * s.n;
   const Vec2 nc = C.line.normal();
   if (std::abs(nc.dot(s.u)) < 1e-6) return std::nullopt;
-  const double tau = tilt > std::sin(cfg.parallel_tolerance) ? s.u.dot(C.mid() - p0)
+  double tau = tilt > std::sin(cfg.parallel_tolerance) ? s.u.dot(C.mid() - p0)
                                                              : (C.line.d - nc.dot(p0)) / nc.dot(s.u);  // C meets the mid-line at p0 + tau u
   const double la = s.n.dot(C.a - p0), lb = s.n.dot(C.b - p0);
   const double cover = std::min(std::max(la, lb), 0.5 * s.clear - 0.1) - std::max(std::min(la, lb), -0.5 * s.clear + 0.1);
-  if (cover < min_cover) return std::nullopt;
+  // Behind a boat: C's line there is that of its end nearer the slip, across the walls (a short
+  // piece of the quay beside the slip, extrapolated along its own direction, would be off by its
+  // tilt times the way).
+  const bool behind_boat = cover < min_cover;
+  if (behind_boat) {
+    tau = s.u.dot((std::abs(la) < std::abs(lb) ? C.a : C.b) - p0);
+    if (!backBehindABoat(s, p0, tau, sight, cfg)) return std::nullopt;
+  }
   const double t = cfg.wall_thickness, tc = cfg.template_thickness;
   for (const double sh : {1.0, -1.0}) {  // the back at +u or at -u
     const int near = sh > 0 ? 0 : 1;
@@ -124,6 +162,11 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
              (gap < cfg.max_bridge && covered(returnsOn(s, w, on, sight, cfg), f[w], tau - sh * cfg.back_gap, cfg.bridge_hole));
     };
     if (!reaches(0) || !reaches(1)) continue;
+    // Behind a boat: one side wall reaches the back's line in view; the other may end short of it,
+    // hidden, only where its face towards the slip is in view.
+    const auto direct = [&](int w) { return sh * (tau - f[w]) >= -0.4 && sh * (tau - f[w]) <= cfg.back_gap; };
+    const bool inner[2] = {s.A->toward_sensor.dot(s.n) > 0.0, s.B->toward_sensor.dot(s.n) < 0.0};
+    if (behind_boat && !(direct(0) && (direct(1) || inner[1])) && !(direct(1) && inner[0])) continue;
     const Vec2 h = sh * s.u;
     const bool back_inner = C.toward_sensor.dot(h) < 0.0;
     const double tau_in = tau - (back_inner ? 0.0 : sh * t);
@@ -137,7 +180,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
     o.length = sh * (tau_in - open);
     if (o.length < cfg.size.min_side_length || o.length > cfg.size.max_side_length) continue;
     o.clear_width = s.clear;
-    o.inner_faces = s.inner && back_inner && (seen[0] || seen[1]);
+    o.inner_faces = s.inner && back_inner && (seen[0] || seen[1]) && !behind_boat;
     const Vec2 c = p0 + tau_in * s.u - (0.5 * o.length - 0.5 * tc) * h;
     o.pose = {c.x(), c.y(), std::atan2(h.y(), h.x())};
     const Vec2 left(-h.y(), h.x());
@@ -147,6 +190,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
                Segment{at(back, -hw), at(back, hw)}};
     o.wall_points = s.A->count + s.B->count + C.count;
     o.rms = std::max({s.A->rms, s.B->rms, C.rms});
+    if (behind_boat && insidePoints(o, sight.points, cfg) < cfg.occupied_min_points) continue;
     return o;
   }
   return std::nullopt;
@@ -169,18 +213,6 @@ bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const 
   return false;
 }
 
-/// Returns inside the slip or in its way in (entrance_length in front of its open face), occupied_margin clear of its walls and open face.
-int insidePoints(const SlipObservation& o, const ScanPoints& points, const SurveyConfig& cfg) {
-  const Pose2& p = o.pose;
-  const double t = cfg.template_thickness, m = cfg.occupied_margin;
-  const double x0 = -0.5 * o.length - 0.5 * t - cfg.entrance_length, x1 = 0.5 * o.length - 0.5 * t - m, y = 0.5 * o.clear_width - m;
-  int n = 0;
-  for (const Vec2& q : points.xy) {
-    const Vec2 l = p.toLocal(q);
-    if (l.x() > x0 && l.x() < x1 && std::abs(l.y()) < y) ++n;
-  }
-  return n;
-}
 
 }  // namespace
 

@@ -154,22 +154,34 @@ GridResult surveyGrid(const Grid& g) {
   return r;
 }
 
-// What the survey does today (docs/perception.md, "Every berth in view"); issue #14's targets are
-// >= 99 % detected, no phantom and 5 cm in width and length: width, length and phantoms are met
-// here, detection not yet.
-TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
-  const GridResult r = surveyGrid({6.0, 13.0, 3.5, -14.0, 8.0, 2.75, 1});
-  EXPECT_EQ(r.views, 54);
-  EXPECT_GE(r.in_view, 30);
-  EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
-  EXPECT_GE(r.detected, 0.97 * r.in_view);  // 38 of 38 (36 in the fourteenth session)
-  // 68 of 68 (51 in the fourteenth session, 37 before it); 66 without the back behind a boat (the
-  // occupied S3 from 0.2 m off pier 3's line, its back hidden whole).
-  EXPECT_GE(r.two_detected, 0.99 * r.two_in_view);
+/// What every grid of views asserts: its size, the floors of slips detected (of those with all
+/// three walls in view, and of those with two), every detected slip's occupancy right, no
+/// phantom, width and length within 5 cm median.
+struct GridFloors {
+  int views, min_in_view;
+  double detected, two_detected;  ///< fractions
+};
+void expectGrid(const GridResult& r, const GridFloors& f) {
+  EXPECT_EQ(r.views, f.views);
+  EXPECT_GE(r.in_view, f.min_in_view);
+  EXPECT_GE(r.detected, f.detected * r.in_view);
+  EXPECT_GE(r.two_detected, f.two_detected * r.two_in_view);
   EXPECT_EQ(r.occupancy_right, r.detected);
   EXPECT_EQ(r.phantoms, 0);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
+}
+
+// What the survey does today (docs/perception.md, "Every berth in view"); issue #14's targets are
+// >= 99 % detected, no phantom and 5 cm in width and length, all met on this grid (98.3 % detected
+// on the third, below).
+TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
+  const GridResult r = surveyGrid({6.0, 13.0, 3.5, -14.0, 8.0, 2.75, 1});
+  // Three-wall slips 38 of 38 (36 in the fourteenth session). Two-wall ones 68 of 68 (51 in the
+  // fourteenth session, 37 before it); 66 without the back behind a boat (the occupied S3 from
+  // 0.2 m off pier 3's line, its back hidden whole).
+  expectGrid(r, {54, 30, 0.97, 0.99});
+  EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_LE(median(r.pos_err), 0.08);
 }
 
@@ -178,46 +190,27 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
 // twelfth session's code found 83, with 7 phantoms); the fifteenth session read missed views off
 // this one too, so the third grid below is the one nothing was tuned on.
 TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
-  const GridResult r = surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001});
-  EXPECT_EQ(r.views, 144);
-  EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.98 * r.in_view);  // 112 of 112 (102 in the fourteenth session)
-  // 195 of 196 (136 in the fourteenth session, 111 before); 193 with a short back needing 0.3 m
+  // Three-wall slips 112 of 112 (102 in the fourteenth session). Two-wall ones 195 of 196 (136 in
+  // the fourteenth session, 111 before); 193 with a short back needing 0.3 m
   // (SurveyConfig::min_short_back_cover is 0.2 m: S6's back seen at its corner from pier 4's line).
-  EXPECT_GE(r.two_detected, 0.99 * r.two_in_view);
-  EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_EQ(r.phantoms, 0);  // 1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short
-  EXPECT_LE(median(r.width_err), 0.05);
-  EXPECT_LE(median(r.length_err), 0.05);
+  // No phantom (1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short).
+  expectGrid(surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001}), {144, 100, 0.98, 0.99});
 }
 
 // A third grid, offset from both, with its own noise: only its totals were looked at (after each of
 // the fifteenth session's changes), never its views one by one, so it says how the survey does on
 // views it was not made for.
 TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
-  const GridResult r = surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001});
-  EXPECT_EQ(r.views, 150);
-  EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.97 * r.in_view);          // 101 of 102 (96 with the fourteenth session's code)
-  EXPECT_GE(r.two_detected, 0.95 * r.two_in_view);  // 196 of 200 (131): 297 of 302 with two walls or more (98.3 %; 75 %)
-  EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_EQ(r.phantoms, 0);
-  EXPECT_LE(median(r.width_err), 0.05);
-  EXPECT_LE(median(r.length_err), 0.05);
+  // Three-wall slips 101 of 102 (96 with the fourteenth session's code), two-wall ones 196 of 200
+  // (131): 297 of 302 with two walls or more (98.3 %; 75 %).
+  expectGrid(surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001}), {150, 100, 0.97, 0.95});
 }
 
 // A fourth grid, offset from the others: the fifteenth session read its missed views (as the first
 // two grids') after the third grid's totals, to find what the survey still misses.
 TEST(BerthSurvey, MarinaViewsOfAFourthGrid) {
-  const GridResult r = surveyGrid({6.25, 13.25, 1.75, -13.75, 7.25, 1.5, 7001});
-  EXPECT_EQ(r.views, 150);
-  EXPECT_GE(r.in_view, 100);
-  EXPECT_GE(r.detected, 0.98 * r.in_view);          // 110 of 110
-  EXPECT_GE(r.two_detected, 0.97 * r.two_in_view);  // 184 of 186: 294 of 296 with two walls or more (99.3 %)
-  EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_EQ(r.phantoms, 0);
-  EXPECT_LE(median(r.width_err), 0.05);
-  EXPECT_LE(median(r.length_err), 0.05);
+  // Three-wall slips 110 of 110, two-wall ones 184 of 186: 294 of 296 with two walls or more (99.3 %).
+  expectGrid(surveyGrid({6.25, 13.25, 1.75, -13.75, 7.25, 1.5, 7001}), {150, 100, 0.98, 0.97});
 }
 
 // Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have

@@ -161,14 +161,16 @@ TEST(Ros2Graph, SimProcessAnnouncesItsEndpoints) {
   const int sim = procs.start(
       "sim", {"berth_sim", "--domain", std::to_string(domain.id()), "--out", procs.logDir() + "/run", "--param",
               "lockstep.startup_timeout_s=30", "--param", "linger_s=0"});
-  // The sim announces its endpoints as it creates them; the /estop reader comes last (SimTopics),
-  // so a sample with three readers lists them all. (Waiting for two let a fresh-clone CI run
-  // compare a sample taken just before the /estop reader existed.)
+  // The sim announces its endpoints as it creates them, its writers first; its readers are
+  // /cmd_thrust, /dock/detection and the two of /estop (EstopSubscription: latched and volatile),
+  // the volatile one last (SimTopics), so a sample with four readers lists them all. (Waiting for
+  // two, then three, let fresh-clone CI runs compare a sample taken just before the last /estop
+  // reader existed.)
   auto got = observer.waitFor(
       [](const auto& s) {
         return s.node_entities_info_seq().size() == 1 && s.node_entities_info_seq()[0].node_name() == "berth_sim" &&
                s.node_entities_info_seq()[0].writer_gid_seq().size() >= 6 &&
-               s.node_entities_info_seq()[0].reader_gid_seq().size() >= 3;
+               s.node_entities_info_seq()[0].reader_gid_seq().size() >= 4;
       },
       20s);
   ASSERT_TRUE(got.has_value()) << procs.log(sim);

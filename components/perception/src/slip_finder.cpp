@@ -18,14 +18,14 @@ using namespace slip;
 std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sight, const SurveyConfig& cfg) {
   if (B.length() > A.length()) return sidePair(B, A, sight, cfg);
   if (!parallel(A, B, cfg.parallel_tolerance)) return std::nullopt;
-  SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, false, {}, {}, {}, {}};
+  SidePair s{&A, &B, A.line.direction(), A.line.normal(), A.mid(), A.line.signedDistance(B.mid()), 0, 0, {false, false}, {}, {}, {}, {}};
   if (s.offset < 0.0) s.n = -s.n, s.offset = -s.offset;
   const double t = cfg.wall_thickness;
-  const bool a_inner = A.toward_sensor.dot(s.n) > 0.0, b_inner = B.toward_sensor.dot(s.n) < 0.0;
-  s.clear = s.offset - (a_inner ? 0.0 : t) - (b_inner ? 0.0 : t);
+  s.inner[0] = A.toward_sensor.dot(s.n) > 0.0;
+  s.inner[1] = B.toward_sensor.dot(s.n) < 0.0;
+  s.clear = s.offset - (s.inner[0] ? 0.0 : t) - (s.inner[1] ? 0.0 : t);
   if (s.clear < clearMin(cfg) || s.clear > clearMax(cfg)) return std::nullopt;
-  s.axis = (a_inner ? 0.0 : t) + 0.5 * s.clear;
-  s.inner = a_inner && b_inner;
+  s.axis = (s.inner[0] ? 0.0 : t) + 0.5 * s.clear;
   s.ia = along(A, s.u, s.origin);
   s.ib = along(B, s.u, s.origin);
   if (std::min(s.ia.hi, s.ib.hi) - std::max(s.ia.lo, s.ib.lo) < cfg.min_overlap) return std::nullopt;
@@ -165,8 +165,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
     // Behind a boat: one side wall reaches the back's line in view; the other may end short of it,
     // hidden, only where its face towards the slip is in view.
     const auto direct = [&](int w) { return sh * (tau - f[w]) >= -0.4 && sh * (tau - f[w]) <= cfg.back_gap; };
-    const bool inner[2] = {s.A->toward_sensor.dot(s.n) > 0.0, s.B->toward_sensor.dot(s.n) < 0.0};
-    if (behind_boat && !(direct(0) && (direct(1) || inner[1])) && !(direct(1) && inner[0])) continue;
+    if (behind_boat && !(direct(0) && (direct(1) || s.inner[1])) && !(direct(1) && s.inner[0])) continue;
     const Vec2 h = sh * s.u;
     const bool back_inner = C.toward_sensor.dot(h) < 0.0;
     const double tau_in = tau - (back_inner ? 0.0 : sh * t);
@@ -180,7 +179,7 @@ std::optional<SlipObservation> closeSlip(const SidePair& s, const Face& C, const
     o.length = sh * (tau_in - open);
     if (o.length < cfg.size.min_side_length || o.length > cfg.size.max_side_length) continue;
     o.clear_width = s.clear;
-    o.inner_faces = s.inner && back_inner && (seen[0] || seen[1]) && !behind_boat;
+    o.inner_faces = s.inner[0] && s.inner[1] && back_inner && (seen[0] || seen[1]) && !behind_boat;
     const Vec2 c = p0 + tau_in * s.u - (0.5 * o.length - 0.5 * tc) * h;
     o.pose = {c.x(), c.y(), std::atan2(h.y(), h.x())};
     const Vec2 left(-h.y(), h.x());

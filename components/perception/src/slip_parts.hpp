@@ -86,7 +86,7 @@ struct SidePair {
   double offset;      ///< B's line from A's (m)
   double clear;       ///< between the inner faces (m)
   double axis;        ///< the mid-line's offset from A's face (m)
-  bool inner;         ///< both faces are the walls' inner ones
+  bool inner[2];      ///< [A, B]: the face in view is the wall's inner one (towards the other)
   Interval ia, ib;
   bool hidden[2][2];  ///< [A, B][lo, hi]: that end may go on behind something nearer
   /// Per wall, the positions along its face's line of the returns on it (Sight::alongLine), found

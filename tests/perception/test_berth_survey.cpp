@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <numbers>
 #include <string>
 
 namespace berth::perception {
@@ -31,12 +32,20 @@ std::array<Segment, 3> innerFaces(const DockSpec& d) {
           Segment{at(back, -hw), at(back, hw)}};
 }
 
-/// Returns of a noiseless scan within 5 cm of each inner face: which walls the view shows.
+/// Returns of a noiseless scan on each inner face (within 2 cm of it, and more than 1 cm inside
+/// its ends): which walls the view shows. A pier's tip is not its inner face: before the
+/// sixteenth session, returns within 5 cm of a face's end counted, and a tip seen from close by
+/// made a wall "in view" from its first 5 cm.
 std::array<int, 3> wallReturns(const DockSpec& d, const std::vector<Vec2>& world_points) {
   std::array<int, 3> n{0, 0, 0};
   const auto faces = innerFaces(d);
-  for (int k = 0; k < 3; ++k) {
-    for (const Vec2& q : world_points) n[static_cast<std::size_t>(k)] += faces[static_cast<std::size_t>(k)].distanceTo(q) < 0.05;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Segment& f = faces[k];
+    const Vec2 u = (f.b - f.a) / f.length();
+    for (const Vec2& q : world_points) {
+      const double t = (q - f.a).dot(u);
+      n[k] += t > 0.01 && t < f.length() - 0.01 && f.distanceTo(q) < 0.02;
+    }
   }
   return n;
 }
@@ -88,59 +97,84 @@ struct Grid {
   std::uint64_t seed;
 };
 
-GridResult surveyGrid(const Grid& g) {
-  const Scene scene = Scene::preset("marina");
-  const std::vector<BerthTruth> truth = scene.berths();
-  GridResult r;
+/// A view: the vessel's pose and the seed of its scan's noise.
+struct View {
+  Pose2 pose;
+  std::uint64_t seed;
+};
+
+/// A grid's views, two headings at each point, seeds counting up from g.seed.
+std::vector<View> gridViews(const Grid& g) {
+  std::vector<View> views;
   std::uint64_t seed = g.seed;
   for (double x = g.x0; x <= g.x1 + 1e-9; x += g.dx) {
     for (double y = g.y0; y <= g.y1 + 1e-9; y += g.dy) {
-      for (double psi : {0.0, 2.0}) {
-        const Pose2 vessel{x, y, psi};
-        const ViewResult v = survey(scene, vessel, seed++);
-        ++r.views;
-        for (const SlipObservation& o : v.slips) {
-          if (matchTruth(truth, o)) continue;
-          ++r.phantoms;
-          std::printf("phantom from (%.1f, %.1f): (%.2f, %.2f, %.0f deg) %.2f x %.2f\n", x, y, o.pose.x, o.pose.y,
-                      radToDeg(o.pose.psi), o.length, o.clear_width);
-        }
-        for (const BerthTruth& b : truth) {
-          if (!b.slip) continue;
-          const auto n = wallReturns(b.dock, v.exact_points);
-          const int walls = (n[0] >= 15) + (n[1] >= 15) + (n[2] >= 15);
-          if (walls < 2) continue;
-          if (walls == 2) {  // issue #14's target counts these too; not yet asserted
-            ++r.two_in_view;
-            bool hit = false;
-            for (const SlipObservation& o : v.slips) hit = hit || matchTruth(truth, o) == &b;
-            r.two_detected += hit;
-            if (!hit && std::getenv("BERTH_SURVEY_VERBOSE"))
-              std::printf("missed (2 walls) %s from (%.1f, %.1f, %.0f): walls %d %d %d%s\n", b.id.c_str(), x, y,
-                          radToDeg(psi), n[0], n[1], n[2], b.occupied ? " occupied" : "");
-            continue;
-          }
-          ++r.in_view;
-          r.free_in_view += !b.occupied;
-          const SlipObservation* seen = nullptr;
-          for (const SlipObservation& o : v.slips) {
-            if (matchTruth(truth, o) == &b) seen = &o;
-          }
-          if (!seen) {
-            std::printf("missed %s from (%.1f, %.1f, %.0f): walls %d %d %d\n", b.id.c_str(), x, y, radToDeg(psi), n[0],
-                        n[1], n[2]);
-            continue;
-          }
-          ++r.detected;
-          r.free_detected += !b.occupied;
-          r.occupancy_right += seen->occupied == b.occupied;
-          r.pos_err.push_back((seen->pose.position() - b.dock.pose.position()).norm());
-          if (seen->inner_faces) {
-            ++r.measured;
-            r.width_err.push_back(std::abs(seen->clear_width - (2.0 * b.dock.half_width - kPier)));
-            r.length_err.push_back(std::abs(seen->length - b.dock.side_length));
-          }
-        }
+      for (double psi : {0.0, 2.0}) views.push_back({{x, y, psi}, seed++});
+    }
+  }
+  return views;
+}
+
+/// `n` views from poses drawn uniformly over the basin west of the slips (x 5 to 13.5 m, y -14 to
+/// 8 m, any heading), from one seed.
+std::vector<View> randomViews(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<View> views;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.uniform(5.0, 13.5), y = rng.uniform(-14.0, 8.0), psi = rng.uniform(-std::numbers::pi, std::numbers::pi);
+    views.push_back({{x, y, psi}, rng.next()});
+  }
+  return views;
+}
+
+GridResult surveyViews(const std::vector<View>& views) {
+  const Scene scene = Scene::preset("marina");
+  const std::vector<BerthTruth> truth = scene.berths();
+  GridResult r;
+  for (const View& view : views) {
+    const double x = view.pose.x, y = view.pose.y, psi = view.pose.psi;
+    const ViewResult v = survey(scene, view.pose, view.seed);
+    ++r.views;
+    for (const SlipObservation& o : v.slips) {
+      if (matchTruth(truth, o)) continue;
+      ++r.phantoms;
+      std::printf("phantom from (%.1f, %.1f, %.0f): (%.2f, %.2f, %.0f deg) %.2f x %.2f\n", x, y, radToDeg(psi), o.pose.x, o.pose.y,
+                  radToDeg(o.pose.psi), o.length, o.clear_width);
+    }
+    for (const BerthTruth& b : truth) {
+      if (!b.slip) continue;
+      const auto n = wallReturns(b.dock, v.exact_points);
+      const int walls = (n[0] >= 15) + (n[1] >= 15) + (n[2] >= 15);
+      if (walls < 2) continue;
+      if (walls == 2) {  // issue #14's target counts these too; not yet asserted
+        ++r.two_in_view;
+        bool hit = false;
+        for (const SlipObservation& o : v.slips) hit = hit || matchTruth(truth, o) == &b;
+        r.two_detected += hit;
+        if (!hit && std::getenv("BERTH_SURVEY_VERBOSE"))
+          std::printf("missed (2 walls) %s from (%.1f, %.1f, %.0f): walls %d %d %d%s\n", b.id.c_str(), x, y,
+                      radToDeg(psi), n[0], n[1], n[2], b.occupied ? " occupied" : "");
+        continue;
+      }
+      ++r.in_view;
+      r.free_in_view += !b.occupied;
+      const SlipObservation* seen = nullptr;
+      for (const SlipObservation& o : v.slips) {
+        if (matchTruth(truth, o) == &b) seen = &o;
+      }
+      if (!seen) {
+        std::printf("missed %s from (%.1f, %.1f, %.0f): walls %d %d %d\n", b.id.c_str(), x, y, radToDeg(psi), n[0],
+                    n[1], n[2]);
+        continue;
+      }
+      ++r.detected;
+      r.free_detected += !b.occupied;
+      r.occupancy_right += seen->occupied == b.occupied;
+      r.pos_err.push_back((seen->pose.position() - b.dock.pose.position()).norm());
+      if (seen->inner_faces) {
+        ++r.measured;
+        r.width_err.push_back(std::abs(seen->clear_width - (2.0 * b.dock.half_width - kPier)));
+        r.length_err.push_back(std::abs(seen->length - b.dock.side_length));
       }
     }
   }
@@ -154,12 +188,15 @@ GridResult surveyGrid(const Grid& g) {
   return r;
 }
 
+GridResult surveyGrid(const Grid& g) { return surveyViews(gridViews(g)); }
+
 /// What every grid of views asserts: its size, the floors of slips detected (of those with all
 /// three walls in view, and of those with two), every detected slip's occupancy right, no
-/// phantom, width and length within 5 cm median.
+/// phantom (or max_phantoms), width and length within 5 cm median.
 struct GridFloors {
   int views, min_in_view;
   double detected, two_detected;  ///< fractions
+  int max_phantoms = 0;
 };
 void expectGrid(const GridResult& r, const GridFloors& f) {
   EXPECT_EQ(r.views, f.views);
@@ -167,20 +204,19 @@ void expectGrid(const GridResult& r, const GridFloors& f) {
   EXPECT_GE(r.detected, f.detected * r.in_view);
   EXPECT_GE(r.two_detected, f.two_detected * r.two_in_view);
   EXPECT_EQ(r.occupancy_right, r.detected);
-  EXPECT_EQ(r.phantoms, 0);
+  EXPECT_LE(r.phantoms, f.max_phantoms);
   EXPECT_LE(median(r.width_err), 0.05);
   EXPECT_LE(median(r.length_err), 0.05);
 }
 
 // What the survey does today (docs/perception.md, "Every berth in view"); issue #14's targets are
-// >= 99 % detected, no phantom and 5 cm in width and length, all met on this grid (98.3 % detected
-// on the third, below).
+// >= 99 % detected, no phantom and 5 cm in width and length. A wall is in view with 15 returns on
+// its inner face (wallReturns; before the sixteenth session a pier's tip seen from close by counted
+// as its inner face, and the grids' counts below were larger).
 TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
   const GridResult r = surveyGrid({6.0, 13.0, 3.5, -14.0, 8.0, 2.75, 1});
-  // Three-wall slips 38 of 38 (36 in the fourteenth session). Two-wall ones 68 of 68 (51 in the
-  // fourteenth session, 37 before it); 66 without the back behind a boat (the occupied S3 from
-  // 0.2 m off pier 3's line, its back hidden whole).
-  expectGrid(r, {54, 30, 0.97, 0.99});
+  // Three-wall slips 30 of 30, two-wall ones 74 of 74 (sixteenth session).
+  expectGrid(r, {54, 28, 0.99, 0.99});
   EXPECT_GE(r.free_detected, 0.85 * r.free_in_view);  // the free slips, the ones a vessel docks into
   EXPECT_LE(median(r.pos_err), 0.08);
 }
@@ -190,27 +226,40 @@ TEST(BerthSurvey, MarinaViewsShowEverySlipInViewWithItsSizeAndOccupancy) {
 // twelfth session's code found 83, with 7 phantoms); the fifteenth session read missed views off
 // this one too, so the third grid below is the one nothing was tuned on.
 TEST(BerthSurvey, MarinaViewsOfAnotherGridToo) {
-  // Three-wall slips 112 of 112 (102 in the fourteenth session). Two-wall ones 195 of 196 (136 in
-  // the fourteenth session, 111 before); 193 with a short back needing 0.3 m
-  // (SurveyConfig::min_short_back_cover is 0.2 m: S6's back seen at its corner from pier 4's line).
-  // No phantom (1 before the fifteenth session: S6 4.0 m long, its pier 5 face cut short).
-  expectGrid(surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001}), {144, 100, 0.98, 0.99});
+  // Three-wall slips 96 of 96, two-wall ones 210 of 210 (sixteenth session); 2 fewer with a short
+  // back needing 0.3 m (SurveyConfig::min_short_back_cover is 0.2 m: S6's back seen at its corner
+  // from pier 4's line). No phantom (1 before the fifteenth session: S6 4.0 m long, its pier 5 face
+  // cut short).
+  expectGrid(surveyGrid({5.0, 13.0, 1.6, -13.0, 7.0, 1.7, 5001}), {144, 90, 0.99, 0.99});
 }
 
 // A third grid, offset from both, with its own noise: only its totals were looked at (after each of
 // the fifteenth session's changes), never its views one by one, so it says how the survey does on
 // views it was not made for.
 TEST(BerthSurvey, MarinaViewsOfAThirdGridNothingWasTunedOn) {
-  // Three-wall slips 101 of 102 (96 with the fourteenth session's code), two-wall ones 196 of 200
-  // (131): 297 of 302 with two walls or more (98.3 %; 75 %).
-  expectGrid(surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001}), {150, 100, 0.97, 0.95});
+  // Three-wall slips 86 of 86, two-wall ones 208 of 208 (sixteenth session). With walls counted on
+  // their inner faces, the fifteenth session's code found 293 of 294 (99.7 %; 297 of 302, 98.3 %,
+  // counted as it then was).
+  expectGrid(surveyGrid({5.5, 13.5, 2.0, -13.5, 7.5, 1.5, 9001}), {150, 80, 0.99, 0.99});
 }
 
 // A fourth grid, offset from the others: the fifteenth session read its missed views (as the first
 // two grids') after the third grid's totals, to find what the survey still misses.
 TEST(BerthSurvey, MarinaViewsOfAFourthGrid) {
-  // Three-wall slips 110 of 110, two-wall ones 184 of 186: 294 of 296 with two walls or more (99.3 %).
-  expectGrid(surveyGrid({6.25, 13.25, 1.75, -13.75, 7.25, 1.5, 7001}), {150, 100, 0.98, 0.97});
+  // Three-wall slips 100 of 100, two-wall ones 192 of 192 (sixteenth session).
+  expectGrid(surveyGrid({6.25, 13.25, 1.75, -13.75, 7.25, 1.5, 7001}), {150, 95, 0.99, 0.99});
+}
+
+// The grids look from two headings only, and the scan's first and last rays (its seam, astern)
+// never point at the slips from them. 3000 views from random places in the basin, at random
+// headings: the sixteenth session read this set's phantoms and misses one by one. Before it, 15
+// views showed a phantom: a second, shorter observation of a slip in view (10), a moored boat's end
+// or its shadow taken for a pier's tip (4), a pier's face fitted with its tip's returns (1, left).
+// 6144 of 6169 slips were found.
+TEST(BerthSurvey, MarinaViewsFromRandomPlacesAndHeadings) {
+  // Three-wall slips 2056 of 2057, two-wall ones 4100 of 4112: 6156 of 6169 (99.8 %). One phantom:
+  // S4 2.7 m long, 3 degrees off, from pier 3's line (its face fitted with its tip's returns).
+  expectGrid(surveyViews(randomViews(3000, 20001)), {3000, 2000, 0.995, 0.995, 1});
 }
 
 // Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have
@@ -529,3 +578,4 @@ TEST(BerthSurvey, AnAlongsideGapSeenAlongTwoFacesIsReportedOnce) {
 
 }  // namespace
 }  // namespace berth::perception
+

@@ -74,11 +74,16 @@ bool finishFace(const std::vector<Vec2>& P, const Vec2& sensor, const SurveyConf
   return f.length() >= cfg.min_face_length;
 }
 
+/// Neighbouring returns farther apart than this at p start a new run.
+double breakGap(const Vec2& p, const Vec2& sensor, double inc, const SurveyConfig& cfg) {
+  return std::max(cfg.break_gap, 5.0 * (p - sensor).norm() * std::abs(inc));
+}
+
 /// Runs of neighbouring returns (index ranges into P, in ray order), the last joined to the first
 /// when the scan closes on itself.
 std::vector<std::vector<int>> runs(const std::vector<Vec2>& P, const Vec2& sensor, double inc, const SurveyConfig& cfg) {
   std::vector<std::vector<int>> out;
-  const auto gap = [&](std::size_t i) { return std::max(cfg.break_gap, 5.0 * (P[i] - sensor).norm() * std::abs(inc)); };
+  const auto gap = [&](std::size_t i) { return breakGap(P[i], sensor, inc, cfg); };
   for (std::size_t i = 0; i < P.size(); ++i) {
     if (out.empty() || (P[i] - P[i - 1]).norm() > gap(i)) out.emplace_back();
     out.back().push_back(static_cast<int>(i));
@@ -193,9 +198,10 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
   std::vector<std::vector<int>> pieces;
   for (const auto& run : runs(P, sensor, angle_increment, cfg)) splitRun(P, run, cfg, pieces);
   std::vector<FaceBuild> faces;
-  // Two neighbouring pieces each too short for a face, that make one together: a wall seen head-on
-  // through range noise as large as the split threshold (3 sigma across it) was split in two (the
-  // 1.2 m end of a moored boat, in halves of 0.54 and 0.66 m).
+  // Two neighbouring pieces of one run, each too short for a face, that make one together: a wall
+  // seen head-on through range noise as large as the split threshold (3 sigma across it) was split
+  // in two (the 1.2 m end of a moored boat, in halves of 0.54 and 0.66 m). Pieces of two runs are
+  // not neighbours: a piece of the quay and a pier's tip 5 m before it made a face along the rays.
   std::vector<int> held;  // the last piece that made no face, while the next may continue it
   for (auto& piece : pieces) {
     FaceBuild fb{{}, piece};
@@ -204,7 +210,9 @@ std::vector<Face> extractFaces(const ScanPoints& points, const Vec2& sensor, dou
       held.clear();
       continue;
     }
-    if (!held.empty() && held.back() + 1 == piece.front()) {
+    const auto at = [&](int i) -> const Vec2& { return P[static_cast<std::size_t>(i)]; };
+    if (!held.empty() && held.back() + 1 == piece.front() &&
+        (at(piece.front()) - at(held.back())).norm() <= breakGap(at(piece.front()), sensor, angle_increment, cfg)) {
       FaceBuild both{{}, held};
       both.idx.insert(both.idx.end(), piece.begin(), piece.end());
       if (finishFace(P, sensor, cfg, both) && both.face.rms < 0.5 * cfg.inlier_threshold) {

@@ -66,7 +66,7 @@ struct TipShadow {
 std::optional<TipShadow> tipShadow(const Sight& sight, const Vec2& o, const Vec2& u, const Vec2& n, double xc,
                                    const Vec2& dc, const Interval& ic, const SurveyConfig& cfg) {
   const auto onC = [&](double y) -> Vec2 { return o + xc * u + (y / dc.dot(n)) * dc; };
-  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness;
+  const double step = 0.04, y_max = clearMax(cfg) + 2.0 * cfg.wall_thickness, y_past = 3.0;
   double y = 0.3;
   for (;;) {
     while (y < y_max && !sight.hidden(onC(y))) y += step;
@@ -77,7 +77,8 @@ std::optional<TipShadow> tipShadow(const Sight& sight, const Vec2& o, const Vec2
     if (y > ic.hi + 0.3 || y >= y_max) return std::nullopt;  // no shadow cast on C, or nothing across it
     TipShadow t;
     t.start = y;
-    for (; y < y_max && sight.hidden(onC(y)); y += step) {
+    // Followed past y_max to its end: cut there, a boat's or a quay's shadow would pass for a tip's.
+    for (; y < y_max + y_past && sight.hidden(onC(y)); y += step) {
       if (const Vec2* q = sight.returnOf(sight.rayToward(onC(y)))) {
         t.x.push_back(u.dot(*q - o));
         t.y.push_back(n.dot(*q - o));

@@ -43,12 +43,13 @@ std::optional<SidePair> sidePair(const Face& A, const Face& B, const Sight& sigh
 /// last returns that far past its corner) that runs on away from the sensor, behind it, for longer
 /// than a pier is thick (3 wall_thickness, 0.6 m at least): the boat's end, seen round the corner.
 /// A pier's face meets the quay at its end too, but the quay runs on towards the sensor, into the
-/// slip it looks into.
+/// slip it looks into. The end is across within twice parallel_tolerance: seen head-on, its 1.2 m
+/// take their direction from the range noise along the rays (7.4 degrees off, in S4).
 bool boatSide(const Face& D, const std::vector<Face>& faces, const Vec2& u, const SurveyConfig& cfg) {
   const double min_end = std::max(0.6, 3.0 * cfg.wall_thickness);
   for (const Face& E : faces) {
     if (&E == &D || E.length() < min_end) continue;
-    if (std::abs(E.line.direction().dot(u)) > std::sin(cfg.parallel_tolerance)) continue;
+    if (std::abs(E.line.direction().dot(u)) > std::sin(2.0 * cfg.parallel_tolerance)) continue;
     for (const auto& [near, far] : {std::pair{E.a, E.b}, std::pair{E.b, E.a}}) {
       // At D's end, or on its line up to boat_corner_beyond past it (the side's last returns near
       // the corner lost to the grazing angle).
@@ -212,6 +213,61 @@ bool pierInside(const SlipObservation& o, const std::vector<Face>& faces, const 
   return false;
 }
 
+/// A face of the scan along the guessed wall B (parallel, within a wall's thickness of its line,
+/// overlapping it over min_overlap), or null: B's pier is in view along its face, not only at its
+/// tip.
+const Face* faceAlong(const Face& B, const std::vector<Face>& faces, const SurveyConfig& cfg) {
+  const Vec2 u = B.line.direction();
+  const Interval ib = along(B, u, B.a);
+  for (const Face& D : faces) {
+    if (!parallel(D, B, cfg.parallel_tolerance) || std::abs(B.line.signedDistance(D.mid())) > 1.5 * cfg.wall_thickness)
+      continue;
+    const Interval id = along(D, u, B.a);
+    if (std::min(ib.hi, id.hi) - std::max(ib.lo, id.lo) >= cfg.min_overlap) return &D;
+  }
+  return nullptr;
+}
+
+/// B's tip (its end away from the back C) moved out to where D, a face along it, ends: the pier's
+/// face runs to its tip. B's own tip came from the shadow on C, which a face seen along its length
+/// casts from a point along it, not from its end (a second S4, 2.7 m long, beside the 4 m one).
+void reachTipOf(const Face& D, const Face& C, Face& B) {
+  const Vec2 d = B.line.direction();
+  const bool a_is_tip = std::abs(C.line.signedDistance(B.a)) > std::abs(C.line.signedDistance(B.b));
+  const double s = d.dot(a_is_tip ? B.a : B.b);
+  const double ends[2] = {d.dot(D.a), d.dot(D.b)};
+  const double tip = a_is_tip ? std::min({s, ends[0], ends[1]}) : std::max({s, ends[0], ends[1]});
+  const Vec2 foot = B.line.d * B.line.normal();
+  (a_is_tip ? B.a : B.b) = foot + tip * d;
+  (a_is_tip ? B.end_lo : B.end_hi) = tip;
+}
+
+/// B's tip (its end away from the back C) on a face across B longer than a pier's end (2
+/// wall_thickness + 0.4 m): the shadow was a moored boat's, cast by its end seen head-on (S3's
+/// boat, 1.4 m across, made a slip 2.3 m wide beside it).
+bool tipOnAWallAcross(const Face& B, const Face& C, const std::vector<Face>& faces, const SurveyConfig& cfg) {
+  const Vec2 tip = std::abs(C.line.signedDistance(B.a)) > std::abs(C.line.signedDistance(B.b)) ? B.a : B.b;
+  for (const Face& E : faces) {
+    if (E.length() <= 2.0 * cfg.wall_thickness + 0.4 || !parallel(E, C, cfg.parallel_tolerance)) continue;
+    if (Segment{E.a, E.b}.distanceTo(tip) < 0.5 * cfg.inlier_threshold + cfg.wall_thickness) return true;
+  }
+  return false;
+}
+
+/// Two observations of one slip: the same heading, their backs on one line (within a wall's
+/// thickness) and their centres a half width apart or less across it. Their lengths may differ
+/// (a side wall's face seen short of its tip, and the tip's shadow, gave 2.9 and 4.0 m for S1).
+bool sameSlip(const SlipObservation& a, const SlipObservation& b, const SurveyConfig& cfg) {
+  if (std::abs(wrapAngle(a.pose.psi - b.pose.psi)) > cfg.parallel_tolerance) return false;
+  const Vec2 h(std::cos(a.pose.psi), std::sin(a.pose.psi));
+  // (-> Vec2: an Eigen expression returned by auto would outlive the temporaries it refers to.)
+  const auto back = [&](const SlipObservation& o) -> Vec2 {
+    return o.pose.position() + (0.5 * o.length - 0.5 * cfg.template_thickness) * h;
+  };
+  const Vec2 d = back(b) - back(a);
+  return std::abs(h.dot(d)) < cfg.wall_thickness &&
+         std::abs(Vec2(-h.y(), h.x()).dot(d)) < 0.5 * std::min(a.clear_width, b.clear_width);
+}
 
 }  // namespace
 
@@ -247,8 +303,10 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
     if (boatSide(A, faces, A.line.direction(), cfg)) continue;
     for (const Face& C : faces) {
       for (const double side : {1.0, -1.0}) {
-        const auto B = pierSeenEndOn(A, C, side, sight, cfg);
+        auto B = pierSeenEndOn(A, C, side, sight, cfg);
         if (!B) continue;
+        if (const Face* D = faceAlong(*B, faces, cfg)) reachTipOf(*D, C, *B);
+        if (tipOnAWallAcross(*B, C, faces, cfg)) continue;
         const auto pair = sidePair(A, *B, sight, cfg);
         if (!pair || splitByAnother(*pair, faces, cfg)) continue;
         // C may be a piece of the quay beside the slip (its own back hidden, or too short for a face).
@@ -269,7 +327,7 @@ std::vector<SlipObservation> findSlips(const std::vector<Face>& faces, const Sca
   std::vector<SlipObservation> out;
   for (SlipObservation& o : found) {
     bool dup = false;
-    for (const SlipObservation& u : out) dup = dup || samePose(o.pose, u.pose);
+    for (const SlipObservation& u : out) dup = dup || samePose(o.pose, u.pose) || sameSlip(o, u, cfg);
     if (dup) continue;
     o.inside_points = insidePoints(o, points, cfg);
     o.occupied = o.inside_points >= cfg.occupied_min_points;

@@ -68,7 +68,9 @@ struct Sight {
     double k = (std::atan2(l.y(), l.x()) - scan.angle_min) / scan.angle_increment;
     const double per_turn = full / scan.angle_increment;
     if (k < -0.5) k += per_turn;
-    const long i = std::lround(k);
+    long i = std::lround(k);
+    // A full turn's last half step rounds up to count: that is ray 0 again.
+    if (i == static_cast<long>(scan.count) && std::lround(per_turn) == i) i = 0;
     return i >= 0 && i < static_cast<long>(scan.count) ? i : -1;
   }
   /// The return of ray i among `points` (in ray order), if it is one.

@@ -38,7 +38,9 @@ struct SurveyConfig {
   double split_threshold = 0.3;    ///< a run is split where a return lies this far off its chord (m)
   double inlier_threshold = 0.2;   ///< returns this close to a face's line are its inliers (m)
   int min_face_points = 12;        ///< a face needs this many returns ...
-  double min_face_length = 0.8;    ///< ... spread over this length (m)
+  double min_face_length = 0.7;    ///< ... spread over this length (m): 0.8 before the sixteenth session,
+                                   ///< when a 0.77 m piece of the back between a pier tip's shadow and a
+                                   ///< moored boat was no face
   int end_trim = 4;                ///< returns left out at each end of a face (Face::end_lo, end_hi)
   double parallel_tolerance = 0.12;  ///< rad: parallel and perpendicular faces
   double min_overlap = 1.0;        ///< side walls overlap along the slip by this (m)

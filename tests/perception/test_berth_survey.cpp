@@ -262,6 +262,16 @@ TEST(BerthSurvey, MarinaViewsFromRandomPlacesAndHeadings) {
   expectGrid(surveyViews(randomViews(3000, 20001)), {3000, 2000, 0.995, 0.995, 1});
 }
 
+// 3000 other random views, from another seed: measured once, after the sixteenth session's last
+// change to the survey, and never read view by view. What the survey does on views it was not made
+// for: issue #14's >= 99 %.
+TEST(BerthSurvey, MarinaViewsFromRandomPlacesNothingWasTunedOn) {
+  // Three-wall slips 2021 of 2021, two-wall ones 4161 of 4172: 6182 of 6193 (99.8 %). Occupancy
+  // right in all; width / length 1.1 / 3.9 cm median. One phantom, 5.2 m wide, between pier 6 and the
+  // boat moored east of the alongside gap.
+  expectGrid(surveyViews(randomViews(3000, 40001)), {3000, 1950, 0.995, 0.995, 1});
+}
+
 // Seen from a finger pier's line, the pier shows only its tip: the slips either side of it have
 // one side wall in view and the back. Each is found from the shadow the tip casts on the back (its
 // other side wall a guess wall_thickness / 2 inside the tip's middle), or, where the back's piece

@@ -49,6 +49,15 @@ inline void recordSimRun(ProcessGroup& procs, const DomainLease& domain, const s
           << topic << "\n" << procs.log(rec) << procs.log(sim);
     }
   }
+  // The test's own capture too: a recorder that matched the simulator's /tf before it did had
+  // recorded a first sample the capture never saw (fresh-clone CI, ASan, a loaded machine).
+  if (capture) {
+    for (const std::string& topic : capture->topics()) {
+      if (topic == "/cmd_thrust") continue;  // the controller's, matched through --wait-readers
+      ASSERT_TRUE(capture->waitMatched(topic, 1, 15s)) << "the test's capture never matched " << topic << "\n"
+                                                       << procs.log(sim);
+    }
+  }
   // --wait-readers: the controller answers only once its writer has matched every /cmd_thrust
   // reader — the simulator, the recorders and the test's own capture. The readers matching first
   // is not enough: commands written before the writer saw a reader never reach it (under ASan that

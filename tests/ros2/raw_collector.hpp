@@ -38,6 +38,26 @@ class RawCollector {
     std::lock_guard<std::mutex> lock(mutex_);
     return samples_[topic].size();
   }
+  /// Waits until `topic`'s reader has matched at least `n` writers.
+  bool waitMatched(const std::string& topic, int n, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    const auto matched = [&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return matched_[topic] >= n;
+    };
+    while (std::chrono::steady_clock::now() < end) {
+      if (matched()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return matched();
+  }
+  /// The topics subscribed to.
+  std::vector<std::string> topics() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> out;
+    for (const auto& l : listeners_) out.push_back(l->topic());
+    return out;
+  }
   /// Waits until `topic` has at least `n` samples.
   bool waitCount(const std::string& topic, std::size_t n, std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -62,6 +82,13 @@ class RawCollector {
       }
     }
 
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& st) override {
+      std::lock_guard<std::mutex> lock(c_->mutex_);
+      c_->matched_[topic_] = st.current_count;
+    }
+    const std::string& topic() const { return topic_; }
+
    private:
     RawCollector* c_;
     std::string topic_;
@@ -71,6 +98,7 @@ class RawCollector {
   std::vector<eprosima::fastdds::dds::DataReader*> readers_;
   std::mutex mutex_;
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> samples_;
+  std::map<std::string, int> matched_;
 };
 
 }  // namespace berth::testing

@@ -37,16 +37,26 @@ std::map<std::string, std::vector<Bytes>> byTopic(const br::BagReader& bag) {
   return out;
 }
 
-// `recorded` must equal `seen` except for a short prefix of `seen` sent before the recorder matched.
+// `recorded` must equal `seen` but for a short prefix of either: samples sent before the recorder,
+// or the test's own capture, had matched the writer (fresh-clone CI under ASan on a loaded machine
+// once had the capture match /tf after both recorders).
 void expectSameStream(const std::vector<Bytes>& seen, const std::vector<Bytes>& recorded, const std::string& what) {
   ASSERT_FALSE(recorded.empty()) << what;
-  auto first = std::find(seen.begin(), seen.end(), recorded.front());
-  ASSERT_NE(first, seen.end()) << what << ": first recorded sample never seen on the wire";
-  const auto skipped = static_cast<std::size_t>(first - seen.begin());
-  EXPECT_LE(skipped, seen.size() / 10) << what << ": recorder missed too many leading samples";
-  ASSERT_EQ(recorded.size(), seen.size() - skipped) << what;
-  for (std::size_t i = 0; i < recorded.size(); ++i) {
-    ASSERT_EQ(recorded[i], seen[skipped + i]) << what << ": sample " << i << " differs";
+  ASSERT_FALSE(seen.empty()) << what;
+  std::size_t skip_seen = 0, skip_recorded = 0;
+  const auto first = std::find(seen.begin(), seen.end(), recorded.front());
+  if (first != seen.end()) {
+    skip_seen = static_cast<std::size_t>(first - seen.begin());
+  } else {
+    const auto first_seen = std::find(recorded.begin(), recorded.end(), seen.front());
+    ASSERT_NE(first_seen, recorded.end()) << what << ": no sample both on the wire and in the recording";
+    skip_recorded = static_cast<std::size_t>(first_seen - recorded.begin());
+  }
+  EXPECT_LE(skip_seen, seen.size() / 10) << what << ": recorder missed too many leading samples";
+  EXPECT_LE(skip_recorded, recorded.size() / 10) << what << ": the capture missed too many leading samples";
+  ASSERT_EQ(recorded.size() - skip_recorded, seen.size() - skip_seen) << what;
+  for (std::size_t i = 0; i + skip_recorded < recorded.size(); ++i) {
+    ASSERT_EQ(recorded[skip_recorded + i], seen[skip_seen + i]) << what << ": sample " << i << " differs";
   }
 }
 

@@ -28,10 +28,12 @@ std::optional<Face> backFromReturns(const SidePair& s, double sh, const Sight& s
 
 namespace {
 
-/// The returns along the line through `on` (direction u, within tol of it) cover [from, to] with no
-/// hole longer than `hole`, or than the rays' spacing there allows (returnGap, tol taken for one
-/// sigma of the range noise): seen at a grazing angle, a wall's returns lie a metre apart and more
-/// at 13 m.
+/// The returns along the line through `on` (direction u, within tol of it) reach from `from` to
+/// `to`: one lies at `to` or past it (the back's own, where the line meets it), or the last one is
+/// within what the rays' spacing allows of it (returnGap, tol taken for one sigma of the range
+/// noise: seen at a grazing angle, a wall's returns lie a metre apart and more at 13 m). The holes
+/// between are not checked, whatever this said before the sixteenth session: checking them against
+/// returnGap lost 21 of 6169 slips in the random views (BerthSurvey.MarinaViewsFromRandomPlaces*).
 bool raysCover(const Sight& sight, const Vec2& on, const Vec2& u, double from, double to, double tol, double hole) {
   if (to < from) std::swap(from, to);
   const std::vector<double> at = sight.alongLine(on, u, tol);

@@ -228,12 +228,17 @@ const Face* faceAlong(const Face& B, const std::vector<Face>& faces, const Surve
   return nullptr;
 }
 
-/// B's tip (its end away from the back C) moved out to where D, a face along it, ends: the pier's
-/// face runs to its tip. B's own tip came from the shadow on C, which a face seen along its length
-/// casts from a point along it, not from its end (a second S4, 2.7 m long, beside the 4 m one).
+/// Whether a guessed pier B's end a is its tip, the end away from the back C it runs to.
+bool tipIsA(const Face& B, const Face& C) {
+  return std::abs(C.line.signedDistance(B.a)) > std::abs(C.line.signedDistance(B.b));
+}
+
+/// B's tip moved out to where D, a face along it, ends: the pier's face runs to its tip. B's own
+/// tip came from the shadow on the back C, which a face seen along its length casts from a point
+/// along it, not from its end (a second S4, 2.7 m long, beside the 4 m one).
 void reachTipOf(const Face& D, const Face& C, Face& B) {
   const Vec2 d = B.line.direction();
-  const bool a_is_tip = std::abs(C.line.signedDistance(B.a)) > std::abs(C.line.signedDistance(B.b));
+  const bool a_is_tip = tipIsA(B, C);
   const double s = d.dot(a_is_tip ? B.a : B.b);
   const double ends[2] = {d.dot(D.a), d.dot(D.b)};
   const double tip = a_is_tip ? std::min({s, ends[0], ends[1]}) : std::max({s, ends[0], ends[1]});
@@ -242,11 +247,11 @@ void reachTipOf(const Face& D, const Face& C, Face& B) {
   (a_is_tip ? B.end_lo : B.end_hi) = tip;
 }
 
-/// B's tip (its end away from the back C) on a face across B longer than a pier's end (2
-/// wall_thickness + 0.4 m): the shadow was a moored boat's, cast by its end seen head-on (S3's
-/// boat, 1.4 m across, made a slip 2.3 m wide beside it).
+/// B's tip on a face across B longer than a pier's end (2 wall_thickness + 0.4 m): the shadow was
+/// a moored boat's, cast by its end seen head-on (S3's boat, 1.4 m across, made a slip 2.3 m wide
+/// beside it).
 bool tipOnAWallAcross(const Face& B, const Face& C, const std::vector<Face>& faces, const SurveyConfig& cfg) {
-  const Vec2 tip = std::abs(C.line.signedDistance(B.a)) > std::abs(C.line.signedDistance(B.b)) ? B.a : B.b;
+  const Vec2 tip = tipIsA(B, C) ? B.a : B.b;
   for (const Face& E : faces) {
     if (E.length() <= 2.0 * cfg.wall_thickness + 0.4 || !parallel(E, C, cfg.parallel_tolerance)) continue;
     if (Segment{E.a, E.b}.distanceTo(tip) < 0.5 * cfg.inlier_threshold + cfg.wall_thickness) return true;

@@ -146,7 +146,7 @@ GridResult surveyViews(const std::vector<View>& views) {
       const auto n = wallReturns(b.dock, v.exact_points);
       const int walls = (n[0] >= 15) + (n[1] >= 15) + (n[2] >= 15);
       if (walls < 2) continue;
-      if (walls == 2) {  // issue #14's target counts these too; not yet asserted
+      if (walls == 2) {  // issue #14's target counts these too (expectGrid asserts two_detected)
         ++r.two_in_view;
         bool hit = false;
         for (const SlipObservation& o : v.slips) hit = hit || matchTruth(truth, o) == &b;
